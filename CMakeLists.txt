@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.16)
+project(formsim VERSION 0.1.0 LANGUAGES CXX
+  DESCRIPTION "Leader-follower formation simulator and control library")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FORMSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(FORMSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(FORMSIM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(FORMSIM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+if(FORMSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/formsim_helpers.cmake)
+
+# --- dependencies (Debian packages; scripts/install-deps.sh installs them) ---
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(mrpt-config REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(FORMSIM_SHARE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/share/formsim")
+
+add_subdirectory(libs/core)
+add_subdirectory(libs/formation)
+add_subdirectory(libs/config)
+add_subdirectory(libs/physics)
+add_subdirectory(libs/nav)
+add_subdirectory(libs/sim)
+add_subdirectory(libs/io)
+add_subdirectory(apps/formsim)
+
+if(FORMSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FORMSIM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# --- install / export: find_package(formsim) in other projects ---
+install(EXPORT formsimTargets NAMESPACE formsim::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/formsim)
+configure_package_config_file(cmake/formsimConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/formsimConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/formsim)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/formsimConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/formsimConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/formsimConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/formsim)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/formsim/config)

@@ -1,0 +1,2 @@
+formsim_add_library(NAME core
+  SOURCES src/error.cpp src/rng.cpp src/params.cpp)

@@ -1,0 +1,47 @@
+// formsim core: the single error type for bad user input.
+//
+// Every problem caused by what a user gave us (config file, --set override,
+// world file, command line) is reported by throwing InputError, whose message
+// names the file, section, key, the value seen and what was expected. Only
+// main() catches it; apps map it to exit code 2.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace formsim {
+
+class InputError : public std::runtime_error {
+ public:
+  /// `where` is the source (a file path, or "--set"), `section`/`key` may be
+  /// empty when not applicable.
+  InputError(std::string where, std::string section, std::string key,
+             std::string value, std::string expected);
+
+  /// A free-form input error (e.g. a command-line problem).
+  explicit InputError(const std::string& message);
+
+  const std::string& where() const { return where_; }
+  const std::string& section() const { return section_; }
+  const std::string& key() const { return key_; }
+  const std::string& value() const { return value_; }
+  const std::string& expected() const { return expected_; }
+
+ private:
+  std::string where_, section_, key_, value_, expected_;
+};
+
+/// Always-on invariant check (not an assert: stays in release builds).
+/// Violations are programming errors, reported as std::logic_error.
+#define FORMSIM_CHECK(cond, msg)                                      \
+  do {                                                                \
+    if (!(cond))                                                      \
+      ::formsim::detail::checkFailed(#cond, msg, __FILE__, __LINE__); \
+  } while (0)
+
+namespace detail {
+[[noreturn]] void checkFailed(const char* cond, const std::string& msg,
+                              const char* file, int line);
+}  // namespace detail
+
+}  // namespace formsim

@@ -1,0 +1,5 @@
+# Pure math: no physics, no world, no MRPT. Robots link only this.
+formsim_add_library(NAME formation
+  SOURCES src/slot.cpp src/controller.cpp src/estimator.cpp
+  DEPS_PUBLIC formsim::core
+  DEPS_PRIVATE Eigen3::Eigen)

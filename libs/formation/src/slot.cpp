@@ -1,0 +1,53 @@
+#include "formsim/formation/slot.h"
+
+#include <cmath>
+
+namespace formsim::formation {
+
+Point2 Slot::p_L() const {
+  return {separation_m * std::cos(bearing_rad),
+          separation_m * std::sin(bearing_rad)};
+}
+
+Point2 desiredPoint_W(const Pose2& X_WL, const Slot& slot) {
+  const Point2 p = rotate(slot.p_L(), X_WL.theta);
+  return {X_WL.x + p.x, X_WL.y + p.y};
+}
+
+Point2 offsetPoint_W(const Pose2& X_WF, double offset_m) {
+  return {X_WF.x + offset_m * std::cos(X_WF.theta),
+          X_WF.y + offset_m * std::sin(X_WF.theta)};
+}
+
+double TrackingError::norm() const { return std::hypot(x_e, y_e); }
+
+TrackingError trackingError(const Pose2& X_WL, const Twist2& u_L,
+                            const Pose2& X_WF, const Slot& slot) {
+  const Point2 pd = slot.p_L();
+  const Point2 c = desiredPoint_W(X_WL, slot);
+  const Point2 o = offsetPoint_W(X_WF, slot.offset_m);
+  const double cf = std::cos(X_WF.theta), sf = std::sin(X_WF.theta);
+  const double dx = c.x - o.x, dy = c.y - o.y;
+  TrackingError e;
+  e.x_e = cf * dx + sf * dy;
+  e.y_e = -sf * dx + cf * dy;
+  e.alpha = wrapToPi(X_WL.theta - X_WF.theta);
+  e.a = u_L.v - pd.y * u_L.w;
+  e.b = pd.x * u_L.w;
+  e.d = slot.offset_m;
+  return e;
+}
+
+Point2 errorRate(const TrackingError& e, const Twist2& u_F) {
+  const double ca = std::cos(e.alpha), sa = std::sin(e.alpha);
+  return {e.a * ca - e.b * sa - u_F.v + u_F.w * e.y_e,
+          e.a * sa + e.b * ca - u_F.w * (e.d + e.x_e)};
+}
+
+SlotMeasure measureSlot(const Pose2& X_WL, const Pose2& X_WF, double offset_m) {
+  const Point2 o = offsetPoint_W(X_WF, offset_m);
+  const Pose2 rel = relative(X_WL, Pose2{o.x, o.y, 0.0});
+  return {std::hypot(rel.x, rel.y), std::atan2(rel.y, rel.x)};
+}
+
+}  // namespace formsim::formation

@@ -1,0 +1,3 @@
+formsim_add_library(NAME physics
+  SOURCES src/kinematic.cpp
+  DEPS_PUBLIC formsim::core)

@@ -1,0 +1,41 @@
+#include "formsim/physics/kinematic.h"
+
+#include "formsim/core/error.h"
+#include "formsim/core/unicycle.h"
+
+namespace formsim::physics {
+
+std::size_t KinematicBackend::addRobot(const Pose2& X_W0) {
+  x_.push_back(X_W0.x);
+  y_.push_back(X_W0.y);
+  th_.push_back(wrapToPi(X_W0.theta));
+  v_.push_back(0.0);
+  w_.push_back(0.0);
+  return x_.size() - 1;
+}
+
+void KinematicBackend::setCommand(std::size_t i, const Twist2& u) {
+  FORMSIM_CHECK(i < x_.size(), "robot index out of range");
+  v_[i] = u.v;
+  w_[i] = u.w;
+}
+
+void KinematicBackend::advance(double dt_s) {
+  FORMSIM_CHECK(dt_s > 0.0, "advance needs dt > 0");
+  const std::size_t n = x_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pose2 p =
+        integrateUnicycle({x_[i], y_[i], th_[i]}, {v_[i], w_[i]}, dt_s);
+    x_[i] = p.x;
+    y_[i] = p.y;
+    th_[i] = p.theta;
+  }
+}
+
+Pose2 KinematicBackend::pose(std::size_t i) const {
+  return {x_[i], y_[i], th_[i]};
+}
+
+Twist2 KinematicBackend::twist(std::size_t i) const { return {v_[i], w_[i]}; }
+
+}  // namespace formsim::physics

@@ -1,0 +1,100 @@
+// formsim sim: a scenario, as loaded from its .ini.
+//
+// Sections (see config/reference.ini, generated from these structs):
+//   [scenario]  duration, seed, backend, rates, the list of followers
+//   [leader]    start pose and trajectory driver
+//   [<name>]    one per follower listed in [scenario] followers: start pose,
+//               its leader (the leader or another follower: chains and
+//               trees), slot, controller and estimator by name
+//   [link]      the leader-state broadcast: rate and measurement noise
+//   [lyapunov] [feedback_linearization] [saturation] [svsf] [ekf]
+//   [metrics]   settle threshold
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "formsim/core/params.h"
+#include "formsim/core/pose.h"
+#include "formsim/formation/controller.h"
+#include "formsim/formation/estimator.h"
+#include "formsim/formation/slot.h"
+#include "formsim/nav/trajectory.h"
+
+namespace formsim::config {
+class IniDocument;
+class IniWriter;
+}  // namespace formsim::config
+
+namespace formsim::sim {
+
+inline constexpr const char* kLeaderName = "leader";
+
+struct ScenarioParams {
+  std::string name = "reference";
+  double duration_s = 30.0;
+  std::int64_t seed = 1;
+  std::string backend = "kinematic";
+  double physics_dt_s = 0.001;
+  double control_rate_hz = 100.0;
+  std::vector<std::string> followers{"follower1"};
+  void visit(params::Visitor& v);
+};
+
+struct LeaderParams {
+  Pose2 start{0.0, 0.0, 0.0};
+  nav::TrajectoryParams trajectory;
+  void visit(params::Visitor& v);
+};
+
+struct FollowerParams {
+  std::string name;  ///< its section name
+  std::string leader = kLeaderName;
+  Pose2 start{-1.5, 0.0, 0.0};
+  formation::Slot slot;
+  std::string controller = "lyapunov";
+  std::string estimator = "svsf";
+  void visit(params::Visitor& v);
+};
+
+/// The leader-state broadcast each follower receives from its leader.
+struct LinkParams {
+  double rate_hz = 20.0;           ///< broadcast rate [Hz]
+  double position_noise_m = 0.0;   ///< std dev added to x and y [m]
+  double heading_noise_rad = 0.0;  ///< std dev added to theta [rad]
+  double v_noise_mps = 0.0;        ///< std dev added to v [m/s]
+  double w_noise_radps = 0.0;      ///< std dev added to w [rad/s]
+  void visit(params::Visitor& v);
+};
+
+struct MetricsParams {
+  double settle_threshold_m = 0.05;
+  void visit(params::Visitor& v);
+};
+
+struct Scenario {
+  std::string source;  ///< the config path it came from
+  ScenarioParams scenario;
+  LeaderParams leader;
+  std::vector<FollowerParams> followers;
+  formation::ControllerParams controllers;
+  formation::SaturationParams saturation;
+  formation::EstimatorParams estimators;
+  LinkParams link;
+  MetricsParams metrics;
+};
+
+/// Sections the scenario loader understands (follower sections aside).
+std::vector<std::string> scenarioSections();
+
+/// Loads and validates a scenario from `doc` (cross-checks included:
+/// followers exist, leaders resolve without cycles, rates are compatible).
+/// Does not check for unknown keys: the caller does, once every part of the
+/// program has taken its sections.
+Scenario loadScenario(config::IniDocument& doc);
+
+/// Writes every scenario section with its defaults (for reference.ini).
+void writeScenarioReference(config::IniWriter& w);
+
+}  // namespace formsim::sim

@@ -1,0 +1,98 @@
+// formsim sim: the fixed-step orchestrator.
+//
+// One control tick at t_k = k / control_rate_hz, in this fixed order:
+//  1. the leader's driver sets its twist command for [t_k, t_k+1);
+//  2. followers, leaders before their followers (chains and trees), each:
+//     receives its leader's broadcast if one is due (state at t_k, with the
+//     link's noise), steps its estimator, computes its tracking error from
+//     the estimate and its own pose, runs its control law, saturates and
+//     sets its command;
+//  3. metrics are taken on ground truth and observers are told;
+//  4. the backend advances one control period (sub-stepping at its physics
+//     step).
+// Nothing depends on wall time or on thread scheduling: the same scenario
+// and seed give the same numbers.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "formsim/formation/estimator.h"
+#include "formsim/sim/scenario.h"
+
+namespace formsim::physics {
+class Backend;
+}
+
+namespace formsim::sim {
+
+/// One follower at one control tick.
+struct FollowerSample {
+  std::size_t follower = 0;  ///< index into Scenario::followers
+  double x_e_m = 0.0, y_e_m = 0.0, error_m = 0.0;  ///< ground truth
+  double separation_m = 0.0, bearing_rad = 0.0;    ///< ground truth
+  Twist2 command;                                  ///< saturated, sent
+  bool estimate_valid = false;
+  formation::LeaderState estimate;  ///< its estimate of its leader
+};
+
+/// Everything observers see at one control tick.
+struct TickView {
+  double t_s = 0.0;
+  /// Ground truth of every robot: index 0 is the leader, i + 1 follower i.
+  const std::vector<Pose2>* poses = nullptr;
+  const std::vector<Twist2>* twists = nullptr;
+  const std::vector<FollowerSample>* followers = nullptr;
+};
+
+struct FollowerResult {
+  std::string name, leader, controller, estimator;
+  double settle_threshold_m = 0.0;
+  std::optional<double> settle_time_s;  ///< none if never settled
+  double rms_error_m = 0.0;             ///< over the whole run
+  double steady_rms_error_m = 0.0;      ///< from settle time on (or NaN)
+  double max_error_m = 0.0;
+  double final_error_m = 0.0;
+};
+
+struct Result {
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double real_time_factor = 0.0;
+  std::size_t ticks = 0;
+  std::size_t collisions = 0;
+  bool collisions_modelled = false;
+  std::vector<FollowerResult> followers;
+};
+
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void onTick(const TickView& tick) = 0;
+};
+
+class Simulation {
+ public:
+  /// Builds robots, estimators and controllers; `seed` is the master seed.
+  explicit Simulation(const Scenario& sc);
+  ~Simulation();
+
+  /// Observers are told about every tick; none by default (fast path).
+  void addObserver(Observer* o);
+  /// Called about every 1 % of sim time with (t_s, duration_s).
+  void setProgress(std::function<void(double, double)> fn);
+
+  Result run();
+
+  /// Robot names in backend order: "leader", then the followers.
+  std::vector<std::string> robotNames() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace formsim::sim

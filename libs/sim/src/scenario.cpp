@@ -1,0 +1,203 @@
+#include "formsim/sim/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "formsim/config/ini.h"
+#include "formsim/core/error.h"
+
+namespace formsim::sim {
+
+void ScenarioParams::visit(params::Visitor& v) {
+  v.text("name", name, "scenario name, reported in summary.json");
+  v.real("duration_s", duration_s, "s", "simulated time",
+         params::Range::positive());
+  v.integer("seed", seed, "-",
+            "master seed; every noise stream derives from it (--seed wins)",
+            params::Range::nonNegative());
+  v.choice("backend", backend, {"kinematic"},
+           "robot dynamics: kinematic (ideal unicycles, exact arcs)");
+  v.real("physics_dt_s", physics_dt_s, "s", "fixed physics step",
+         params::Range::positive());
+  v.real("control_rate_hz", control_rate_hz, "Hz",
+         "controller, estimator and metrics rate", params::Range::positive());
+  v.textList("followers", followers,
+             "follower names; each has a section of its own");
+}
+
+void LeaderParams::visit(params::Visitor& v) {
+  v.real("x_m", start.x, "m", "start position x in W");
+  v.real("y_m", start.y, "m", "start position y in W");
+  v.real("theta_rad", start.theta, "rad", "start heading in W");
+  trajectory.visit(v);
+}
+
+void FollowerParams::visit(params::Visitor& v) {
+  v.text("leader", leader,
+         "whom it follows: 'leader' or another follower's name");
+  v.real("x_m", start.x, "m", "start position x in W");
+  v.real("y_m", start.y, "m", "start position y in W");
+  v.real("theta_rad", start.theta, "rad", "start heading in W");
+  v.real("separation_m", slot.separation_m, "m", "desired separation l",
+         params::Range::nonNegative());
+  v.real("bearing_rad", slot.bearing_rad, "rad",
+         "desired bearing psi, CCW from the leader heading (pi = behind)");
+  v.real("offset_m", slot.offset_m, "m",
+         "distance d of the control point ahead of the wheel axle",
+         params::Range::positive());
+  v.choice("controller", controller, formation::controllerNames(),
+           "control law");
+  v.choice("estimator", estimator, formation::estimatorNames(),
+           "leader-state estimator");
+}
+
+void LinkParams::visit(params::Visitor& v) {
+  v.real("rate_hz", rate_hz, "Hz", "leader-state broadcast rate",
+         params::Range::positive());
+  v.real("position_noise_m", position_noise_m, "m",
+         "std dev of the noise added to the broadcast x and y",
+         params::Range::nonNegative());
+  v.real("heading_noise_rad", heading_noise_rad, "rad",
+         "std dev of the noise added to the broadcast heading",
+         params::Range::nonNegative());
+  v.real("v_noise_mps", v_noise_mps, "m/s",
+         "std dev of the noise added to the broadcast v",
+         params::Range::nonNegative());
+  v.real("w_noise_radps", w_noise_radps, "rad/s",
+         "std dev of the noise added to the broadcast w",
+         params::Range::nonNegative());
+}
+
+void MetricsParams::visit(params::Visitor& v) {
+  v.real("settle_threshold_m", settle_threshold_m, "m",
+         "settled once the error stays below this to the end",
+         params::Range::positive());
+}
+
+std::vector<std::string> scenarioSections() {
+  return {"scenario",   "leader", "link", "lyapunov", "feedback_linearization",
+          "saturation", "svsf",   "ekf",  "metrics"};
+}
+
+namespace {
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(c));
+  return s;
+}
+}  // namespace
+
+Scenario loadScenario(config::IniDocument& doc) {
+  Scenario sc;
+  sc.source = doc.source();
+  config::load(doc, "scenario", sc.scenario);
+  config::load(doc, "leader", sc.leader);
+  config::load(doc, "link", sc.link);
+  config::load(doc, "lyapunov", sc.controllers.lyapunov);
+  config::load(doc, "feedback_linearization",
+               sc.controllers.feedback_linearization);
+  config::load(doc, "saturation", sc.saturation);
+  config::load(doc, "svsf", sc.estimators.svsf);
+  config::load(doc, "ekf", sc.estimators.ekf);
+  config::load(doc, "metrics", sc.metrics);
+
+  const auto fail = [&](const std::string& section, const std::string& key,
+                        const std::string& value, const std::string& what) {
+    throw InputError(doc.originOf(section, key), section, key, value, what);
+  };
+
+  // Rates: the control period must be a whole number of physics steps.
+  const double control_dt = 1.0 / sc.scenario.control_rate_hz;
+  const double ratio = control_dt / sc.scenario.physics_dt_s;
+  if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6)
+    fail("scenario", "physics_dt_s",
+         config::formatReal(sc.scenario.physics_dt_s),
+         "a step that divides the control period 1/control_rate_hz = " +
+             config::formatReal(control_dt) + " s");
+  if (sc.scenario.duration_s * sc.scenario.control_rate_hz > 1e9)
+    fail("scenario", "duration_s", config::formatReal(sc.scenario.duration_s),
+         "at most 1e9 control ticks");
+
+  // Followers: names unique, sections present, not clashing.
+  if (sc.scenario.followers.empty())
+    fail("scenario", "followers", "", "at least one follower name");
+  std::set<std::string> reserved;
+  for (const auto& s : scenarioSections()) reserved.insert(s);
+  reserved.insert("output");
+  std::set<std::string> names;
+  for (const auto& name : sc.scenario.followers) {
+    const std::string l = lower(name);
+    if (reserved.count(l) || l == kLeaderName)
+      fail("scenario", "followers", name,
+           "follower names other than 'leader' and the built-in sections");
+    if (!names.insert(l).second)
+      fail("scenario", "followers", name, "unique follower names");
+    if (!doc.hasSection(name))
+      fail(name, "", "",
+           "a section [" + name + "] for follower '" + name +
+               "' listed in [scenario] followers");
+    FollowerParams f;
+    f.name = name;
+    config::load(doc, name, f);
+    sc.followers.push_back(f);
+  }
+  // Each follower's leader resolves, without cycles.
+  std::map<std::string, std::string> parent;
+  for (const auto& f : sc.followers) {
+    const std::string ll = lower(f.leader);
+    if (ll != kLeaderName && !names.count(ll))
+      fail(f.name, "leader", f.leader,
+           "'leader' or the name of another follower");
+    if (ll == lower(f.name)) fail(f.name, "leader", f.leader, "not itself");
+    parent[lower(f.name)] = ll;
+  }
+  for (const auto& f : sc.followers) {
+    std::string cur = lower(f.name);
+    for (size_t hops = 0; cur != kLeaderName; ++hops) {
+      if (hops > sc.followers.size())
+        fail(f.name, "leader", f.leader,
+             "a chain that ends at 'leader' (found a cycle)");
+      cur = parent[cur];
+    }
+  }
+  return sc;
+}
+
+void writeScenarioReference(config::IniWriter& w) {
+  Scenario sc;
+  w.section("scenario", "The run: time, seed, dynamics and rates.");
+  sc.scenario.visit(w);
+  w.section("leader", "The leader: start pose and open-loop trajectory.");
+  sc.leader.visit(w);
+  FollowerParams f;
+  f.name = sc.scenario.followers.front();
+  w.section(f.name,
+            "One section per name in [scenario] followers: start pose, its\n"
+            "leader, its slot, control law and estimator.");
+  f.visit(w);
+  w.section("link",
+            "The leader-state broadcast each follower receives from its "
+            "leader.");
+  sc.link.visit(w);
+  w.section("lyapunov",
+            "Lyapunov direct-method law (thesis eq. 3-18, corrected).");
+  sc.controllers.lyapunov.visit(w);
+  w.section("feedback_linearization",
+            "Feedback-linearisation law (thesis eqs. 3-10...3-12, V = -alpha0 "
+            "e).");
+  sc.controllers.feedback_linearization.visit(w);
+  w.section("saturation",
+            "Follower command limits (TurtleBot3 Burger); one common scale\n"
+            "factor keeps the commanded curvature.");
+  sc.saturation.visit(w);
+  w.section("svsf",
+            "Smooth Variable Structure Filter (thesis eqs. 3-19...3-27).");
+  sc.estimators.svsf.visit(w);
+  w.section("ekf", "Extended Kalman filter on the unicycle model.");
+  sc.estimators.ekf.visit(w);
+  w.section("metrics", "Formation metrics (always on ground truth).");
+  sc.metrics.visit(w);
+}
+
+}  // namespace formsim::sim

@@ -1,0 +1,257 @@
+#include "formsim/sim/simulation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "formsim/core/error.h"
+#include "formsim/core/rng.h"
+#include "formsim/physics/kinematic.h"
+
+namespace formsim::sim {
+
+namespace {
+
+/// Online error statistics of one follower, O(1) memory so that 10 000
+/// followers over a long run stay cheap.
+struct ErrorStats {
+  double threshold = 0.0;
+  double sum_sq = 0.0;
+  std::size_t n = 0;
+  double max = 0.0, last = 0.0;
+  // Sum and count at the last sample at or above the threshold; the steady
+  // RMS is over the samples after it, i.e. from the settle time on.
+  double sum_sq_at_last_above = 0.0;
+  std::size_t n_at_last_above = 0;
+  bool ever_above = false;
+  std::optional<double> settled_since;
+
+  void add(double t, double e) {
+    sum_sq += e * e;
+    ++n;
+    max = std::max(max, e);
+    last = e;
+    if (!(e < threshold)) {  // NaN counts as not settled
+      ever_above = true;
+      sum_sq_at_last_above = sum_sq;
+      n_at_last_above = n;
+      settled_since.reset();
+    } else if (!settled_since) {
+      settled_since = t;
+    }
+  }
+};
+
+struct Follower {
+  std::size_t robot = 0;         ///< backend index
+  std::size_t leader_robot = 0;  ///< backend index of its leader
+  std::unique_ptr<formation::LeaderEstimator> estimator;
+  std::unique_ptr<formation::Controller> controller;
+  Rng link_rng;
+  ErrorStats stats;
+};
+
+}  // namespace
+
+struct Simulation::Impl {
+  Scenario sc;
+  std::unique_ptr<physics::Backend> backend;
+  std::vector<Follower> followers;
+  std::vector<std::size_t> order;  ///< follower indices, leaders first
+  std::vector<Observer*> observers;
+  std::function<void(double, double)> progress;
+};
+
+Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.sc = sc;
+  if (sc.scenario.backend != "kinematic")
+    throw InputError(sc.source, "scenario", "backend", sc.scenario.backend,
+                     "kinematic");
+  m.backend = std::make_unique<physics::KinematicBackend>();
+  m.backend->addRobot(sc.leader.start);
+
+  std::map<std::string, std::size_t> robot_of;  // lower-cased name -> index
+  robot_of[kLeaderName] = 0;
+  const auto lower = [](std::string s) {
+    for (auto& c : s) c = static_cast<char>(std::tolower(c));
+    return s;
+  };
+  const auto seed = static_cast<std::uint64_t>(sc.scenario.seed);
+  for (const auto& f : sc.followers) {
+    Follower fo;
+    fo.robot = m.backend->addRobot(f.start);
+    robot_of[lower(f.name)] = fo.robot;
+    fo.estimator = formation::makeEstimator(f.estimator, sc.estimators);
+    fo.controller = formation::makeController(f.controller, sc.controllers);
+    fo.link_rng = Rng::stream(seed, "link/" + lower(f.name));
+    fo.stats.threshold = sc.metrics.settle_threshold_m;
+    m.followers.push_back(std::move(fo));
+  }
+  for (std::size_t i = 0; i < sc.followers.size(); ++i)
+    m.followers[i].leader_robot = robot_of.at(lower(sc.followers[i].leader));
+
+  // Leaders before their followers: repeated passes over the config order
+  // keep the order stable and deterministic (the loader rejected cycles).
+  std::vector<bool> placed(m.backend->robotCount(), false);
+  placed[0] = true;
+  while (m.order.size() < m.followers.size()) {
+    for (std::size_t i = 0; i < m.followers.size(); ++i) {
+      const Follower& fo = m.followers[i];
+      if (!placed[fo.robot] && placed[fo.leader_robot]) {
+        placed[fo.robot] = true;
+        m.order.push_back(i);
+      }
+    }
+  }
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::addObserver(Observer* o) { impl_->observers.push_back(o); }
+
+void Simulation::setProgress(std::function<void(double, double)> fn) {
+  impl_->progress = std::move(fn);
+}
+
+std::vector<std::string> Simulation::robotNames() const {
+  std::vector<std::string> names{kLeaderName};
+  for (const auto& f : impl_->sc.followers) names.push_back(f.name);
+  return names;
+}
+
+Result Simulation::run() {
+  Impl& m = *impl_;
+  const Scenario& sc = m.sc;
+  physics::Backend& backend = *m.backend;
+  const std::size_t n_robots = backend.robotCount();
+  const double control_dt = 1.0 / sc.scenario.control_rate_hz;
+  const auto n_ticks = static_cast<std::size_t>(
+      std::llround(sc.scenario.duration_s * sc.scenario.control_rate_hz));
+  const double broadcast_dt = 1.0 / sc.link.rate_hz;
+  const LinkParams& link = sc.link;
+
+  std::vector<Pose2> poses(n_robots);
+  std::vector<Twist2> twists(n_robots);
+  std::vector<FollowerSample> samples(m.followers.size());
+  const bool observed = !m.observers.empty();
+
+  std::size_t next_broadcast = 0;  // index of the next broadcast instant
+  std::size_t next_progress = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+
+  for (std::size_t k = 0; k <= n_ticks; ++k) {
+    const double t = static_cast<double>(k) * control_dt;
+    // A broadcast is due when its instant j * broadcast_dt has been reached
+    // (up to rounding); with a broadcast rate above the control rate only
+    // the newest is kept, as a receiver polling its socket would.
+    bool broadcast = false;
+    while (static_cast<double>(next_broadcast) * broadcast_dt <=
+           t + 1e-9 * control_dt) {
+      broadcast = true;
+      ++next_broadcast;
+    }
+
+    backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
+    poses[0] = backend.pose(0);
+    twists[0] = backend.twist(0);
+
+    for (std::size_t oi : m.order) {
+      Follower& fo = m.followers[oi];
+      const formation::Slot& slot = sc.followers[oi].slot;
+      const Pose2 X_WF = backend.pose(fo.robot);
+      formation::LeaderMeasurement msg;
+      if (broadcast) {
+        msg.stamp_s = t;
+        const Pose2& pl = poses[fo.leader_robot];
+        const Twist2& ul = twists[fo.leader_robot];
+        msg.state.pose = {
+            fo.link_rng.normal(pl.x, link.position_noise_m),
+            fo.link_rng.normal(pl.y, link.position_noise_m),
+            wrapToPi(fo.link_rng.normal(pl.theta, link.heading_noise_rad))};
+        msg.state.twist = {fo.link_rng.normal(ul.v, link.v_noise_mps),
+                           fo.link_rng.normal(ul.w, link.w_noise_radps)};
+      }
+      fo.estimator->step(t, broadcast ? &msg : nullptr);
+      Twist2 cmd{0.0, 0.0};
+      if (fo.estimator->initialized()) {
+        const formation::LeaderState& est = fo.estimator->state();
+        const formation::TrackingError e =
+            formation::trackingError(est.pose, est.twist, X_WF, slot);
+        cmd = formation::saturate(fo.controller->command(e), sc.saturation);
+        if (!std::isfinite(cmd.v) || !std::isfinite(cmd.w)) cmd = {0.0, 0.0};
+      }
+      backend.setCommand(fo.robot, cmd);
+      poses[fo.robot] = X_WF;
+      twists[fo.robot] = backend.twist(fo.robot);
+
+      // Ground-truth metrics.
+      const formation::TrackingError e_true = formation::trackingError(
+          poses[fo.leader_robot], twists[fo.leader_robot], X_WF, slot);
+      const double err = e_true.norm();
+      fo.stats.add(t, err);
+      if (observed) {
+        FollowerSample& s = samples[oi];
+        s.follower = oi;
+        s.x_e_m = e_true.x_e;
+        s.y_e_m = e_true.y_e;
+        s.error_m = err;
+        const auto sm =
+            formation::measureSlot(poses[fo.leader_robot], X_WF, slot.offset_m);
+        s.separation_m = sm.separation_m;
+        s.bearing_rad = sm.bearing_rad;
+        s.command = cmd;
+        s.estimate_valid = fo.estimator->initialized();
+        s.estimate = fo.estimator->state();
+      }
+    }
+
+    if (observed) {
+      const TickView view{t, &poses, &twists, &samples};
+      for (Observer* o : m.observers) o->onTick(view);
+    }
+    if (m.progress && k >= next_progress) {
+      m.progress(t, sc.scenario.duration_s);
+      next_progress = k + std::max<std::size_t>(1, n_ticks / 100);
+    }
+    if (k < n_ticks) backend.advance(control_dt);
+  }
+
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0)
+          .count();
+  Result r;
+  r.ticks = n_ticks + 1;
+  r.sim_time_s = static_cast<double>(n_ticks) * control_dt;
+  r.wall_time_s = wall;
+  r.real_time_factor = wall > 0.0 ? r.sim_time_s / wall
+                                  : std::numeric_limits<double>::infinity();
+  r.collisions = backend.collisions();
+  r.collisions_modelled = false;
+  for (std::size_t i = 0; i < m.followers.size(); ++i) {
+    const ErrorStats& st = m.followers[i].stats;
+    const FollowerParams& fp = sc.followers[i];
+    FollowerResult fr;
+    fr.name = fp.name;
+    fr.leader = fp.leader;
+    fr.controller = fp.controller;
+    fr.estimator = fp.estimator;
+    fr.settle_threshold_m = st.threshold;
+    fr.settle_time_s = st.settled_since;
+    fr.rms_error_m =
+        st.n ? std::sqrt(st.sum_sq / static_cast<double>(st.n)) : 0.0;
+    const std::size_t n_steady = st.n - st.n_at_last_above;
+    fr.steady_rms_error_m =
+        n_steady ? std::sqrt((st.sum_sq - st.sum_sq_at_last_above) /
+                             static_cast<double>(n_steady))
+                 : std::numeric_limits<double>::quiet_NaN();
+    fr.max_error_m = st.max;
+    fr.final_error_m = st.last;
+    r.followers.push_back(fr);
+  }
+  return r;
+}
+
+}  // namespace formsim::sim
