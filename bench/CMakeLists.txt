@@ -1,1 +1,7 @@
-
+find_package(benchmark REQUIRED)
+add_executable(bench_formation bench_formation.cpp)
+target_link_libraries(bench_formation PRIVATE formsim::formation benchmark::benchmark)
+formsim_warnings(bench_formation)
+add_executable(bench_swarm bench_swarm.cpp)
+target_link_libraries(bench_swarm PRIVATE formsim::sim formsim::physics)
+formsim_warnings(bench_swarm)

@@ -1,1 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# formsim_test(<name> SOURCES ... LIBS ... [LABELS ...])
+function(formsim_test name)
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    FORMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FORMSIM_APP="$<TARGET_FILE:formsim>")
+  formsim_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${A_LABELS}"
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+formsim_test(test_core SOURCES test_core.cpp LIBS formsim::core LABELS unit)
+formsim_test(test_formation SOURCES test_formation.cpp test_estimator.cpp
+             LIBS formsim::formation LABELS unit)
+formsim_test(test_config SOURCES test_config.cpp
+             LIBS formsim::config formsim::sim formsim::io LABELS unit)
+formsim_test(test_sim SOURCES test_sim.cpp
+             LIBS formsim::sim formsim::physics formsim::io LABELS unit)
+formsim_test(test_app SOURCES test_app.cpp
+             LIBS formsim::core nlohmann_json::nlohmann_json LABELS e2e)
+add_dependencies(test_app formsim)

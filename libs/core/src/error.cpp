@@ -12,8 +12,10 @@ std::string formatInputError(const std::string& where,
   std::ostringstream os;
   os << where << ":";
   if (!section.empty()) os << " [" << section << "]";
-  if (!key.empty()) os << " " << key;
-  if (!value.empty() || !key.empty()) os << " = '" << value << "'";
+  if (!key.empty())
+    os << " " << key << " = '" << value << "'";
+  else if (!value.empty())
+    os << " '" << value << "'";
   os << ": expected " << expected;
   return os.str();
 }

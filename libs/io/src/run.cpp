@@ -258,7 +258,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   gp << "set output 'tracking_errors.png'\n"
         "set multiplot layout 3,1 title 'Tracking errors (ground truth, "
         "follower frame)'\n"
-        "set xlabel ''\nset title ''\n"
+        "set xlabel ''\nset title ''\nset autoscale xfix\n"
         "set ylabel 'x_e [m]'\n";
   plotAll(1, "1:6", "lines");
   gp << "set ylabel 'y_e [m]'\n";
@@ -268,6 +268,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   gp << "unset multiplot\n";
 
   // 3-4. Velocities of every robot.
+  gp << "set autoscale xfix\n";
   gp << "set output 'linear_velocity.png'\nset title 'Linear velocity'\n"
         "set xlabel 't [s]'\nset ylabel 'v [m/s]'\n";
   plotAll(0, "1:4", "lines");

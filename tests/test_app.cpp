@@ -1,0 +1,267 @@
+// End to end: the formsim app on the shipped configs, its outputs, its exit
+// codes, its error messages and its determinism.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const std::string kApp = FORMSIM_APP;
+const std::string kSrc = FORMSIM_SOURCE_DIR;
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("formsim_test_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+struct AppRun {
+  int code = -1;
+  std::string out, err;
+};
+
+AppRun runApp(const std::string& args, const std::string& tag) {
+  const fs::path o = scratch(tag + ".stdout"), e = scratch(tag + ".stderr");
+  const std::string cmd =
+      kApp + " " + args + " > '" + o.string() + "' 2> '" + e.string() + "'";
+  const int st = std::system(cmd.c_str());
+  AppRun r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream fo(o), fe(e);
+  std::stringstream so, se;
+  so << fo.rdbuf();
+  se << fe.rdbuf();
+  r.out = so.str();
+  r.err = se.str();
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+json summaryOf(const fs::path& dir) {
+  return json::parse(slurp(dir / "summary.json"));
+}
+
+fs::path writeConfig(const std::string& name, const std::string& text) {
+  const fs::path p = scratch(name + ".ini");
+  std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace
+
+TEST(App, HelpAndVersion) {
+  AppRun r = runApp("--help", "help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--set"), std::string::npos);
+  EXPECT_NE(r.out.find("--seed"), std::string::npos);
+  r = runApp("--version", "version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("0.1.0"), std::string::npos);
+}
+
+TEST(App, MatlabLyapunovReproducesTheThesis) {
+  const fs::path out = scratch("matlab_lyapunov");
+  const AppRun r = runApp(kSrc + "/config/seed_matlab_lyapunov.ini --quiet --out " +
+                           out.string(),
+                       "matlab_lyap");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  const json& f = s["followers"][0];
+  EXPECT_EQ(f["controller"], "lyapunov");
+  // DESIGN.md: initial error 4.51 m, < 2 cm from about 0.54 s (thesis 0.53).
+  EXPECT_NEAR(f["max_error_m"].get<double>(), 4.51, 0.01);
+  EXPECT_NEAR(f["settle_time_s"].get<double>(), 0.54, 0.04);
+  EXPECT_LT(f["final_error_m"].get<double>(), 1e-6);
+  for (const char* key : {"config", "seed", "backend", "sim_time_s",
+                          "wall_time_s", "real_time_factor", "collisions",
+                          "followers"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  for (const char* key :
+       {"name", "controller", "estimator", "settle_threshold_m",
+        "settle_time_s", "rms_error_m", "max_error_m", "final_error_m"})
+    EXPECT_TRUE(f.contains(key)) << key;
+  for (const char* png : {"trajectories.png", "tracking_errors.png",
+                          "linear_velocity.png", "angular_velocity.png"}) {
+    EXPECT_TRUE(fs::exists(out / png)) << png;
+    EXPECT_GT(fs::file_size(out / png), 5000u) << png;
+  }
+}
+
+TEST(App, MatlabFeedbackLinearizationReproducesTheThesis) {
+  const fs::path out = scratch("matlab_fl");
+  const AppRun r = runApp(kSrc + "/config/seed_matlab_fl.ini --quiet --out " +
+                           out.string() + " --set output.plots=false",
+                       "matlab_fl");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  const json& f = s["followers"][0];
+  // DESIGN.md: < 1 cm from about 6.1 s (thesis: "after 6 s").
+  EXPECT_NEAR(f["settle_time_s"].get<double>(), 6.1, 0.2);
+  EXPECT_NEAR(f["max_error_m"].get<double>(), 4.51, 0.01);
+}
+
+TEST(App, MetricsCsvHasOneRowPerFollowerPerTick) {
+  const fs::path out = scratch("rows");
+  const AppRun r = runApp(kSrc + "/config/seed_rounded_lyapunov.ini --quiet "
+                              "--set scenario.duration_s=5 --set "
+                              "output.plots=false --out " +
+                           out.string(),
+                       "rows");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream f(out / "metrics.csv");
+  std::string header, line;
+  std::getline(f, header);
+  for (const char* col :
+       {"t_s", "robot", "x_e_m", "y_e_m", "error_m", "separation_m",
+        "bearing_rad", "v_mps", "w_radps", "x_m", "y_m", "theta_rad",
+        "est_x_m", "est_y_m", "est_theta_rad", "est_v_mps", "est_w_radps"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  std::size_t rows = 0;
+  while (std::getline(f, line)) ++rows;
+  EXPECT_EQ(rows, 3u * 501u);  // 3 followers, 5 s at 100 Hz, both ends
+  EXPECT_EQ(summaryOf(out)["followers"].size(), 3u);
+}
+
+class RosScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RosScenario, AllFollowersConverge) {
+  const std::string name = GetParam();
+  const fs::path out = scratch(name);
+  const AppRun r = runApp(kSrc + "/config/" + name +
+                           ".ini --quiet --set output.plots=false --out " +
+                           out.string(),
+                       name);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  ASSERT_EQ(s["followers"].size(), 3u);
+  for (const json& f : s["followers"]) {
+    ASSERT_FALSE(f["settle_time_s"].is_null()) << f.dump();
+    // Settled well before the end, and steady error a fraction of the
+    // threshold (0.05 m).
+    EXPECT_LT(f["settle_time_s"].get<double>(),
+              0.8 * s["sim_time_s"].get<double>())
+        << f.dump();
+    EXPECT_LT(f["steady_rms_error_m"].get<double>(), 0.02) << f.dump();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Thesis, RosScenario,
+                         ::testing::Values("seed_rounded_lyapunov",
+                                           "seed_s_lyapunov",
+                                           "seed_rounded_fl", "seed_s_fl"));
+
+TEST(App, ReferenceConfigRuns) {
+  const fs::path out = scratch("reference");
+  const AppRun r = runApp(kSrc + "/config/reference.ini --quiet --out " +
+                           out.string() + " --set output.plots=false",
+                       "reference");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+}
+
+TEST(App, SameConfigAndSeedGiveIdenticalMetricsBytes) {
+  const std::string base = kSrc +
+                           "/config/seed_s_lyapunov.ini --quiet --set "
+                           "scenario.duration_s=30 --set output.plots=false "
+                           "--set link.position_noise_m=0.05 ";
+  const fs::path a = scratch("det_a"), b = scratch("det_b"),
+                 c = scratch("det_c");
+  ASSERT_EQ(runApp(base + "--seed 3 --out " + a.string(), "det_a").code, 0);
+  ASSERT_EQ(runApp(base + "--seed 3 --out " + b.string(), "det_b").code, 0);
+  ASSERT_EQ(runApp(base + "--seed 4 --out " + c.string(), "det_c").code, 0);
+  const std::string ma = slurp(a / "metrics.csv");
+  EXPECT_GT(ma.size(), 10000u);
+  EXPECT_EQ(ma, slurp(b / "metrics.csv"));
+  EXPECT_EQ(slurp(a / "trajectories.csv"), slurp(b / "trajectories.csv"));
+  EXPECT_NE(ma, slurp(c / "metrics.csv"));
+  EXPECT_EQ(summaryOf(a)["seed"], 3);
+}
+
+// ---------------------------------------------------------- bad input ----
+
+struct BadInput {
+  const char* name;
+  const char* ini;         // config text ("" = use a missing file)
+  const char* extra_args;  // more command-line arguments
+  std::vector<const char*> must_mention;
+};
+
+class AppBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(AppBadInput, ExitsWithCode2AndWritesNothing) {
+  const BadInput& b = GetParam();
+  const fs::path cfg = std::string(b.ini).empty()
+                           ? fs::path("/nonexistent/dir/none.ini")
+                           : writeConfig(b.name, b.ini);
+  const fs::path out = scratch(std::string("bad_") + b.name);
+  const AppRun r = runApp(cfg.string() + " --quiet --out " + out.string() + " " +
+                           b.extra_args,
+                       std::string("bad_") + b.name);
+  EXPECT_EQ(r.code, 2) << r.err;
+  for (const char* m : b.must_mention)
+    EXPECT_NE(r.err.find(m), std::string::npos)
+        << "stderr should mention '" << m << "':\n"
+        << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "nothing may be written on bad input";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Configs, AppBadInput,
+    ::testing::Values(
+        BadInput{"missing_file", "", "", {"none.ini", "cannot open"}},
+        BadInput{"negative_gain",
+                 "[scenario]\nfollowers = f\n[f]\n[lyapunov]\nk1 = -2\n",
+                 "",
+                 {"[lyapunov]", "k1", "'-2'", "> 0"}},
+        BadInput{"gamma_one",
+                 "[scenario]\nfollowers = f\n[f]\n[svsf]\ngamma = 1\n", "",
+                 {"[svsf]", "gamma", "'1'", "(0, 1)"}},
+        BadInput{"negative_separation",
+                 "[scenario]\nfollowers = f\n[f]\nseparation_m = -1.5\n", "",
+                 {"[f]", "separation_m", "'-1.5'", ">= 0"}},
+        BadInput{"unknown_section", "[scenario]\nfollowers = f\n[f]\n[lypunov]\n"
+                                    "k1 = 2\n",
+                 "",
+                 {"lypunov", "unknown section"}},
+        BadInput{"unknown_key",
+                 "[scenario]\nfollowers = f\n[f]\nspeed = 3\n", "",
+                 {"[f]", "speed", "unknown key"}},
+        BadInput{"wrong_type",
+                 "[scenario]\nfollowers = f\nduration_s = long\n[f]\n", "",
+                 {"[scenario]", "duration_s", "'long'", "a number"}},
+        BadInput{"bad_choice",
+                 "[scenario]\nfollowers = f\n[f]\ncontroller = pid\n", "",
+                 {"controller", "'pid'", "lyapunov"}},
+        BadInput{"missing_follower_section",
+                 "[scenario]\nfollowers = f g\n[f]\n", "", {"[g]"}},
+        BadInput{"bad_set", "[scenario]\nfollowers = f\n[f]\n",
+                 "--set lyapunov.k2=zero", {"--set", "k2", "'zero'"}},
+        BadInput{"bad_set_syntax", "[scenario]\nfollowers = f\n[f]\n",
+                 "--set k2", {"--set", "SECTION.KEY=VALUE"}},
+        BadInput{"bad_seed_cli", "[scenario]\nfollowers = f\n[f]\n",
+                 "--seed notanumber", {"seed"}},
+        BadInput{"unknown_option", "[scenario]\nfollowers = f\n[f]\n",
+                 "--frobnicate", {"frobnicate"}}),
+    [](const ::testing::TestParamInfo<BadInput>& i) {
+      return std::string(i.param.name);
+    });
+
+TEST(App, MissingConfigArgumentIsExit2) {
+  const AppRun r = runApp("", "noargs");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("CONFIG.ini"), std::string::npos) << r.err;
+}

@@ -1,0 +1,165 @@
+// The orchestrator: ordering, chains, determinism and the metrics it reports.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "formsim/sim/scenario.h"
+#include "formsim/sim/simulation.h"
+
+using namespace formsim;
+
+namespace {
+
+sim::Scenario baseScenario() {
+  sim::Scenario sc;
+  sc.scenario.duration_s = 60.0;
+  sc.scenario.control_rate_hz = 100.0;
+  sc.scenario.followers.clear();
+  sc.leader.trajectory.driver = "rounded";
+  return sc;
+}
+
+sim::FollowerParams follower(const std::string& name, const std::string& leader,
+                             double x, double y, double bearing) {
+  sim::FollowerParams f;
+  f.name = name;
+  f.leader = leader;
+  f.start = {x, y, 0.0};
+  f.slot.separation_m = 1.0;
+  f.slot.bearing_rad = bearing;
+  return f;
+}
+
+/// Records every follower's error so that tests can look at the series.
+class Recorder final : public sim::Observer {
+ public:
+  void onTick(const sim::TickView& tick) override {
+    t.push_back(tick.t_s);
+    std::vector<double> e;
+    for (const auto& s : *tick.followers) e.push_back(s.error_m);
+    err.push_back(e);
+    for (const auto& s : *tick.followers)
+      for (double v : {s.x_e_m, s.y_e_m, s.command.v, s.command.w})
+        finite = finite && std::isfinite(v);
+  }
+  std::vector<double> t;
+  std::vector<std::vector<double>> err;
+  bool finite = true;
+};
+
+}  // namespace
+
+TEST(Simulation, ChainOfFollowersConverges) {
+  // leader <- a <- b <- c: each follows the one before, 1 m behind.
+  sim::Scenario sc = baseScenario();
+  sc.followers = {follower("a", "leader", -1.5, 0.3, kPi),
+                  follower("c", "b", -4.0, -0.5, kPi),
+                  follower("b", "a", -2.5, 0.2, kPi)};
+  for (auto& f : sc.followers) sc.scenario.followers.push_back(f.name);
+  sim::Simulation s(sc);
+  Recorder rec;
+  s.addObserver(&rec);
+  const sim::Result r = s.run();
+  ASSERT_EQ(r.followers.size(), 3u);
+  for (const auto& f : r.followers) {
+    ASSERT_TRUE(f.settle_time_s) << f.name;
+    EXPECT_LT(*f.settle_time_s, 45.0) << f.name;  // c, last of the chain: ~32 s
+    EXPECT_LT(f.final_error_m, 0.02) << f.name;
+  }
+  EXPECT_TRUE(rec.finite);
+  EXPECT_EQ(rec.t.size(), r.ticks);
+  EXPECT_DOUBLE_EQ(rec.t.back(), 60.0);
+}
+
+TEST(Simulation, SettleTimeIsFirstTimeErrorStaysBelowThreshold) {
+  sim::Scenario sc = baseScenario();
+  sc.followers = {follower("a", "leader", -3.0, 1.0, kPi)};
+  sc.scenario.followers = {"a"};
+  sim::Simulation s(sc);
+  Recorder rec;
+  s.addObserver(&rec);
+  const sim::Result r = s.run();
+  const double thr = sc.metrics.settle_threshold_m;
+  // Recompute from the series: last sample above the threshold + 1.
+  std::size_t first_settled = 0;
+  double sum_sq = 0.0, max_e = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    const double e = rec.err[k][0];
+    if (e >= thr) first_settled = k + 1;
+    sum_sq += e * e;
+    max_e = std::max(max_e, e);
+  }
+  ASSERT_LT(first_settled, rec.t.size());
+  ASSERT_TRUE(r.followers[0].settle_time_s);
+  EXPECT_DOUBLE_EQ(*r.followers[0].settle_time_s, rec.t[first_settled]);
+  EXPECT_NEAR(r.followers[0].rms_error_m,
+              std::sqrt(sum_sq / double(rec.t.size())), 1e-12);
+  EXPECT_DOUBLE_EQ(r.followers[0].max_error_m, max_e);
+  EXPECT_DOUBLE_EQ(r.followers[0].final_error_m, rec.err.back()[0]);
+}
+
+TEST(Simulation, NeverSettledIsReportedAsNone) {
+  sim::Scenario sc = baseScenario();
+  sc.scenario.duration_s = 2.0;
+  sc.followers = {follower("a", "leader", -30.0, 10.0, kPi)};
+  sc.scenario.followers = {"a"};
+  const sim::Result r = sim::Simulation(sc).run();
+  EXPECT_FALSE(r.followers[0].settle_time_s.has_value());
+  EXPECT_TRUE(std::isnan(r.followers[0].steady_rms_error_m));
+}
+
+TEST(Simulation, SameSeedSameNumbersOtherSeedOtherNumbers) {
+  sim::Scenario sc = baseScenario();
+  sc.scenario.duration_s = 20.0;
+  sc.link.position_noise_m = 0.05;
+  sc.followers = {follower("a", "leader", -1.0, 0.5, kPi),
+                  follower("b", "leader", -1.0, -1.5, 5 * kPi / 4)};
+  sc.scenario.followers = {"a", "b"};
+  const auto run = [&](std::int64_t seed) {
+    sim::Scenario s2 = sc;
+    s2.scenario.seed = seed;
+    return sim::Simulation(s2).run();
+  };
+  const auto r1 = run(7), r2 = run(7), r3 = run(8);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(r1.followers[i].rms_error_m, r2.followers[i].rms_error_m);
+    EXPECT_EQ(r1.followers[i].final_error_m, r2.followers[i].final_error_m);
+    EXPECT_NE(r1.followers[i].rms_error_m, r3.followers[i].rms_error_m);
+  }
+}
+
+TEST(Simulation, AddingAFollowerDoesNotChangeAnotherFollowersNoise) {
+  // Noise streams are per link, derived from the follower's name.
+  sim::Scenario sc = baseScenario();
+  sc.scenario.duration_s = 10.0;
+  sc.link.position_noise_m = 0.05;
+  sc.followers = {follower("a", "leader", -1.0, 0.5, kPi)};
+  sc.scenario.followers = {"a"};
+  const auto r1 = sim::Simulation(sc).run();
+  sc.followers.push_back(follower("z", "leader", -1.0, -2.5, 3 * kPi / 2));
+  sc.scenario.followers.push_back("z");
+  const auto r2 = sim::Simulation(sc).run();
+  EXPECT_EQ(r1.followers[0].rms_error_m, r2.followers[0].rms_error_m);
+}
+
+TEST(Simulation, SaturatedCommandsRespectBurgerLimits) {
+  sim::Scenario sc = baseScenario();
+  sc.scenario.duration_s = 20.0;
+  sc.followers = {follower("a", "leader", -8.0, 6.0, kPi)};
+  sc.scenario.followers = {"a"};
+  sim::Simulation s(sc);
+  struct Limits final : sim::Observer {
+    double max_v = 0, max_w = 0;
+    void onTick(const sim::TickView& t) override {
+      for (const auto& f : *t.followers) {
+        max_v = std::max(max_v, std::abs(f.command.v));
+        max_w = std::max(max_w, std::abs(f.command.w));
+      }
+    }
+  } lim;
+  s.addObserver(&lim);
+  s.run();
+  EXPECT_LE(lim.max_v, 0.22 + 1e-12);
+  EXPECT_LE(lim.max_w, 2.84 + 1e-12);
+  EXPECT_GT(lim.max_v, 0.2);  // it did have to saturate
+}
