@@ -24,3 +24,9 @@ formsim_test(test_sim SOURCES test_sim.cpp
 formsim_test(test_app SOURCES test_app.cpp
              LIBS formsim::core nlohmann_json::nlohmann_json LABELS e2e)
 add_dependencies(test_app formsim)
+
+# The installed package: find_package(formsim) and link only formsim::formation.
+add_test(NAME install_find_package
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_find_package PROPERTIES LABELS install TIMEOUT 600)

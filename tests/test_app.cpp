@@ -75,9 +75,9 @@ TEST(App, HelpAndVersion) {
 
 TEST(App, MatlabLyapunovReproducesTheThesis) {
   const fs::path out = scratch("matlab_lyapunov");
-  const AppRun r = runApp(kSrc + "/config/seed_matlab_lyapunov.ini --quiet --out " +
-                           out.string(),
-                       "matlab_lyap");
+  const AppRun r = runApp(
+      kSrc + "/config/seed_matlab_lyapunov.ini --quiet --out " + out.string(),
+      "matlab_lyap");
   ASSERT_EQ(r.code, 0) << r.err;
   const json s = summaryOf(out);
   const json& f = s["followers"][0];
@@ -86,9 +86,9 @@ TEST(App, MatlabLyapunovReproducesTheThesis) {
   EXPECT_NEAR(f["max_error_m"].get<double>(), 4.51, 0.01);
   EXPECT_NEAR(f["settle_time_s"].get<double>(), 0.54, 0.04);
   EXPECT_LT(f["final_error_m"].get<double>(), 1e-6);
-  for (const char* key : {"config", "seed", "backend", "sim_time_s",
-                          "wall_time_s", "real_time_factor", "collisions",
-                          "followers"})
+  for (const char* key :
+       {"config", "seed", "backend", "sim_time_s", "wall_time_s",
+        "real_time_factor", "collisions", "followers"})
     EXPECT_TRUE(s.contains(key)) << key;
   for (const char* key :
        {"name", "controller", "estimator", "settle_threshold_m",
@@ -104,8 +104,8 @@ TEST(App, MatlabLyapunovReproducesTheThesis) {
 TEST(App, MatlabFeedbackLinearizationReproducesTheThesis) {
   const fs::path out = scratch("matlab_fl");
   const AppRun r = runApp(kSrc + "/config/seed_matlab_fl.ini --quiet --out " +
-                           out.string() + " --set output.plots=false",
-                       "matlab_fl");
+                              out.string() + " --set output.plots=false",
+                          "matlab_fl");
   ASSERT_EQ(r.code, 0) << r.err;
   const json s = summaryOf(out);
   const json& f = s["followers"][0];
@@ -116,19 +116,20 @@ TEST(App, MatlabFeedbackLinearizationReproducesTheThesis) {
 
 TEST(App, MetricsCsvHasOneRowPerFollowerPerTick) {
   const fs::path out = scratch("rows");
-  const AppRun r = runApp(kSrc + "/config/seed_rounded_lyapunov.ini --quiet "
+  const AppRun r = runApp(kSrc +
+                              "/config/seed_rounded_lyapunov.ini --quiet "
                               "--set scenario.duration_s=5 --set "
                               "output.plots=false --out " +
-                           out.string(),
-                       "rows");
+                              out.string(),
+                          "rows");
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream f(out / "metrics.csv");
   std::string header, line;
   std::getline(f, header);
   for (const char* col :
        {"t_s", "robot", "x_e_m", "y_e_m", "error_m", "separation_m",
-        "bearing_rad", "v_mps", "w_radps", "x_m", "y_m", "theta_rad",
-        "est_x_m", "est_y_m", "est_theta_rad", "est_v_mps", "est_w_radps"})
+        "bearing_rad", "v_mps", "w_radps", "x_m", "y_m", "theta_rad", "est_x_m",
+        "est_y_m", "est_theta_rad", "est_v_mps", "est_w_radps"})
     EXPECT_NE(header.find(col), std::string::npos) << col;
   std::size_t rows = 0;
   while (std::getline(f, line)) ++rows;
@@ -141,10 +142,10 @@ class RosScenario : public ::testing::TestWithParam<const char*> {};
 TEST_P(RosScenario, AllFollowersConverge) {
   const std::string name = GetParam();
   const fs::path out = scratch(name);
-  const AppRun r = runApp(kSrc + "/config/" + name +
-                           ".ini --quiet --set output.plots=false --out " +
-                           out.string(),
-                       name);
+  const AppRun r =
+      runApp(kSrc + "/config/" + name +
+                 ".ini --quiet --set output.plots=false --out " + out.string(),
+             name);
   ASSERT_EQ(r.code, 0) << r.err;
   const json s = summaryOf(out);
   ASSERT_EQ(s["followers"].size(), 3u);
@@ -161,14 +162,14 @@ TEST_P(RosScenario, AllFollowersConverge) {
 
 INSTANTIATE_TEST_SUITE_P(Thesis, RosScenario,
                          ::testing::Values("seed_rounded_lyapunov",
-                                           "seed_s_lyapunov",
-                                           "seed_rounded_fl", "seed_s_fl"));
+                                           "seed_s_lyapunov", "seed_rounded_fl",
+                                           "seed_s_fl"));
 
 TEST(App, ReferenceConfigRuns) {
   const fs::path out = scratch("reference");
   const AppRun r = runApp(kSrc + "/config/reference.ini --quiet --out " +
-                           out.string() + " --set output.plots=false",
-                       "reference");
+                              out.string() + " --set output.plots=false",
+                          "reference");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(out / "summary.json"));
 }
@@ -200,6 +201,9 @@ struct BadInput {
   std::vector<const char*> must_mention;
 };
 
+// Shown in test listings instead of the struct's bytes.
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.name; }
+
 class AppBadInput : public ::testing::TestWithParam<BadInput> {};
 
 TEST_P(AppBadInput, ExitsWithCode2AndWritesNothing) {
@@ -208,9 +212,9 @@ TEST_P(AppBadInput, ExitsWithCode2AndWritesNothing) {
                            ? fs::path("/nonexistent/dir/none.ini")
                            : writeConfig(b.name, b.ini);
   const fs::path out = scratch(std::string("bad_") + b.name);
-  const AppRun r = runApp(cfg.string() + " --quiet --out " + out.string() + " " +
-                           b.extra_args,
-                       std::string("bad_") + b.name);
+  const AppRun r = runApp(
+      cfg.string() + " --quiet --out " + out.string() + " " + b.extra_args,
+      std::string("bad_") + b.name);
   EXPECT_EQ(r.code, 2) << r.err;
   for (const char* m : b.must_mention)
     EXPECT_NE(r.err.find(m), std::string::npos)
@@ -228,34 +232,50 @@ INSTANTIATE_TEST_SUITE_P(
                  "",
                  {"[lyapunov]", "k1", "'-2'", "> 0"}},
         BadInput{"gamma_one",
-                 "[scenario]\nfollowers = f\n[f]\n[svsf]\ngamma = 1\n", "",
+                 "[scenario]\nfollowers = f\n[f]\n[svsf]\ngamma = 1\n",
+                 "",
                  {"[svsf]", "gamma", "'1'", "(0, 1)"}},
         BadInput{"negative_separation",
-                 "[scenario]\nfollowers = f\n[f]\nseparation_m = -1.5\n", "",
+                 "[scenario]\nfollowers = f\n[f]\nseparation_m = -1.5\n",
+                 "",
                  {"[f]", "separation_m", "'-1.5'", ">= 0"}},
-        BadInput{"unknown_section", "[scenario]\nfollowers = f\n[f]\n[lypunov]\n"
-                                    "k1 = 2\n",
+        BadInput{"unknown_section",
+                 "[scenario]\nfollowers = f\n[f]\n[lypunov]\n"
+                 "k1 = 2\n",
                  "",
                  {"lypunov", "unknown section"}},
         BadInput{"unknown_key",
-                 "[scenario]\nfollowers = f\n[f]\nspeed = 3\n", "",
+                 "[scenario]\nfollowers = f\n[f]\nspeed = 3\n",
+                 "",
                  {"[f]", "speed", "unknown key"}},
         BadInput{"wrong_type",
-                 "[scenario]\nfollowers = f\nduration_s = long\n[f]\n", "",
+                 "[scenario]\nfollowers = f\nduration_s = long\n[f]\n",
+                 "",
                  {"[scenario]", "duration_s", "'long'", "a number"}},
         BadInput{"bad_choice",
-                 "[scenario]\nfollowers = f\n[f]\ncontroller = pid\n", "",
+                 "[scenario]\nfollowers = f\n[f]\ncontroller = pid\n",
+                 "",
                  {"controller", "'pid'", "lyapunov"}},
         BadInput{"missing_follower_section",
-                 "[scenario]\nfollowers = f g\n[f]\n", "", {"[g]"}},
-        BadInput{"bad_set", "[scenario]\nfollowers = f\n[f]\n",
-                 "--set lyapunov.k2=zero", {"--set", "k2", "'zero'"}},
-        BadInput{"bad_set_syntax", "[scenario]\nfollowers = f\n[f]\n",
-                 "--set k2", {"--set", "SECTION.KEY=VALUE"}},
-        BadInput{"bad_seed_cli", "[scenario]\nfollowers = f\n[f]\n",
-                 "--seed notanumber", {"seed"}},
-        BadInput{"unknown_option", "[scenario]\nfollowers = f\n[f]\n",
-                 "--frobnicate", {"frobnicate"}}),
+                 "[scenario]\nfollowers = f g\n[f]\n",
+                 "",
+                 {"[g]"}},
+        BadInput{"bad_set",
+                 "[scenario]\nfollowers = f\n[f]\n",
+                 "--set lyapunov.k2=zero",
+                 {"--set", "k2", "'zero'"}},
+        BadInput{"bad_set_syntax",
+                 "[scenario]\nfollowers = f\n[f]\n",
+                 "--set k2",
+                 {"--set", "SECTION.KEY=VALUE"}},
+        BadInput{"bad_seed_cli",
+                 "[scenario]\nfollowers = f\n[f]\n",
+                 "--seed notanumber",
+                 {"seed"}},
+        BadInput{"unknown_option",
+                 "[scenario]\nfollowers = f\n[f]\n",
+                 "--frobnicate",
+                 {"frobnicate"}}),
     [](const ::testing::TestParamInfo<BadInput>& i) {
       return std::string(i.param.name);
     });

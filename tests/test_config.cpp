@@ -74,7 +74,8 @@ k1 = ${GAIN}   // trailing comment
 }
 
 TEST(Config, NonPositiveGainIsRejectedWithFullContext) {
-  const std::string msg = errorOf(std::string(kMinimal) + "[lyapunov]\nk1 = -1\n");
+  const std::string msg =
+      errorOf(std::string(kMinimal) + "[lyapunov]\nk1 = -1\n");
   EXPECT_NE(msg.find("test.ini"), std::string::npos) << msg;
   EXPECT_NE(msg.find("[lyapunov]"), std::string::npos) << msg;
   EXPECT_NE(msg.find("k1"), std::string::npos) << msg;
@@ -97,15 +98,15 @@ TEST(Config, WrongTypesAreRejected) {
   EXPECT_NE(errorOf(std::string(kMinimal) + "[lyapunov]\nk1 = fast\n")
                 .find("a number"),
             std::string::npos);
-  EXPECT_NE(errorOf(std::string(kMinimal) + "[lyapunov]\nk1 = 5 m\n")
-                .find("'5 m'"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf(std::string(kMinimal) + "[lyapunov]\nk1 = 5 m\n").find("'5 m'"),
+      std::string::npos);
   EXPECT_NE(errorOf(std::string(kMinimal) + "[saturation]\nenabled = maybe\n")
                 .find("boolean"),
             std::string::npos);
-  EXPECT_NE(errorOf("[scenario]\nfollowers = f1\nseed = 1.5\n[f1]\n")
-                .find("integer"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("[scenario]\nfollowers = f1\nseed = 1.5\n[f1]\n").find("integer"),
+      std::string::npos);
   EXPECT_NE(errorOf(std::string(kMinimal) + "[link]\nrate_hz = nan\n")
                 .find("rate_hz"),
             std::string::npos);
@@ -153,15 +154,14 @@ TEST(Config, FollowerWiring) {
   EXPECT_NE(errorOf("[scenario]\nfollowers = svsf\n[svsf]\n").find("followers"),
             std::string::npos);
   // A chain is fine.
-  const auto sc =
-      load("[scenario]\nfollowers = a b\n[a]\n[b]\nleader = a\n");
+  const auto sc = load("[scenario]\nfollowers = a b\n[a]\n[b]\nleader = a\n");
   EXPECT_EQ(sc.followers[1].leader, "a");
 }
 
 TEST(Config, PhysicsStepMustDivideControlPeriod) {
-  const std::string msg = errorOf(
-      std::string(kMinimal) +
-      "[scenario]\ncontrol_rate_hz = 100\nphysics_dt_s = 0.003\n");
+  const std::string msg =
+      errorOf(std::string(kMinimal) +
+              "[scenario]\ncontrol_rate_hz = 100\nphysics_dt_s = 0.003\n");
   EXPECT_NE(msg.find("physics_dt_s"), std::string::npos) << msg;
 }
 

@@ -143,7 +143,9 @@ Result Simulation::run() {
   const auto wall0 = std::chrono::steady_clock::now();
 
   for (std::size_t k = 0; k <= n_ticks; ++k) {
-    const double t = static_cast<double>(k) * control_dt;
+    // k / rate (not k * dt) so that tick times print as the decimals they
+    // are (37.41, not 37.410000000000004).
+    const double t = static_cast<double>(k) / sc.scenario.control_rate_hz;
     // A broadcast is due when its instant j * broadcast_dt has been reached
     // (up to rounding); with a broadcast rate above the control rate only
     // the newest is kept, as a receiver polling its socket would.
@@ -224,7 +226,7 @@ Result Simulation::run() {
           .count();
   Result r;
   r.ticks = n_ticks + 1;
-  r.sim_time_s = static_cast<double>(n_ticks) * control_dt;
+  r.sim_time_s = static_cast<double>(n_ticks) / sc.scenario.control_rate_hz;
   r.wall_time_s = wall;
   r.real_time_factor = wall > 0.0 ? r.sim_time_s / wall
                                   : std::numeric_limits<double>::infinity();

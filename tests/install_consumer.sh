@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs formsim into a scratch prefix and builds + runs
+# examples/formation_only against it with find_package(formsim): proves
+# the exported package works and that formsim::formation links on its own.
+set -euo pipefail
+build_dir=$1
+src_dir=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
+cmake -S "$src_dir/examples/formation_only" -B "$work/build" \
+  -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+cmake --build "$work/build" -j2 >/dev/null
+"$work/build/formation_only"
+# Only the formation and core archives may be linked in.
+if ldd "$work/build/formation_only" | grep -qi mrpt; then
+  echo "formation_only links MRPT: the formation library must not" >&2
+  exit 1
+fi
