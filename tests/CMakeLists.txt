@@ -30,3 +30,9 @@ add_test(NAME install_find_package
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh
                  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_find_package PROPERTIES LABELS install TIMEOUT 600)
+
+formsim_test(test_physics SOURCES test_physics.cpp LIBS formsim::physics
+             LABELS unit)
+find_package(mrpt-obs REQUIRED)
+formsim_test(test_odometry SOURCES test_odometry.cpp
+             LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)

@@ -68,7 +68,14 @@ followers = f1
 bearing_rad = $eval{pi/2}
 [lyapunov]
 k1 = ${GAIN}   // trailing comment
+[scenario]
+name =         // empty text value, comment only (MRPT would read the comment)
 )");
+  EXPECT_EQ(sc.scenario.name, "");
+  // An empty number is not a number.
+  EXPECT_NE(errorOf(std::string(kMinimal) + "[lyapunov]\nk2 =   // none\n")
+                .find("[lyapunov] k2 = ''"),
+            std::string::npos);
   EXPECT_DOUBLE_EQ(sc.controllers.lyapunov.k1, 7.0);
   EXPECT_NEAR(sc.followers[0].slot.bearing_rad, M_PI / 2, 1e-6);
 }

@@ -27,6 +27,21 @@ std::string trim(const std::string& s) {
   const auto e = s.find_last_not_of(" \t\r\n");
   return s.substr(b, e - b + 1);
 }
+/// Removes a trailing "// comment" from a key = value line: a "//" at the
+/// start of the value or after whitespace. (MRPT keeps the comment as the
+/// value when the value itself is empty: "key = // note" reads "// note".)
+std::string stripTrailingComment(const std::string& line) {
+  const auto eq = line.find('=');
+  if (eq == std::string::npos) return line;
+  for (auto p = line.find("//", eq + 1); p != std::string::npos;
+       p = line.find("//", p + 2)) {
+    const std::string before = trim(line.substr(eq + 1, p - eq - 1));
+    if (before.empty() || std::isspace(static_cast<unsigned char>(line[p - 1])))
+      return line.substr(0, p);
+  }
+  return line;
+}
+
 std::vector<std::string> splitList(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
@@ -105,7 +120,7 @@ IniDocument IniDocument::fromString(const std::string& text,
     std::string l = trim(raw);
     const bool is_comment =
         !l.empty() && (l[0] == '#' || l[0] == ';' || l.rfind("//", 0) == 0);
-    cleaned += is_comment ? std::string() : raw;
+    cleaned += is_comment ? std::string() : stripTrailingComment(raw);
     cleaned += '\n';
     if (l.empty() || is_comment || l[0] == '@') continue;
     if (l[0] == '[') {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -97,6 +98,45 @@ class CsvFile {
   FILE* f_ = nullptr;
 };
 
+/// Builds CSV lines with std::to_chars: several times faster than printf,
+/// which dominated the cost of a run with outputs on (measured).
+class Line {
+ public:
+  Line& time(double t) { return put(t, std::chars_format::fixed, 6); }
+  Line& num(double v) { return put(v, std::chars_format::general, 9); }
+  Line& text(const std::string& s) {
+    sep();
+    buf_ += s;
+    return *this;
+  }
+  Line& integer(int v) {
+    sep();
+    buf_ += std::to_string(v);
+    return *this;
+  }
+  void write(FILE* f) {
+    buf_ += '\n';
+    std::fwrite(buf_.data(), 1, buf_.size(), f);
+    buf_.clear();
+    first_ = true;
+  }
+
+ private:
+  void sep() {
+    if (!first_) buf_ += ',';
+    first_ = false;
+  }
+  Line& put(double v, std::chars_format fmt, int prec) {
+    sep();
+    char tmp[64];
+    const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, fmt, prec);
+    buf_.append(tmp, r.ptr);
+    return *this;
+  }
+  std::string buf_;
+  bool first_ = true;
+};
+
 class MetricsWriter final : public sim::Observer {
  public:
   MetricsWriter(const fs::path& path, const sim::Scenario& sc)
@@ -106,19 +146,17 @@ class MetricsWriter final : public sim::Observer {
               "est_theta_rad,est_v_mps,est_w_radps\n"),
         sc_(sc) {}
   void onTick(const sim::TickView& tick) override {
-    FILE* f = file_.get();
     for (const auto& s : *tick.followers) {
       const auto& fp = sc_.followers[s.follower];
       const Pose2& p = (*tick.poses)[s.follower + 1];
       const auto& e = s.estimate;
-      std::fprintf(f,
-                   "%.6f,%s,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,"
-                   "%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n",
-                   tick.t_s, fp.name.c_str(), fp.leader.c_str(), s.x_e_m,
-                   s.y_e_m, s.error_m, s.separation_m, s.bearing_rad,
-                   s.command.v, s.command.w, p.x, p.y, p.theta,
-                   s.estimate_valid ? 1 : 0, e.pose.x, e.pose.y, e.pose.theta,
-                   e.twist.v, e.twist.w);
+      line_.time(tick.t_s).text(fp.name).text(fp.leader);
+      line_.num(s.x_e_m).num(s.y_e_m).num(s.error_m);
+      line_.num(s.separation_m).num(s.bearing_rad);
+      line_.num(s.command.v).num(s.command.w).num(p.x).num(p.y).num(p.theta);
+      line_.integer(s.estimate_valid ? 1 : 0);
+      line_.num(e.pose.x).num(e.pose.y).num(e.pose.theta);
+      line_.num(e.twist.v).num(e.twist.w).write(file_.get());
     }
   }
   void close() { file_.close(); }
@@ -126,6 +164,7 @@ class MetricsWriter final : public sim::Observer {
  private:
   CsvFile file_;
   const sim::Scenario& sc_;
+  Line line_;
 };
 
 class TrajectoryWriter final : public sim::Observer {
@@ -134,12 +173,11 @@ class TrajectoryWriter final : public sim::Observer {
       : file_(path, "t_s,robot,x_m,y_m,theta_rad,v_mps,w_radps\n"),
         names_(std::move(names)) {}
   void onTick(const sim::TickView& tick) override {
-    FILE* f = file_.get();
     for (std::size_t i = 0; i < names_.size(); ++i) {
       const Pose2& p = (*tick.poses)[i];
       const Twist2& u = (*tick.twists)[i];
-      std::fprintf(f, "%.6f,%s,%.9g,%.9g,%.9g,%.9g,%.9g\n", tick.t_s,
-                   names_[i].c_str(), p.x, p.y, p.theta, u.v, u.w);
+      line_.time(tick.t_s).text(names_[i]).num(p.x).num(p.y).num(p.theta);
+      line_.num(u.v).num(u.w).write(file_.get());
     }
   }
   void close() { file_.close(); }
@@ -147,6 +185,7 @@ class TrajectoryWriter final : public sim::Observer {
  private:
   CsvFile file_;
   std::vector<std::string> names_;
+  Line line_;
 };
 
 void progressLine(double t, double duration) {
@@ -334,6 +373,9 @@ void writeSummary(const std::string& path, const RunConfig& cfg,
                                   : ordered_json();
     o["max_error_m"] = f.max_error_m;
     o["final_error_m"] = f.final_error_m;
+    o["min_clearance_m"] = std::isfinite(f.min_clearance_m)
+                               ? ordered_json(f.min_clearance_m)
+                               : ordered_json();
     fol.push_back(o);
   }
   j["followers"] = fol;

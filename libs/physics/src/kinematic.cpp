@@ -5,12 +5,17 @@
 
 namespace formsim::physics {
 
+KinematicBackend::KinematicBackend(const BurgerParams& burger)
+    : r_(burger.wheel_radius_m), b_(burger.wheel_separation_m) {}
+
 std::size_t KinematicBackend::addRobot(const Pose2& X_W0) {
   x_.push_back(X_W0.x);
   y_.push_back(X_W0.y);
   th_.push_back(wrapToPi(X_W0.theta));
   v_.push_back(0.0);
   w_.push_back(0.0);
+  wl_.push_back(0.0);
+  wr_.push_back(0.0);
   return x_.size() - 1;
 }
 
@@ -23,12 +28,15 @@ void KinematicBackend::setCommand(std::size_t i, const Twist2& u) {
 void KinematicBackend::advance(double dt_s) {
   FORMSIM_CHECK(dt_s > 0.0, "advance needs dt > 0");
   const std::size_t n = x_.size();
+  const double half_b = 0.5 * b_, inv_r = 1.0 / r_;
   for (std::size_t i = 0; i < n; ++i) {
     const Pose2 p =
         integrateUnicycle({x_[i], y_[i], th_[i]}, {v_[i], w_[i]}, dt_s);
     x_[i] = p.x;
     y_[i] = p.y;
     th_[i] = p.theta;
+    wl_[i] += (v_[i] - half_b * w_[i]) * inv_r * dt_s;
+    wr_[i] += (v_[i] + half_b * w_[i]) * inv_r * dt_s;
   }
 }
 
@@ -37,5 +45,9 @@ Pose2 KinematicBackend::pose(std::size_t i) const {
 }
 
 Twist2 KinematicBackend::twist(std::size_t i) const { return {v_[i], w_[i]}; }
+
+WheelAngles KinematicBackend::wheelAngles(std::size_t i) const {
+  return {wl_[i], wr_[i]};
+}
 
 }  // namespace formsim::physics

@@ -1,6 +1,7 @@
 #include "formsim/sim/scenario.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <map>
 #include <set>
@@ -17,8 +18,11 @@ void ScenarioParams::visit(params::Visitor& v) {
   v.integer("seed", seed, "-",
             "master seed; every noise stream derives from it (--seed wins)",
             params::Range::nonNegative());
-  v.choice("backend", backend, {"kinematic"},
-           "robot dynamics: kinematic (ideal unicycles, exact arcs)");
+  v.choice("backend", backend, {"kinematic", "ode"},
+           "robot dynamics: kinematic (ideal unicycles, exact arcs) or ode "
+           "(rigid-body Burgers)");
+  v.text("world", world,
+         "world .ini (relative to this file); empty: an endless floor");
   v.real("physics_dt_s", physics_dt_s, "s", "fixed physics step",
          params::Range::positive());
   v.real("control_rate_hz", control_rate_hz, "Hz",
@@ -51,6 +55,9 @@ void FollowerParams::visit(params::Visitor& v) {
            "control law");
   v.choice("estimator", estimator, formation::estimatorNames(),
            "leader-state estimator");
+  v.choice("pose_source", pose_source, {"ground_truth", "odometry"},
+           "the follower's own pose for control: ground truth or its "
+           "odometry");
 }
 
 void LinkParams::visit(params::Visitor& v) {
@@ -77,8 +84,9 @@ void MetricsParams::visit(params::Visitor& v) {
 }
 
 std::vector<std::string> scenarioSections() {
-  return {"scenario",   "leader", "link", "lyapunov", "feedback_linearization",
-          "saturation", "svsf",   "ekf",  "metrics"};
+  return {"scenario", "leader",   "link",   "lyapunov",
+          "feedback_linearization", "saturation", "svsf", "ekf",
+          "metrics",  "burger",   "ode",    "odometry"};
 }
 
 namespace {
@@ -101,6 +109,26 @@ Scenario loadScenario(config::IniDocument& doc) {
   config::load(doc, "svsf", sc.estimators.svsf);
   config::load(doc, "ekf", sc.estimators.ekf);
   config::load(doc, "metrics", sc.metrics);
+  config::load(doc, "burger", sc.burger);
+  config::load(doc, "ode", sc.ode);
+  config::load(doc, "odometry", sc.odometry);
+  sc.ode.step_s = sc.scenario.physics_dt_s;
+  if (!sc.scenario.world.empty()) {
+    std::filesystem::path w(sc.scenario.world);
+    if (w.is_relative())
+      w = std::filesystem::path(doc.source()).parent_path() / w;
+    sc.world_path = w.lexically_normal().string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(sc.world_path, ec))
+      throw InputError(doc.originOf("scenario", "world"), "scenario", "world",
+                       sc.scenario.world,
+                       "an existing world .ini file (looked for " +
+                           sc.world_path + ")");
+  }
+  if (sc.burger.mass_kg <= 2.0 * sc.burger.wheel_mass_kg)
+    throw InputError(doc.originOf("burger", "mass_kg"), "burger", "mass_kg",
+                     config::formatReal(sc.burger.mass_kg),
+                     "more than the two wheels' mass");
 
   const auto fail = [&](const std::string& section, const std::string& key,
                         const std::string& value, const std::string& what) {
@@ -198,6 +226,19 @@ void writeScenarioReference(config::IniWriter& w) {
   sc.estimators.ekf.visit(w);
   w.section("metrics", "Formation metrics (always on ground truth).");
   sc.metrics.visit(w);
+  w.section("burger",
+            "The TurtleBot3 Burger model (backend = ode; the wheel geometry\n"
+            "also drives the kinematic backend's encoders).");
+  sc.burger.visit(w);
+  w.section("ode",
+            "The ODE solver (backend = ode). The physics step is\n"
+            "[scenario] physics_dt_s.");
+  sc.ode.visit(w);
+  w.section("odometry",
+            "Wheel odometry of every robot: encoder ticks, the wheel model it\n"
+            "integrates with, MRPT motion-model noise per increment (one\n"
+            "increment per control tick).");
+  sc.odometry.visit(w);
 }
 
 }  // namespace formsim::sim

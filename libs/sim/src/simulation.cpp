@@ -9,6 +9,9 @@
 #include "formsim/core/error.h"
 #include "formsim/core/rng.h"
 #include "formsim/physics/kinematic.h"
+#include "formsim/physics/ode_backend.h"
+#include "formsim/sensors/odometry.h"
+#include "formsim/world/world.h"
 
 namespace formsim::sim {
 
@@ -51,6 +54,7 @@ struct Follower {
   std::unique_ptr<formation::Controller> controller;
   Rng link_rng;
   ErrorStats stats;
+  double min_clearance = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace
@@ -58,6 +62,9 @@ struct Follower {
 struct Simulation::Impl {
   Scenario sc;
   std::unique_ptr<physics::Backend> backend;
+  std::unique_ptr<world::OccupancyWorld> world;
+  std::vector<sensors::WheelOdometry> odometry;  ///< one per robot
+  double footprint_radius = 0.0;  ///< circumscribed circle [m]
   std::vector<Follower> followers;
   std::vector<std::size_t> order;  ///< follower indices, leaders first
   std::vector<Observer*> observers;
@@ -67,11 +74,24 @@ struct Simulation::Impl {
 Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.sc = sc;
-  if (sc.scenario.backend != "kinematic")
-    throw InputError(sc.source, "scenario", "backend", sc.scenario.backend,
-                     "kinematic");
-  m.backend = std::make_unique<physics::KinematicBackend>();
+  if (sc.scenario.backend == "ode")
+    m.backend = std::make_unique<physics::OdeBackend>(sc.burger, sc.ode);
+  else
+    m.backend = std::make_unique<physics::KinematicBackend>(sc.burger);
+  if (!sc.world_path.empty()) {
+    m.world = std::make_unique<world::OccupancyWorld>(
+        world::OccupancyWorld::load(sc.world_path));
+    for (const world::Box& b : m.world->wallBoxes())
+      m.backend->addStaticBox(b.x_min, b.y_min, b.x_max, b.y_max,
+                              m.world->wallHeight());
+  }
+  m.footprint_radius =
+      std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m);
+  const auto seed = static_cast<std::uint64_t>(sc.scenario.seed);
   m.backend->addRobot(sc.leader.start);
+  m.odometry.emplace_back(sc.odometry, sc.leader.start,
+                          Rng::stream(seed, std::string("odometry/") +
+                                                kLeaderName));
 
   std::map<std::string, std::size_t> robot_of;  // lower-cased name -> index
   robot_of[kLeaderName] = 0;
@@ -79,10 +99,11 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     for (auto& c : s) c = static_cast<char>(std::tolower(c));
     return s;
   };
-  const auto seed = static_cast<std::uint64_t>(sc.scenario.seed);
   for (const auto& f : sc.followers) {
     Follower fo;
     fo.robot = m.backend->addRobot(f.start);
+    m.odometry.emplace_back(sc.odometry, f.start,
+                            Rng::stream(seed, "odometry/" + lower(f.name)));
     robot_of[lower(f.name)] = fo.robot;
     fo.estimator = formation::makeEstimator(f.estimator, sc.estimators);
     fo.controller = formation::makeController(f.controller, sc.controllers);
@@ -133,8 +154,9 @@ Result Simulation::run() {
   const double broadcast_dt = 1.0 / sc.link.rate_hz;
   const LinkParams& link = sc.link;
 
-  std::vector<Pose2> poses(n_robots);
+  std::vector<Pose2> poses(n_robots), odo_poses(n_robots);
   std::vector<Twist2> twists(n_robots);
+  std::vector<Point2> centres(n_robots);  // footprint centres, for clearance
   std::vector<FollowerSample> samples(m.followers.size());
   const bool observed = !m.observers.empty();
 
@@ -156,14 +178,23 @@ Result Simulation::run() {
       ++next_broadcast;
     }
 
+    // Sensors first: odometry integrates the wheel rotation since t_k-1.
+    for (std::size_t i = 0; i < n_robots; ++i) {
+      if (k > 0) m.odometry[i].update(backend.wheelAngles(i), control_dt);
+      odo_poses[i] = m.odometry[i].pose();
+    }
+
     backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
     poses[0] = backend.pose(0);
     twists[0] = backend.twist(0);
 
     for (std::size_t oi : m.order) {
       Follower& fo = m.followers[oi];
-      const formation::Slot& slot = sc.followers[oi].slot;
+      const FollowerParams& fp = sc.followers[oi];
+      const formation::Slot& slot = fp.slot;
       const Pose2 X_WF = backend.pose(fo.robot);
+      const Pose2 X_WF_control =
+          fp.pose_source == "odometry" ? odo_poses[fo.robot] : X_WF;
       formation::LeaderMeasurement msg;
       if (broadcast) {
         msg.stamp_s = t;
@@ -181,7 +212,7 @@ Result Simulation::run() {
       if (fo.estimator->initialized()) {
         const formation::LeaderState& est = fo.estimator->state();
         const formation::TrackingError e =
-            formation::trackingError(est.pose, est.twist, X_WF, slot);
+            formation::trackingError(est.pose, est.twist, X_WF_control, slot);
         cmd = formation::saturate(fo.controller->command(e), sc.saturation);
         if (!std::isfinite(cmd.v) || !std::isfinite(cmd.w)) cmd = {0.0, 0.0};
       }
@@ -210,8 +241,27 @@ Result Simulation::run() {
       }
     }
 
+    // Clearance: footprint circles against walls and each other.
+    for (std::size_t i = 0; i < n_robots; ++i) {
+      const Pose2& p = poses[i];
+      centres[i] = {p.x + sc.burger.chassis_x_m * std::cos(p.theta),
+                    p.y + sc.burger.chassis_x_m * std::sin(p.theta)};
+    }
+    for (Follower& fo : m.followers) {
+      const Point2& c = centres[fo.robot];
+      double clear = m.world ? m.world->clearance(c.x, c.y) - m.footprint_radius
+                             : std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < n_robots; ++j) {
+        if (j == fo.robot) continue;
+        clear = std::min(clear, std::hypot(centres[j].x - c.x,
+                                           centres[j].y - c.y) -
+                                    2.0 * m.footprint_radius);
+      }
+      fo.min_clearance = std::min(fo.min_clearance, clear);
+    }
+
     if (observed) {
-      const TickView view{t, &poses, &twists, &samples};
+      const TickView view{t, &poses, &twists, &odo_poses, &samples};
       for (Observer* o : m.observers) o->onTick(view);
     }
     if (m.progress && k >= next_progress) {
@@ -231,7 +281,7 @@ Result Simulation::run() {
   r.real_time_factor = wall > 0.0 ? r.sim_time_s / wall
                                   : std::numeric_limits<double>::infinity();
   r.collisions = backend.collisions();
-  r.collisions_modelled = false;
+  r.collisions_modelled = backend.modelsContacts();
   for (std::size_t i = 0; i < m.followers.size(); ++i) {
     const ErrorStats& st = m.followers[i].stats;
     const FollowerParams& fp = sc.followers[i];
@@ -251,6 +301,7 @@ Result Simulation::run() {
                  : std::numeric_limits<double>::quiet_NaN();
     fr.max_error_m = st.max;
     fr.final_error_m = st.last;
+    fr.min_clearance_m = m.followers[i].min_clearance;
     r.followers.push_back(fr);
   }
   return r;

@@ -14,6 +14,12 @@
 
 namespace formsim::physics {
 
+/// Accumulated (unwrapped) wheel rotation since the robot was added [rad].
+struct WheelAngles {
+  double left_rad = 0.0;
+  double right_rad = 0.0;
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -22,18 +28,29 @@ class Backend {
   /// Adds a robot at pose X_W0 (at rest); returns its index.
   virtual std::size_t addRobot(const Pose2& X_W0) = 0;
   virtual std::size_t robotCount() const = 0;
+  /// Adds static wall geometry: an axis-aligned box standing on the ground.
+  /// Backends without contacts ignore it.
+  virtual void addStaticBox(double x_min_m, double y_min_m, double x_max_m,
+                            double y_max_m, double height_m) = 0;
 
   /// Twist command of robot i, held until the next call.
   virtual void setCommand(std::size_t i, const Twist2& u) = 0;
   /// Advances every robot by dt_s [s] (> 0).
   virtual void advance(double dt_s) = 0;
 
-  /// Ground-truth pose of robot i in W.
+  /// Ground-truth pose of robot i's frame B in W.
   virtual Pose2 pose(std::size_t i) const = 0;
   /// Ground-truth twist of robot i in its own frame.
   virtual Twist2 twist(std::size_t i) const = 0;
+  /// Wheel rotation of robot i, what its encoders measure.
+  virtual WheelAngles wheelAngles(std::size_t i) const = 0;
+
+  /// Whether contacts are simulated at all (false: collisions() is 0).
+  virtual bool modelsContacts() const = 0;
   /// Number of contact onsets so far (robot-robot and robot-wall).
-  virtual std::size_t collisions() const { return 0; }
+  virtual std::size_t collisions() const = 0;
+  /// Whether robot i touched a wall or a robot during the last advance().
+  virtual bool inContact(std::size_t i) const = 0;
 };
 
 }  // namespace formsim::physics

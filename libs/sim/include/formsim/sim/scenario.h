@@ -9,6 +9,8 @@
 //   [link]      the leader-state broadcast: rate and measurement noise
 //   [lyapunov] [feedback_linearization] [saturation] [svsf] [ekf]
 //   [metrics]   settle threshold
+//   [burger] [ode]  the robot model and the ODE solver (backend = ode)
+//   [odometry]  wheel odometry and its MRPT motion-model noise
 #pragma once
 
 #include <cstdint>
@@ -21,6 +23,9 @@
 #include "formsim/formation/estimator.h"
 #include "formsim/formation/slot.h"
 #include "formsim/nav/trajectory.h"
+#include "formsim/physics/burger.h"
+#include "formsim/physics/ode_backend.h"
+#include "formsim/sensors/odometry.h"
 
 namespace formsim::config {
 class IniDocument;
@@ -36,6 +41,7 @@ struct ScenarioParams {
   double duration_s = 30.0;
   std::int64_t seed = 1;
   std::string backend = "kinematic";
+  std::string world;  ///< world .ini, relative to the scenario file
   double physics_dt_s = 0.001;
   double control_rate_hz = 100.0;
   std::vector<std::string> followers{"follower1"};
@@ -55,6 +61,8 @@ struct FollowerParams {
   formation::Slot slot;
   std::string controller = "lyapunov";
   std::string estimator = "svsf";
+  /// Where the follower's own pose comes from: ground_truth | odometry.
+  std::string pose_source = "ground_truth";
   void visit(params::Visitor& v);
 };
 
@@ -74,7 +82,8 @@ struct MetricsParams {
 };
 
 struct Scenario {
-  std::string source;  ///< the config path it came from
+  std::string source;      ///< the config path it came from
+  std::string world_path;  ///< scenario.world resolved against source
   ScenarioParams scenario;
   LeaderParams leader;
   std::vector<FollowerParams> followers;
@@ -83,6 +92,9 @@ struct Scenario {
   formation::EstimatorParams estimators;
   LinkParams link;
   MetricsParams metrics;
+  physics::BurgerParams burger;
+  physics::OdeParams ode;  ///< step_s is taken from scenario.physics_dt_s
+  sensors::OdometryParams odometry;
 };
 
 /// Sections the scenario loader understands (follower sections aside).

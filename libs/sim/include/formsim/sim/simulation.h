@@ -45,6 +45,8 @@ struct TickView {
   /// Ground truth of every robot: index 0 is the leader, i + 1 follower i.
   const std::vector<Pose2>* poses = nullptr;
   const std::vector<Twist2>* twists = nullptr;
+  /// Odometry pose of every robot, same indexing.
+  const std::vector<Pose2>* odometry = nullptr;
   const std::vector<FollowerSample>* followers = nullptr;
 };
 
@@ -56,6 +58,9 @@ struct FollowerResult {
   double steady_rms_error_m = 0.0;      ///< from settle time on (or NaN)
   double max_error_m = 0.0;
   double final_error_m = 0.0;
+  /// Smallest distance from the footprint's circumscribed circle to a wall
+  /// or another robot's circle over the run [m]; +inf if nothing around.
+  double min_clearance_m = 0.0;
 };
 
 struct Result {

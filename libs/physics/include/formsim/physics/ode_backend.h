@@ -1,0 +1,81 @@
+// formsim physics: TurtleBot3 Burgers as ODE rigid bodies.
+//
+// Every Burger has a chassis body: a box of the Burger's footprint for
+// contacts against walls and robots, its mass placed with the centre of mass
+// low and behind the axle, as in the URDF. A frictionless caster point holds
+// the back up. Two wheel models (BurgerParams::model):
+//  - hinged: two wheel bodies on hinge joints, each driven by an ODE velocity
+//    motor with a torque limit, touching the ground with Coulomb friction.
+//    Stepped with ODE's exact (Dantzig LCP) stepper: QuickStep's iterative
+//    solver lets this stiff chain (wheel 30 g vs chassis 1.7 kg) drift
+//    unless given many iterations. The reference model; about 19 constraint
+//    rows per robot.
+//  - lean: no wheel bodies. Each wheel is a ground contact under the wheel
+//    whose surface moves at the commanded wheel speed along the robot's
+//    heading (ODE contact motion, the velocity servo), with its traction
+//    capped by the motor torque over the wheel radius and its lateral grip
+//    by wheel friction; 7 rows per robot, several times faster, same
+//    closed-form behaviour (tests/test_physics.cpp checks both). Encoders
+//    then read the servo's wheel speed, which spins on when the wheel slips.
+// Gravity, friction and contact softness do the rest: wheels slip, robots
+// push each other and stop at walls. Ground contacts are computed in closed
+// form (a sphere on the plane z = 0) rather than by ODE's collider; only
+// chassis boxes go through ODE's broad phase, robots in one hash space, walls
+// in another. ODE's headers stay in the .cpp (PIMPL).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "formsim/core/params.h"
+#include "formsim/physics/backend.h"
+#include "formsim/physics/burger.h"
+
+namespace formsim::physics {
+
+struct OdeParams {
+  /// Fixed physics step [s]; set by the caller (the scenario's
+  /// physics_dt_s), not part of visit().
+  double step_s = 0.001;
+  std::string stepper = "exact";  ///< exact (dWorldStep) | quickstep
+  std::int64_t iterations = 20;   ///< QuickStep solver iterations
+  double erp = 0.2;               ///< joint error reduction [-]
+  double cfm = 1e-6;              ///< joint constraint force mixing
+  double contact_erp = 0.2;       ///< contact softness: error reduction
+  double contact_cfm = 1e-5;      ///< contact softness: force mixing
+  double collision_debounce_s = 0.2;  ///< a contact ends after this gap [s]
+  void visit(params::Visitor& v);
+};
+
+class OdeBackend final : public Backend {
+ public:
+  OdeBackend(const BurgerParams& burger, const OdeParams& ode);
+  ~OdeBackend() override;
+  OdeBackend(const OdeBackend&) = delete;
+  OdeBackend& operator=(const OdeBackend&) = delete;
+
+  const char* name() const override { return "ode"; }
+  std::size_t addRobot(const Pose2& X_W0) override;
+  std::size_t robotCount() const override;
+  void addStaticBox(double x_min_m, double y_min_m, double x_max_m,
+                    double y_max_m, double height_m) override;
+  void setCommand(std::size_t i, const Twist2& u) override;
+  void advance(double dt_s) override;
+  Pose2 pose(std::size_t i) const override;
+  Twist2 twist(std::size_t i) const override;
+  WheelAngles wheelAngles(std::size_t i) const override;
+  bool modelsContacts() const override { return true; }
+  std::size_t collisions() const override;
+  bool inContact(std::size_t i) const override;
+
+  /// Sim time integrated so far [s].
+  double time() const;
+  /// Height of robot i's frame B above the ground [m] (for tests: ~0).
+  double height(std::size_t i) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace formsim::physics

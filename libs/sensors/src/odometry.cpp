@@ -1,0 +1,112 @@
+#include "formsim/sensors/odometry.h"
+
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/poses/CPose2D.h>
+#include <mrpt/random/RandomGenerators.h>
+
+#include <cmath>
+
+#include "formsim/core/unicycle.h"
+
+namespace formsim::sensors {
+
+void OdometryParams::visit(params::Visitor& v) {
+  const auto nn = params::Range::nonNegative();
+  v.choice("noise_model", noise_model, {"none", "gaussian", "thrun"},
+           "MRPT motion model perturbing each odometry increment");
+  v.real("wheel_radius_m", wheel_radius_m, "m",
+         "wheel radius the odometry assumes", params::Range::positive());
+  v.real("wheel_separation_m", wheel_separation_m, "m",
+         "wheel separation the odometry assumes", params::Range::positive());
+  v.real("ticks_per_rev", ticks_per_rev, "ticks/rev", "encoder resolution",
+         params::Range::atLeast(1.0));
+  v.real("gaussian_a1", gaussian_a1, "m/m",
+         "gaussian: xy std per metre travelled (MRPT a1)", nn);
+  v.real("gaussian_a2", gaussian_a2, "m/rad",
+         "gaussian: xy std per radian turned (MRPT a2)", nn);
+  v.real("gaussian_a3", gaussian_a3, "rad/m",
+         "gaussian: heading std per metre travelled (MRPT a3)", nn);
+  v.real("gaussian_a4", gaussian_a4, "rad/rad",
+         "gaussian: heading std per radian turned (MRPT a4)", nn);
+  v.real("gaussian_min_std_xy_m", gaussian_min_std_xy_m, "m",
+         "gaussian: xy std added to every increment (MRPT minStdXY)", nn);
+  v.real("gaussian_min_std_phi_rad", gaussian_min_std_phi_rad, "rad",
+         "gaussian: heading std added to every increment (MRPT minStdPHI)",
+         nn);
+  v.real("thrun_alpha1_rot_rot", thrun_alpha1_rot_rot, "-",
+         "thrun: rotation noise from rotation", nn);
+  v.real("thrun_alpha2_rot_trans", thrun_alpha2_rot_trans, "rad/m",
+         "thrun: rotation noise from translation", nn);
+  v.real("thrun_alpha3_trans_trans", thrun_alpha3_trans_trans, "-",
+         "thrun: translation noise from translation", nn);
+  v.real("thrun_alpha4_trans_rot", thrun_alpha4_trans_rot, "m/rad",
+         "thrun: translation noise from rotation", nn);
+  v.real("thrun_additional_std_xy_m", thrun_additional_std_xy_m, "m",
+         "thrun: xy std added to every increment", nn);
+  v.real("thrun_additional_std_phi_rad", thrun_additional_std_phi_rad, "rad",
+         "thrun: heading std added to every increment", nn);
+}
+
+Pose2 sampleMotionModel(const OdometryParams& p, const Pose2& inc, Rng& rng) {
+  if (p.noise_model == "none") return inc;
+  using mrpt::obs::CActionRobotMovement2D;
+  CActionRobotMovement2D::TMotionModelOptions o;
+  if (p.noise_model == "gaussian") {
+    o.modelSelection = CActionRobotMovement2D::mmGaussian;
+    o.gaussianModel = {p.gaussian_a1,           p.gaussian_a2,
+                       p.gaussian_a3,           p.gaussian_a4,
+                       p.gaussian_min_std_xy_m, p.gaussian_min_std_phi_rad};
+  } else {
+    o.modelSelection = CActionRobotMovement2D::mmThrun;
+    o.thrunModel.nParticlesCount = 1;  // one draw is all we need
+    o.thrunModel.alfa1_rot_rot = static_cast<float>(p.thrun_alpha1_rot_rot);
+    o.thrunModel.alfa2_rot_trans =
+        static_cast<float>(p.thrun_alpha2_rot_trans);
+    o.thrunModel.alfa3_trans_trans =
+        static_cast<float>(p.thrun_alpha3_trans_trans);
+    o.thrunModel.alfa4_trans_rot =
+        static_cast<float>(p.thrun_alpha4_trans_rot);
+    o.thrunModel.additional_std_XY =
+        static_cast<float>(p.thrun_additional_std_xy_m);
+    o.thrunModel.additional_std_phi =
+        static_cast<float>(p.thrun_additional_std_phi_rad);
+  }
+  // MRPT draws from its global generator: replace it with one seeded from
+  // our own stream. A fresh object, not randomize(): randomize() reseeds the
+  // engine but keeps the std::normal_distribution's cached spare sample, so
+  // a draw would depend on the previous robot's.
+  mrpt::random::getRandomGenerator() = mrpt::random::CRandomGenerator(
+      static_cast<std::uint32_t>(rng.nextU64() >> 32));
+  CActionRobotMovement2D act;
+  act.computeFromOdometry(mrpt::poses::CPose2D(inc.x, inc.y, inc.theta), o);
+  mrpt::poses::CPose2D s;
+  act.drawSingleSample(s);
+  return {s.x(), s.y(), s.phi()};
+}
+
+WheelOdometry::WheelOdometry(const OdometryParams& p, const Pose2& start,
+                             Rng rng)
+    : p_(p), pose_(start), rng_(rng) {}
+
+void WheelOdometry::update(const physics::WheelAngles& wheels, double dt_s) {
+  const double ticks_per_rad = p_.ticks_per_rev / kTwoPi;
+  const auto tl =
+      static_cast<std::int64_t>(std::floor(wheels.left_rad * ticks_per_rad));
+  const auto tr =
+      static_cast<std::int64_t>(std::floor(wheels.right_rad * ticks_per_rad));
+  const double k = p_.wheel_radius_m / ticks_per_rad;  // metres per tick
+  const double sl = static_cast<double>(tl - ticks_l_) * k;
+  const double sr = static_cast<double>(tr - ticks_r_) * k;
+  ticks_l_ = tl;
+  ticks_r_ = tr;
+  const double ds = 0.5 * (sl + sr);
+  const double dth = (sr - sl) / p_.wheel_separation_m;
+  // The increment of a unicycle moving along an arc (exact for constant
+  // wheel speeds over the tick).
+  inc_ = integrateUnicycle({0.0, 0.0, 0.0}, {ds, dth}, 1.0);
+  noisy_inc_ = sampleMotionModel(p_, inc_, rng_);
+  pose_ = compose(pose_, noisy_inc_);
+  if (dt_s > 0.0) twist_ = {ds / dt_s, dth / dt_s};
+}
+
+}  // namespace formsim::sensors

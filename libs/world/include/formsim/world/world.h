@@ -1,0 +1,172 @@
+// formsim world: static occupancy worlds the robots drive in.
+//
+// A world is an .ini file with one [world] section (strict, MRPT style: an
+// unknown key or section is an error) naming an occupancy source:
+//
+//   type = empty     a free rectangle (width_m x height_m around
+//                    center_x_m/center_y_m), walled when border_walls
+//   type = image     a PNG/PGM/BMP/... picture, dark = occupied, one pixel
+//                    per resolution_m, bottom-left corner at origin_x_m/_y_m
+//   type = gridmap   an MRPT COccupancyGridMap2D serialised to .gridmap or
+//                    .gridmap.gz (as written by MRPT's apps)
+//   type = ros_yaml  a ROS map_server map (.yaml + image)
+//
+// `file` is relative to the world .ini's directory (or absolute). Whatever
+// the source, the world is reduced once, at load, to a binary occupancy grid
+// (occupied where P(occupied) > occupied_threshold) from which everything
+// else is derived and precomputed: merged wall boxes for the physics engine,
+// an exact Euclidean distance transform for clearance(), and a binarised
+// MRPT grid for laser ray casting. A loaded world is immutable; copies share
+// the same data.
+//
+// Frame: all coordinates are in the world frame W, in metres. Cell (i, j)
+// (i = column from the left, j = row from the bottom) covers
+// [x0 + i r, x0 + (i+1) r) x [y0 + j r, y0 + (j+1) r), where (x0, y0) is the
+// bottom-left of bounds() and r = resolution(). MRPT stores the grid limits
+// as float, so x0, y0, r are those float values (within ~1e-7 relative of
+// what the .ini says).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formsim/core/params.h"
+
+namespace mrpt::maps {
+class COccupancyGridMap2D;
+}
+
+namespace formsim::world {
+
+/// An axis-aligned rectangle in W [m]: [x_min, x_max] x [y_min, y_max].
+struct Box {
+  double x_min = 0.0, y_min = 0.0, x_max = 0.0, y_max = 0.0;
+};
+
+/// The [world] section of a world .ini. Which keys a type accepts is
+/// checked by OccupancyWorld::load(): a key another type needs is an error.
+struct WorldParams {
+  /// empty | image | gridmap | ros_yaml.
+  std::string type = "empty";
+  /// image / .gridmap / .gridmap.gz / ROS .yaml; relative to the .ini's dir.
+  std::string file;
+  /// image: metres per pixel; empty: cell size of the generated grid.
+  double resolution_m = 0.05;
+  /// image: W coordinates of the image's bottom-left corner. Must be whole
+  /// multiples of resolution_m (MRPT grids put cell edges on multiples of the
+  /// resolution).
+  double origin_x_m = 0.0, origin_y_m = 0.0;
+  /// empty: extent of the free rectangle (multiples of resolution_m).
+  double width_m = 20.0, height_m = 20.0;
+  /// empty: centre of the free rectangle.
+  double center_x_m = 0.0, center_y_m = 0.0;
+  /// image, gridmap, ros_yaml: a cell is a wall if P(occupied) > this.
+  /// MRPT's COccupancyGridMap2D::getCell() returns P(free), so the test is
+  /// 1 - getCell() > occupied_threshold. With the default 0.5, unknown cells
+  /// (P = 0.5, e.g. ROS grey) are free; use e.g. 0.4 to make them walls.
+  double occupied_threshold = 0.5;
+  /// Height of the walls extruded from the occupied cells (3-D geometry).
+  double wall_height_m = 0.5;
+  /// Outside the map is a wall: occupied() is true there, clearance()
+  /// counts the map edge, wallBoxes() gains four boxes just outside the map
+  /// and grid() gains a one-cell occupied frame (so MRPT ray casting, which
+  /// reports "no hit" when a ray leaves the grid, sees the border).
+  bool border_walls = true;
+
+  void visit(params::Visitor& v);
+
+  /// The accepted values of `type`.
+  static const std::vector<std::string>& types();
+  /// Whether `key` (a visit() key) means anything for `type`.
+  static bool keyAppliesTo(const std::string& key, const std::string& type);
+};
+
+class OccupancyWorld {
+ public:
+  /// Thickness of each of the four border boxes [m].
+  static constexpr double kBorderThickness_m = 1.0;
+
+  /// Loads a world .ini. Throws InputError naming the file, [world], the
+  /// key, the value seen and what was expected, for any bad input:
+  /// unreadable or malformed .ini, unknown key, a key the type does not use,
+  /// missing/unreadable/undecodable data file, truncated or corrupt
+  /// .gridmap(.gz), ROS yaml missing a field, values out of range.
+  static OccupancyWorld load(const std::string& world_ini_path);
+
+  /// Builds a world from already-parsed parameters. Relative `p.file` is
+  /// resolved against `base_dir`; `source_for_errors` is the `where` of any
+  /// InputError (normally the .ini path). Validates `p` like load() except
+  /// for the key-applies-to-type check, which needs the document.
+  static OccupancyWorld fromParams(const WorldParams& p,
+                                   const std::string& base_dir,
+                                   const std::string& source_for_errors);
+
+  /// Builds a world from a grid in memory (tests, tools). A cell is
+  /// occupied if 1 - grid.getCell(i, j) > occupied_threshold. Throws
+  /// InputError (where = "grid") for an empty grid or bad arguments.
+  static OccupancyWorld fromGrid(const mrpt::maps::COccupancyGridMap2D& grid,
+                                 double occupied_threshold = 0.5,
+                                 bool border_walls = true,
+                                 double wall_height_m = 0.5);
+
+  /// The binarised grid for MRPT ray casting (laserScanSimulator): occupied
+  /// cells hold P(free) ~ 0, free cells P(free) ~ 1, so any free threshold
+  /// in (0, 1) sees exactly occupied(). With border_walls it is bounds()
+  /// padded by one occupied cell on every side. Include
+  /// <mrpt/maps/COccupancyGridMap2D.h> to use it.
+  const mrpt::maps::COccupancyGridMap2D& grid() const;
+
+  /// Whether the point lies in an occupied cell. Outside bounds() (x_max and
+  /// y_max themselves are outside): border_walls.
+  bool occupied(double x_m, double y_m) const;
+
+  /// Walls as disjoint axis-aligned boxes, each to be extruded from z = 0 to
+  /// wallHeight(). The first cellBoxCount() boxes cover exactly the occupied
+  /// cells (their union is the occupied set; greedy maximal rectangles, so a
+  /// map has far fewer boxes than cells); the rest, with border_walls, are
+  /// four boxes of kBorderThickness_m just outside bounds().
+  const std::vector<Box>& wallBoxes() const;
+  std::size_t cellBoxCount() const;
+
+  /// Euclidean distance [m] from (x, y) to the nearest occupied cell (its
+  /// square, not its centre) or, with border_walls, to the map edge; 0 inside
+  /// an occupied cell or outside the map with border_walls; +inf if there is
+  /// nothing to hit. O(1): an exact distance transform of the cell-corner
+  /// lattice (Felzenszwalb-Huttenlocher, with nearest-site feature) is built
+  /// at load; a query takes the nearest sites of the 16 lattice corners of
+  /// the 3x3 cells around the query's cell and returns the exact distance to
+  /// the occupied cells at those sites.
+  /// Accuracy: exact at cell corners; never below the true distance; never
+  /// above it by more than sqrt(2) * resolution() (proved for the 4 corners
+  /// of the query's own cell, which are among the 16). In practice exact:
+  /// ~10^7 random queries on random maps of 0.04-70 % occupancy matched brute
+  /// force to rounding; tests/test_world.cpp checks 1e-9 m. Outside the map
+  /// without border_walls it is the upper bound |p - q| + clearance(q), q the
+  /// nearest point of the map.
+  double clearance(double x_m, double y_m) const;
+
+  /// The map's extent (without the border boxes or the padding frame).
+  Box bounds() const;
+  /// Cell size [m].
+  double resolution() const;
+  /// Map size in cells (columns, rows), without the padding frame.
+  std::size_t cellsX() const;
+  std::size_t cellsY() const;
+  /// Occupancy of map cell (i, j); out-of-range indices answer
+  /// borderWalls().
+  bool occupiedCell(long i, long j) const;
+  std::size_t occupiedCellCount() const;
+  bool borderWalls() const;
+  double wallHeight() const;
+
+  /// Opaque, immutable world data (defined in the library).
+  struct Data;
+
+ private:
+  explicit OccupancyWorld(std::shared_ptr<const Data> d);
+  std::shared_ptr<const Data> d_;
+};
+
+}  // namespace formsim::world

@@ -1,0 +1,462 @@
+#include "loaders.h"
+
+#include <mrpt/containers/yaml.h>
+#include <mrpt/img/CImage.h>
+#include <mrpt/io/CMemoryStream.h>
+#include <mrpt/math/TPoint2D.h>
+#include <mrpt/serialization/CArchive.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "formsim/config/ini.h"
+#include "formsim/core/error.h"
+
+namespace formsim::world::detail {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Largest map accepted, in cells: the world keeps ~10 bytes per cell.
+constexpr double kMaxCells = 1e8;
+// Largest decompressed .gridmap accepted.
+constexpr std::size_t kMaxGridmapBytes = std::size_t{2} << 30;
+
+[[noreturn]] void failFile(const ErrorContext& ctx,
+                           const std::string& expected) {
+  throw InputError(ctx.where, "world", "file", ctx.file_value, expected);
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+bool parseReal(const std::string& text, double& out) {
+  const std::string s = trim(text);
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v))
+    return false;
+  out = v;
+  return true;
+}
+
+// A suggestion for the user: 10 significant digits hide the binary noise
+// of floor(k) * res (3.3 rather than 3.3000000000000003).
+std::string shortReal(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+mrpt::img::CImage decodeImage(const std::string& path,
+                              const ErrorContext& ctx,
+                              const std::string& what) {
+  mrpt::img::CImage img;
+  bool ok = false;
+  std::string why;
+  try {
+    // isColor = 0: OpenCV IMREAD_GRAYSCALE, 8 bits whatever the file has.
+    ok = img.loadFromFile(path, 0);
+  } catch (const std::exception& e) {
+    why = " (" + briefWhat(e) + ")";
+  }
+  if (!ok || img.getWidth() == 0 || img.getHeight() == 0)
+    failFile(ctx, what + " MRPT/OpenCV can decode (PNG, PGM, BMP, JPEG...): '" +
+                      path + "' is not one" + why);
+  if (static_cast<double>(img.getWidth()) * img.getHeight() > kMaxCells)
+    failFile(ctx, what + " of at most 1e8 pixels: '" + path + "' is " +
+                      std::to_string(img.getWidth()) + " x " +
+                      std::to_string(img.getHeight()));
+  return img;
+}
+
+// --------------------------------------------------------------- gridmap --
+
+std::vector<std::uint8_t> readMaybeGzipped(const std::string& path,
+                                           const ErrorContext& ctx) {
+  // zlib directly: MRPT's CFileGZInputStream::Read() returns gzread()'s -1
+  // error as a huge size_t, so a corrupt file would not be detected there.
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f)
+    failFile(ctx, "a readable .gridmap(.gz) file: cannot open '" + path +
+                      "' (" + std::strerror(errno) + ")");
+  std::vector<std::uint8_t> buf;
+  constexpr unsigned kChunk = 1u << 20;
+  for (;;) {
+    if (buf.size() > kMaxGridmapBytes) {
+      gzclose(f);
+      failFile(ctx, "a .gridmap of at most 2 GiB uncompressed: '" + path +
+                        "' is larger");
+    }
+    const std::size_t old = buf.size();
+    buf.resize(old + kChunk);
+    const int n = gzread(f, buf.data() + old, kChunk);
+    if (n < 0) {
+      int errnum = 0;
+      const std::string msg = gzerror(f, &errnum);
+      gzclose(f);
+      failFile(ctx, "a valid .gridmap(.gz) file: reading '" + path +
+                        "' failed (zlib: " + msg + ")");
+    }
+    buf.resize(old + static_cast<std::size_t>(n));
+    if (n == 0) break;
+  }
+  int errnum = Z_OK;
+  const std::string msg = gzerror(f, &errnum);
+  const int rc = gzclose(f);
+  // Z_BUF_ERROR: the input ended in the middle of a gzip stream.
+  if (errnum != Z_OK || rc != Z_OK)
+    failFile(ctx, "a complete .gridmap(.gz) file: '" + path +
+                      "' is truncated or corrupt (zlib: " +
+                      (msg.empty() ? "unexpected end of file" : msg) + ")");
+  return buf;
+}
+
+template <class T>
+bool readLE(const std::vector<std::uint8_t>& b, std::size_t& pos, T& out) {
+  if (pos + sizeof(T) > b.size()) return false;
+  std::memcpy(&out, b.data() + pos, sizeof(T));  // MRPT streams are LE
+  pos += sizeof(T);
+  return true;
+}
+
+// Checks the stream header and the grid header against the data length
+// before MRPT allocates anything: a corrupt size field would otherwise make
+// MRPT allocate (and fill) gigabytes before failing.
+void checkGridmapHeader(const std::vector<std::uint8_t>& b,
+                        const std::string& path, const ErrorContext& ctx) {
+  const std::string what =
+      "an MRPT-serialised COccupancyGridMap2D (.gridmap, optionally "
+      "gzip-compressed): '" +
+      path + "' ";
+  if (b.empty()) failFile(ctx, what + "is empty");
+  if (!(b[0] & 0x80))
+    failFile(ctx, what + "does not start with an MRPT object header");
+  const std::size_t len = b[0] & 0x7F;
+  if (len == 0 || len > 120 || 2 + len > b.size())
+    failFile(ctx, what + "has a corrupt object header");
+  const std::string name(reinterpret_cast<const char*>(b.data()) + 1, len);
+  for (unsigned char c : name)
+    if (!std::isalnum(c) && c != '_' && c != ':')
+      failFile(ctx, what + "has a corrupt object header");
+  // MRPT >= 2 writes the qualified name, older files the bare one.
+  if (name != "mrpt::maps::COccupancyGridMap2D" &&
+      name != "COccupancyGridMap2D")
+    failFile(ctx, what + "holds a " + name + " instead");
+  const auto version = static_cast<std::int8_t>(b[1 + len]);
+  std::size_t pos = 2 + len;
+  if (version < 0 || version > 6)
+    failFile(ctx, what + "has unknown serialisation version " +
+                      std::to_string(version));
+  std::uint8_t bits = 8;
+  std::uint32_t sx = 0, sy = 0;
+  float x_min = 0, x_max = 0, y_min = 0, y_max = 0, res = 0;
+  const bool ok = (version < 2 || readLE(b, pos, bits)) &&
+                  readLE(b, pos, sx) && readLE(b, pos, sy) &&
+                  readLE(b, pos, x_min) && readLE(b, pos, x_max) &&
+                  readLE(b, pos, y_min) && readLE(b, pos, y_max) &&
+                  readLE(b, pos, res);
+  if (!ok) failFile(ctx, what + "is truncated (in the grid header)");
+  const bool sane = (bits == 8 || bits == 16) && std::isfinite(x_min) &&
+                    std::isfinite(x_max) && std::isfinite(y_min) &&
+                    std::isfinite(y_max) && std::isfinite(res) && res > 0 &&
+                    x_max > x_min && y_max > y_min &&
+                    (double(x_max) - x_min) / res < 1e9 &&
+                    (double(y_max) - y_min) / res < 1e9;
+  if (!sane) failFile(ctx, what + "has a corrupt grid header");
+  // The cell count MRPT's setSize() will derive from the limits.
+  auto cells = [res](float lo, float hi) {
+    lo = res * std::round(lo / res);
+    hi = res * std::round(hi / res);
+    return static_cast<std::uint64_t>(std::llround((hi - lo) / res));
+  };
+  const std::uint64_t nx = cells(x_min, x_max), ny = cells(y_min, y_max);
+  if (nx + 1 < sx || sx + 1 < nx || ny + 1 < sy || sy + 1 < ny)
+    failFile(ctx, what + "has a corrupt grid header (size " +
+                      std::to_string(sx) + " x " + std::to_string(sy) +
+                      " does not match its limits)");
+  if (static_cast<double>(nx) * static_cast<double>(ny) > kMaxCells)
+    failFile(ctx, what + "is too large (" + std::to_string(nx) + " x " +
+                      std::to_string(ny) + " cells; at most 1e8)");
+  const std::uint64_t need = nx * ny * (bits / 8u);
+  if (b.size() - pos < need)
+    failFile(ctx, what + "is truncated (" + std::to_string(nx) + " x " +
+                      std::to_string(ny) + " cells need " +
+                      std::to_string(need) + " bytes, " +
+                      std::to_string(b.size() - pos) + " follow)");
+  pos += need;
+  if (version < 1) return;
+  // The options that follow (versions 1-6 alike) are fixed-size except one
+  // std::vector<float> (likelihoodOptions.OWA_weights, a uint32 count then
+  // the floats): 20 bytes of insertion options, then 58 of likelihood
+  // options before it. A corrupt count would make MRPT allocate up to 16 GiB.
+  constexpr std::size_t kBeforeOwa = 20 + 58;
+  std::uint32_t owa = 0;
+  pos += kBeforeOwa;
+  if (!readLE(b, pos, owa))
+    failFile(ctx, what + "is truncated (in the grid options)");
+  if (static_cast<std::uint64_t>(owa) * 4 > b.size() - pos)
+    failFile(ctx, what + "has a corrupt grid header (an options vector of " +
+                      std::to_string(owa) + " floats in " +
+                      std::to_string(b.size() - pos) + " bytes)");
+}
+
+// ------------------------------------------------------------------ yaml --
+
+using mrpt::containers::yaml;
+
+}  // namespace
+
+std::string briefWhat(const std::exception& e) {
+  // MRPT's what() is a banner, "Message: ...", "Location: ..." and a call
+  // stack (nested exceptions repeat the block); keep the innermost message.
+  std::istringstream is(e.what());
+  std::string line, first, message;
+  while (std::getline(is, line)) {
+    line = trim(line);
+    if (line.empty() || line.rfind("==", 0) == 0) continue;
+    if (first.empty()) first = line;
+    if (line.rfind("Message:", 0) == 0) message = trim(line.substr(8));
+  }
+  std::string out = !message.empty() ? message : first;
+  if (out.empty()) out = "unknown error";
+  if (out.size() > 200) out = out.substr(0, 200) + "...";
+  return out;
+}
+
+std::string latticeProblem(double value_m, double res_m,
+                           const std::string& what) {
+  const double k = value_m / res_m;
+  // 1e-6 cells, plus room for the rounding of the division itself.
+  if (std::fabs(k - std::round(k)) <= 1e-6 + 1e-12 * std::fabs(k)) return {};
+  return what + " a whole multiple of the resolution " +
+         config::formatReal(res_m) +
+         " m (MRPT grids put cell edges on multiples of the resolution), "
+         "e.g. " +
+         shortReal(std::floor(k) * res_m) + " or " +
+         shortReal(std::ceil(k) * res_m);
+}
+
+void checkOnLattice(double value_m, double res_m, const std::string& where,
+                    const std::string& key, const std::string& what) {
+  const std::string problem = latticeProblem(value_m, res_m, what);
+  if (!problem.empty())
+    throw InputError(where, "world", key, config::formatReal(value_m),
+                     problem);
+}
+
+mrpt::maps::COccupancyGridMap2D loadImage(const std::string& path,
+                                          double resolution_m,
+                                          double origin_x_m, double origin_y_m,
+                                          const ErrorContext& ctx) {
+  const mrpt::img::CImage img = decodeImage(path, ctx, "an image");
+  const auto w = img.getWidth(), h = img.getHeight();
+  const auto r = static_cast<float>(resolution_m);
+  mrpt::maps::COccupancyGridMap2D grid;
+  // Size the grid first: loadFromBitmap() only applies resolution and origin
+  // when the grid's size differs from the image's, so a 800 x 800 image
+  // loaded into a default-constructed (800 x 800 cell) grid would silently
+  // keep the default limits.
+  grid.setSize(static_cast<float>(origin_x_m),
+               static_cast<float>(origin_x_m + w * resolution_m),
+               static_cast<float>(origin_y_m),
+               static_cast<float>(origin_y_m + h * resolution_m), r, 0.5f);
+  // MRPT's origin is the pixel (x from the left, y from the BOTTOM) that
+  // lands on W (0, 0): the bottom-left corner at (ox, oy) puts W (0, 0) at
+  // pixel (-ox / r, -oy / r).
+  const mrpt::math::TPoint2D origin_px(-origin_x_m / resolution_m,
+                                       -origin_y_m / resolution_m);
+  bool ok = false;
+  std::string why;
+  try {
+    ok = grid.loadFromBitmap(img, r, origin_px);
+  } catch (const std::exception& e) {
+    why = " (" + briefWhat(e) + ")";
+  }
+  if (!ok || grid.getSizeX() != w || grid.getSizeY() != h)
+    failFile(ctx, "an image MRPT can load as a grid: '" + path + "' failed" +
+                      why);
+  return grid;
+}
+
+mrpt::maps::COccupancyGridMap2D loadGridmap(const std::string& path,
+                                            const ErrorContext& ctx) {
+  const std::vector<std::uint8_t> bytes = readMaybeGzipped(path, ctx);
+  checkGridmapHeader(bytes, path, ctx);
+  try {
+    mrpt::io::CMemoryStream ms;
+    ms.assignMemoryNotOwn(bytes.data(), bytes.size());
+    auto arch = mrpt::serialization::archiveFrom(ms);
+    const auto obj = arch.ReadObject();
+    const auto grid =
+        std::dynamic_pointer_cast<mrpt::maps::COccupancyGridMap2D>(obj);
+    if (!grid) failFile(ctx, "a COccupancyGridMap2D in '" + path + "'");
+    if (grid->getSizeX() == 0 || grid->getSizeY() == 0 ||
+        !(grid->getResolution() > 0))
+      failFile(ctx, "a non-empty grid in '" + path + "'");
+    return *grid;
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    failFile(ctx, "a valid MRPT .gridmap(.gz) file: '" + path +
+                      "' could not be read (" + briefWhat(e) + ")");
+  }
+}
+
+mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
+                                            const ErrorContext& ctx) {
+  const std::string ros =
+      "a ROS map_server .yaml (image, resolution, origin, negate, "
+      "occupied_thresh, free_thresh[, mode]): '" +
+      path + "' ";
+  yaml doc;
+  try {
+    doc = yaml::FromFile(path);
+  } catch (const std::exception& e) {
+    failFile(ctx, ros + "does not parse (" + briefWhat(e) + ")");
+  }
+  if (!doc.isMap()) failFile(ctx, ros + "is not a YAML mapping");
+
+  auto text = [&](const char* field) -> std::string {
+    if (!doc.has(field)) failFile(ctx, ros + "has no '" + field + "' field");
+    try {
+      const auto node = doc[field];
+      if (!node.isScalar()) throw std::runtime_error("not a scalar");
+      return trim(node.as<std::string>());
+    } catch (const std::exception&) {
+      failFile(ctx, ros + "has a '" + field + "' that is not a plain value");
+    }
+  };
+  auto number = [&](const char* field, bool (*ok)(double),
+                    const char* expected) {
+    const std::string s = text(field);
+    double v = 0;
+    if (!parseReal(s, v) || !ok(v))
+      failFile(ctx, ros + "has " + field + ": '" + s + "'; expected " +
+                        expected);
+    return v;
+  };
+  auto positive = [](double v) { return v > 0; };
+  auto probability = [](double v) { return v >= 0 && v <= 1; };
+
+  const std::string image = text("image");
+  const double res = number("resolution", positive, "a number > 0 [m/pixel]");
+
+  std::vector<double> origin;
+  {
+    if (!doc.has("origin")) failFile(ctx, ros + "has no 'origin' field");
+    bool ok = false;
+    try {
+      const auto node = doc["origin"];
+      if (node.isSequence()) {
+        ok = true;
+        for (const auto& item : node.asSequence()) {
+          double v = 0;
+          if (!item.isScalar() || !parseReal(item.as<std::string>(), v)) {
+            ok = false;
+            break;
+          }
+          origin.push_back(v);
+        }
+      }
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok || origin.size() < 2 || origin.size() > 3)
+      failFile(ctx, ros + "has a bad 'origin'; expected [x, y, yaw] in m, rad");
+    if (origin.size() == 3 && origin[2] != 0.0)
+      failFile(ctx, ros + "has origin yaw " + config::formatReal(origin[2]) +
+                        "; expected 0 (MRPT grids cannot be rotated)");
+  }
+
+  const std::string negate_s = text("negate");
+  bool negate = false;
+  if (negate_s == "1" || negate_s == "true" || negate_s == "True")
+    negate = true;
+  else if (!(negate_s == "0" || negate_s == "false" || negate_s == "False"))
+    failFile(ctx, ros + "has negate: '" + negate_s + "'; expected 0 or 1");
+  const double occ_th =
+      number("occupied_thresh", probability, "a number in [0, 1]");
+  const double free_th =
+      number("free_thresh", probability, "a number in [0, 1]");
+  if (free_th > occ_th)
+    failFile(ctx, ros + "has free_thresh > occupied_thresh");
+  bool scale = false;
+  if (doc.has("mode")) {
+    const std::string mode = text("mode");
+    if (mode == "scale")
+      scale = true;
+    else if (mode != "trinary")
+      failFile(ctx, ros + "has mode: '" + mode +
+                        "'; expected trinary or scale (raw is not supported)");
+  }
+  for (int axis = 0; axis < 2; ++axis) {
+    const std::string problem = latticeProblem(
+        origin[axis], res,
+        ros + "has origin " + (axis ? "y " : "x ") +
+            config::formatReal(origin[axis]) + "; expected it to be");
+    if (!problem.empty()) failFile(ctx, problem);
+  }
+
+  fs::path img_path(image);
+  if (img_path.is_relative()) img_path = fs::path(path).parent_path() / img_path;
+  const std::string img_file = img_path.lexically_normal().string();
+  std::error_code ec;
+  if (!fs::is_regular_file(img_file, ec))
+    failFile(ctx, ros + "names image: '" + image + "', but '" + img_file +
+                      "' does not exist");
+  const mrpt::img::CImage img =
+      decodeImage(img_file, ctx, "a ROS map image (named by '" + path + "')");
+
+  const auto w = img.getWidth(), h = img.getHeight();
+  mrpt::maps::COccupancyGridMap2D grid;
+  grid.setSize(static_cast<float>(origin[0]),
+               static_cast<float>(origin[0] + w * res),
+               static_cast<float>(origin[1]),
+               static_cast<float>(origin[1] + h * res),
+               static_cast<float>(res), 0.5f);
+  if (grid.getSizeX() != w || grid.getSizeY() != h)
+    failFile(ctx, ros + "gives a grid of the wrong size");
+  // ROS map_server (image_loader.cpp): p = (255 - grey) / 255 (grey
+  // inverted first when negate); p > occupied_thresh: occupied, p <
+  // free_thresh: free, else unknown (trinary) or scaled between them.
+  for (unsigned y = 0; y < h; ++y) {
+    const auto* row = img.ptrLine<std::uint8_t>(h - 1 - y);  // image top down
+    for (unsigned x = 0; x < w; ++x) {
+      const int grey = negate ? 255 - row[x] : row[x];
+      const double p = (255.0 - grey) / 255.0;
+      double p_occ;
+      if (p > occ_th)
+        p_occ = 1.0;
+      else if (p < free_th)
+        p_occ = 0.0;
+      else if (!scale || occ_th <= free_th)
+        p_occ = 0.5;
+      else
+        p_occ = 0.99 * (p - free_th) / (occ_th - free_th);
+      grid.setCell(static_cast<int>(x), static_cast<int>(y),
+                   static_cast<float>(1.0 - p_occ));
+    }
+  }
+  return grid;
+}
+
+}  // namespace formsim::world::detail

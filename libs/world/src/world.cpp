@@ -1,0 +1,461 @@
+#include "formsim/world/world.h"
+
+#include <mrpt/img/CImage.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/math/TPoint2D.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "formsim/config/ini.h"
+#include "formsim/core/error.h"
+#include "geometry.h"
+#include "loaders.h"
+
+namespace formsim::world {
+
+namespace fs = std::filesystem;
+using mrpt::maps::COccupancyGridMap2D;
+
+// ------------------------------------------------------------ WorldParams --
+
+void WorldParams::visit(params::Visitor& v) {
+  using params::Range;
+  v.choice("type", type, types(),
+           "occupancy source: empty (walled rectangle), image (PNG/PGM... "
+           "dark = wall), gridmap (MRPT .gridmap[.gz]), ros_yaml (ROS "
+           "map_server .yaml)");
+  v.text("file", file,
+         "image, .gridmap[.gz] or ROS .yaml, relative to this .ini's "
+         "directory (image, gridmap, ros_yaml)");
+  v.real("resolution_m", resolution_m, "m",
+         "size of one pixel (image) or grid cell (empty)", Range::positive());
+  v.real("origin_x_m", origin_x_m, "m",
+         "W x of the image's bottom-left corner, a multiple of resolution_m "
+         "(image)");
+  v.real("origin_y_m", origin_y_m, "m",
+         "W y of the image's bottom-left corner, a multiple of resolution_m "
+         "(image)");
+  v.real("width_m", width_m, "m",
+         "x extent of the free rectangle, a multiple of resolution_m (empty)",
+         Range::positive());
+  v.real("height_m", height_m, "m",
+         "y extent of the free rectangle, a multiple of resolution_m (empty)",
+         Range::positive());
+  v.real("center_x_m", center_x_m, "m",
+         "W x of the rectangle's centre; center_x_m - width_m/2 a multiple "
+         "of resolution_m (empty)");
+  v.real("center_y_m", center_y_m, "m",
+         "W y of the rectangle's centre; center_y_m - height_m/2 a multiple "
+         "of resolution_m (empty)");
+  v.real("occupied_threshold", occupied_threshold, "-",
+         "a cell is a wall if its occupancy probability exceeds this; 0.5 "
+         "keeps unknown (grey) cells free (image, gridmap, ros_yaml)",
+         Range::open(0.0, 1.0));
+  v.real("wall_height_m", wall_height_m, "m",
+         "height of the walls extruded from occupied cells",
+         Range::positive());
+  v.flag("border_walls", border_walls,
+         "outside the map is a wall (four border boxes; occupied frame in "
+         "the ray-casting grid)");
+}
+
+const std::vector<std::string>& WorldParams::types() {
+  static const std::vector<std::string> t{"empty", "image", "gridmap",
+                                          "ros_yaml"};
+  return t;
+}
+
+namespace {
+
+// Which types use each key; keys absent here apply to every type.
+const std::map<std::string, std::vector<std::string>>& keyTypes() {
+  static const std::map<std::string, std::vector<std::string>> m{
+      {"file", {"image", "gridmap", "ros_yaml"}},
+      {"resolution_m", {"image", "empty"}},
+      {"origin_x_m", {"image"}},
+      {"origin_y_m", {"image"}},
+      {"width_m", {"empty"}},
+      {"height_m", {"empty"}},
+      {"center_x_m", {"empty"}},
+      {"center_y_m", {"empty"}},
+      {"occupied_threshold", {"image", "gridmap", "ros_yaml"}},
+  };
+  return m;
+}
+
+std::string joinTypes(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    s += (i ? (i + 1 == v.size() ? " or " : ", ") : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+bool WorldParams::keyAppliesTo(const std::string& key,
+                               const std::string& t) {
+  const auto it = keyTypes().find(key);
+  if (it == keyTypes().end()) return true;
+  return std::find(it->second.begin(), it->second.end(), t) !=
+         it->second.end();
+}
+
+// ------------------------------------------------------------------ Data --
+
+struct OccupancyWorld::Data {
+  COccupancyGridMap2D grid;  // binarised, padded by `pad` cells
+  double gx0 = 0, gy0 = 0;   // the grid's x_min, y_min as MRPT stores them
+  double r = 0;              // the grid's resolution
+  int pad = 0;               // 1 with border walls
+  int nx = 0, ny = 0;        // map cells, without the padding
+  std::vector<std::uint8_t> occ;       // nx * ny, row-major, bottom row first
+  std::vector<std::int32_t> feature;   // corner lattice; empty: no occupied
+  std::vector<Box> boxes;
+  std::size_t cell_boxes = 0;
+  std::size_t occupied_count = 0;
+  bool border = true;
+  double wall_height = 0.5;
+
+  double x0() const { return gx0 + pad * r; }
+  double y0() const { return gy0 + pad * r; }
+};
+
+namespace {
+
+constexpr double kMaxCells = 1e8;
+
+[[noreturn]] void fail(const std::string& where, const std::string& key,
+                       const std::string& value, const std::string& expected) {
+  throw InputError(where, "world", key, value, expected);
+}
+
+std::string num(double v) { return config::formatReal(v); }
+
+// Builds everything a world holds from a binary occupancy bitmap whose
+// bottom-left corner is at (x_min, y_min), cell size res (MRPT floats).
+std::shared_ptr<const OccupancyWorld::Data> build(
+    std::vector<std::uint8_t> occ, int nx, int ny, float x_min, float y_min,
+    float res, bool border, double wall_height) {
+  auto d = std::make_shared<OccupancyWorld::Data>();
+  const int pad = border ? 1 : 0;
+  const int gw = nx + 2 * pad, gh = ny + 2 * pad;
+
+  // The ray-casting grid, through MRPT's own image loader (which also marks
+  // the grid as non-empty): black (P(free) clamped to 0.01) = occupied.
+  mrpt::img::CImage img(static_cast<unsigned>(gw), static_cast<unsigned>(gh),
+                        mrpt::img::CH_GRAY);
+  for (int y = 0; y < gh; ++y) {
+    auto* row = img.ptrLine<std::uint8_t>(static_cast<unsigned>(gh - 1 - y));
+    for (int x = 0; x < gw; ++x) {
+      const int i = x - pad, j = y - pad;
+      const bool wall = i < 0 || j < 0 || i >= nx || j >= ny ||
+                        occ[static_cast<std::size_t>(i) +
+                            static_cast<std::size_t>(j) * nx] != 0;
+      row[x] = wall ? 0 : 255;
+    }
+  }
+  const float gx_min = x_min - pad * res, gy_min = y_min - pad * res;
+  d->grid.setSize(gx_min, gx_min + gw * res, gy_min, gy_min + gh * res, res,
+                  0.5f);
+  FORMSIM_CHECK(d->grid.getSizeX() == static_cast<unsigned>(gw) &&
+                    d->grid.getSizeY() == static_cast<unsigned>(gh),
+                "grid size after setSize");
+  const bool loaded = d->grid.loadFromBitmap(
+      img, res,
+      mrpt::math::TPoint2D(-double(gx_min) / res, -double(gy_min) / res));
+  FORMSIM_CHECK(loaded, "loadFromBitmap of the binarised grid");
+
+  d->gx0 = d->grid.getXMin();
+  d->gy0 = d->grid.getYMin();
+  d->r = d->grid.getResolution();
+  d->pad = pad;
+  d->nx = nx;
+  d->ny = ny;
+  d->border = border;
+  d->wall_height = wall_height;
+  d->occupied_count = static_cast<std::size_t>(
+      std::count_if(occ.begin(), occ.end(), [](std::uint8_t c) { return c; }));
+
+  // Boxes: cell rectangles, then the border. Edges come from one formula per
+  // lattice index, so neighbouring boxes share edges exactly.
+  auto ex = [&](int i) { return d->gx0 + (i + pad) * d->r; };
+  auto ey = [&](int j) { return d->gy0 + (j + pad) * d->r; };
+  for (const auto& c : detail::mergeOccupied(occ, nx, ny))
+    d->boxes.push_back({ex(c.i0), ey(c.j0), ex(c.i0 + c.w), ey(c.j0 + c.h)});
+  d->cell_boxes = d->boxes.size();
+  if (border) {
+    const double t = OccupancyWorld::kBorderThickness_m;
+    const double x0 = ex(0), x1 = ex(nx), y0 = ey(0), y1 = ey(ny);
+    d->boxes.push_back({x0 - t, y0 - t, x1 + t, y0});  // bottom
+    d->boxes.push_back({x0 - t, y1, x1 + t, y1 + t});  // top
+    d->boxes.push_back({x0 - t, y0, x0, y1});          // left
+    d->boxes.push_back({x1, y0, x1 + t, y1});          // right
+  }
+
+  if (d->occupied_count > 0)
+    d->feature = detail::cornerFeatureTransform(occ, nx, ny);
+  d->occ = std::move(occ);
+  return d;
+}
+
+std::vector<std::uint8_t> threshold(const COccupancyGridMap2D& g,
+                                    double occupied_threshold) {
+  const unsigned w = g.getSizeX(), h = g.getSizeY();
+  std::vector<std::uint8_t> occ(static_cast<std::size_t>(w) * h);
+  for (unsigned j = 0; j < h; ++j)
+    for (unsigned i = 0; i < w; ++i)
+      // getCell() is P(free).
+      occ[i + static_cast<std::size_t>(j) * w] =
+          (1.0 - g.getCell(static_cast<int>(i), static_cast<int>(j))) >
+          occupied_threshold;
+  return occ;
+}
+
+std::shared_ptr<const OccupancyWorld::Data> fromMrptGrid(
+    const COccupancyGridMap2D& g, double occupied_threshold, bool border,
+    double wall_height) {
+  return build(threshold(g, occupied_threshold), static_cast<int>(g.getSizeX()),
+               static_cast<int>(g.getSizeY()), g.getXMin(), g.getYMin(),
+               g.getResolution(), border, wall_height);
+}
+
+// An existing regular file that we can open, resolved against base_dir.
+std::string resolveDataFile(const WorldParams& p, const std::string& base_dir,
+                            const std::string& where) {
+  if (p.file.empty())
+    fail(where, "file", "",
+         "a data file for type = " + p.type + " (relative to " +
+             (base_dir.empty() ? std::string(".") : base_dir) + ")");
+  fs::path f(p.file);
+  if (f.is_relative()) f = fs::path(base_dir.empty() ? "." : base_dir) / f;
+  const std::string path = f.lexically_normal().string();
+  std::error_code ec;
+  if (!fs::exists(f, ec))
+    fail(where, "file", p.file,
+         "an existing file (looked for '" + path + "': not found)");
+  if (!fs::is_regular_file(f, ec))
+    fail(where, "file", p.file,
+         "a regular file ('" + path + "' is not one)");
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe)
+    fail(where, "file", p.file, "a readable file ('" + path + "': cannot open)");
+  return path;
+}
+
+void checkRange(const std::string& where, const char* key, double v, bool ok,
+                const std::string& expected) {
+  if (!ok || !std::isfinite(v)) fail(where, key, num(v), expected);
+}
+
+}  // namespace
+
+// -------------------------------------------------------------- loading --
+
+OccupancyWorld::OccupancyWorld(std::shared_ptr<const Data> d)
+    : d_(std::move(d)) {}
+
+OccupancyWorld OccupancyWorld::load(const std::string& world_ini_path) {
+  config::IniDocument doc = config::IniDocument::fromFile(world_ini_path);
+  if (!doc.hasSection("world"))
+    throw InputError(world_ini_path, "world", "", "",
+                     "a [world] section (a world file has exactly one)");
+
+  // Which keys the file sets (take() only marks them consumed, which the
+  // loader below does anyway), to reject keys the chosen type ignores.
+  struct Presence final : params::Visitor {
+    config::IniDocument& doc;
+    std::map<std::string, std::string> seen;
+    explicit Presence(config::IniDocument& d) : doc(d) {}
+    void note(const char* key) {
+      if (auto s = doc.take("world", key)) seen[key] = *s;
+    }
+    void real(const char* k, double&, const char*, const char*,
+              params::Range) override {
+      note(k);
+    }
+    void integer(const char* k, std::int64_t&, const char*, const char*,
+                 params::Range) override {
+      note(k);
+    }
+    void flag(const char* k, bool&, const char*) override { note(k); }
+    void text(const char* k, std::string&, const char*) override { note(k); }
+    void choice(const char* k, std::string&, const std::vector<std::string>&,
+                const char*) override {
+      note(k);
+    }
+    void realList(const char* k, std::vector<double>&, const char*,
+                  const char*) override {
+      note(k);
+    }
+    void textList(const char* k, std::vector<std::string>&,
+                  const char*) override {
+      note(k);
+    }
+  };
+
+  WorldParams p;
+  Presence presence(doc);
+  p.visit(presence);
+  config::load(doc, "world", p);
+  doc.checkAllConsumed({"world"});
+
+  if (!presence.seen.count("type"))
+    throw InputError(world_ini_path, "world", "type", "",
+                     "a 'type' key: one of " + joinTypes(WorldParams::types()));
+  for (const auto& [key, value] : presence.seen) {
+    if (WorldParams::keyAppliesTo(key, p.type)) continue;
+    throw InputError(doc.originOf("world", key), "world", key, value,
+                     "no '" + key + "' with type = " + p.type +
+                         " (it is used only with type = " +
+                         joinTypes(keyTypes().at(key)) + ")");
+  }
+  const std::string base = fs::path(world_ini_path).parent_path().string();
+  return fromParams(p, base, world_ini_path);
+}
+
+OccupancyWorld OccupancyWorld::fromParams(const WorldParams& p,
+                                          const std::string& base_dir,
+                                          const std::string& where) {
+  const auto& types = WorldParams::types();
+  if (std::find(types.begin(), types.end(), p.type) == types.end())
+    fail(where, "type", p.type, "one of " + joinTypes(types));
+  checkRange(where, "occupied_threshold", p.occupied_threshold,
+             p.occupied_threshold > 0 && p.occupied_threshold < 1,
+             "a number in (0, 1) [-]");
+  checkRange(where, "wall_height_m", p.wall_height_m, p.wall_height_m > 0,
+             "a number > 0 [m]");
+  const detail::ErrorContext ctx{where, p.file};
+
+  if (p.type == "empty") {
+    checkRange(where, "resolution_m", p.resolution_m, p.resolution_m > 0,
+               "a number > 0 [m]");
+    checkRange(where, "width_m", p.width_m, p.width_m > 0, "a number > 0 [m]");
+    checkRange(where, "height_m", p.height_m, p.height_m > 0,
+               "a number > 0 [m]");
+    const double r = p.resolution_m;
+    detail::checkOnLattice(p.width_m, r, where, "width_m", "width_m to be");
+    detail::checkOnLattice(p.height_m, r, where, "height_m", "height_m to be");
+    const double x0 = p.center_x_m - p.width_m / 2;
+    const double y0 = p.center_y_m - p.height_m / 2;
+    detail::checkOnLattice(x0, r, where, "center_x_m",
+                           "center_x_m - width_m / 2 (" + num(x0) + ") to be");
+    detail::checkOnLattice(y0, r, where, "center_y_m",
+                           "center_y_m - height_m / 2 (" + num(y0) + ") to be");
+    const double nx = std::round(p.width_m / r), ny = std::round(p.height_m / r);
+    if (nx * ny > kMaxCells)
+      fail(where, "resolution_m", num(r),
+           "a resolution giving at most 1e8 cells (width_m x height_m = " +
+               num(nx) + " x " + num(ny) + " cells)");
+    return OccupancyWorld(build(
+        std::vector<std::uint8_t>(static_cast<std::size_t>(nx * ny), 0),
+        static_cast<int>(nx), static_cast<int>(ny), static_cast<float>(x0),
+        static_cast<float>(y0), static_cast<float>(r), p.border_walls,
+        p.wall_height_m));
+  }
+
+  COccupancyGridMap2D grid;
+  if (p.type == "image") {
+    checkRange(where, "resolution_m", p.resolution_m, p.resolution_m > 0,
+               "a number > 0 [m]");
+    detail::checkOnLattice(p.origin_x_m, p.resolution_m, where, "origin_x_m",
+                           "origin_x_m to be");
+    detail::checkOnLattice(p.origin_y_m, p.resolution_m, where, "origin_y_m",
+                           "origin_y_m to be");
+    const std::string path = resolveDataFile(p, base_dir, where);
+    grid = detail::loadImage(path, p.resolution_m, p.origin_x_m, p.origin_y_m,
+                             ctx);
+  } else if (p.type == "gridmap") {
+    grid = detail::loadGridmap(resolveDataFile(p, base_dir, where), ctx);
+  } else {
+    grid = detail::loadRosYaml(resolveDataFile(p, base_dir, where), ctx);
+  }
+  return OccupancyWorld(fromMrptGrid(grid, p.occupied_threshold,
+                                     p.border_walls, p.wall_height_m));
+}
+
+OccupancyWorld OccupancyWorld::fromGrid(const COccupancyGridMap2D& grid,
+                                        double occupied_threshold,
+                                        bool border_walls,
+                                        double wall_height_m) {
+  checkRange("grid", "occupied_threshold", occupied_threshold,
+             occupied_threshold > 0 && occupied_threshold < 1,
+             "a number in (0, 1) [-]");
+  checkRange("grid", "wall_height_m", wall_height_m, wall_height_m > 0,
+             "a number > 0 [m]");
+  if (grid.getSizeX() == 0 || grid.getSizeY() == 0 ||
+      !(grid.getResolution() > 0))
+    throw InputError("grid", "", "", "", "a non-empty grid");
+  if (static_cast<double>(grid.getSizeX()) * grid.getSizeY() > kMaxCells)
+    throw InputError("grid", "", "", "", "a grid of at most 1e8 cells");
+  return OccupancyWorld(
+      fromMrptGrid(grid, occupied_threshold, border_walls, wall_height_m));
+}
+
+// -------------------------------------------------------------- queries --
+
+const COccupancyGridMap2D& OccupancyWorld::grid() const { return d_->grid; }
+
+bool OccupancyWorld::occupiedCell(long i, long j) const {
+  if (i < 0 || j < 0 || i >= d_->nx || j >= d_->ny) return d_->border;
+  return d_->occ[static_cast<std::size_t>(i) +
+                 static_cast<std::size_t>(j) * d_->nx] != 0;
+}
+
+bool OccupancyWorld::occupied(double x_m, double y_m) const {
+  // Same arithmetic as MRPT's x2idx(double), but floor() instead of a
+  // truncating cast (which maps (-1, 0) to cell 0).
+  const double u = (x_m - d_->gx0) / d_->r - d_->pad;
+  const double v = (y_m - d_->gy0) / d_->r - d_->pad;
+  if (!(u >= 0 && v >= 0 && u < d_->nx && v < d_->ny)) return d_->border;
+  return occupiedCell(static_cast<long>(u), static_cast<long>(v));
+}
+
+double OccupancyWorld::clearance(double x_m, double y_m) const {
+  const Data& d = *d_;
+  double u = (x_m - d.gx0) / d.r - d.pad;
+  double v = (y_m - d.gy0) / d.r - d.pad;
+  const bool inside = u >= 0 && v >= 0 && u < d.nx && v < d.ny;
+  if (!inside && d.border) return 0.0;
+  double outside_m = 0.0;
+  if (!inside) {
+    if (std::isnan(u) || std::isnan(v)) return 0.0;
+    const double cu = std::clamp(u, 0.0, double(d.nx)),
+                 cv = std::clamp(v, 0.0, double(d.ny));
+    outside_m = std::hypot(u - cu, v - cv) * d.r;
+    u = std::min(cu, std::nextafter(double(d.nx), 0.0));
+    v = std::min(cv, std::nextafter(double(d.ny), 0.0));
+  }
+  double c = detail::clearanceCells(d.occ, d.feature, d.nx, d.ny, u, v) * d.r;
+  if (d.border)
+    c = std::min({c, u * d.r, (d.nx - u) * d.r, v * d.r, (d.ny - v) * d.r});
+  return c + outside_m;
+}
+
+const std::vector<Box>& OccupancyWorld::wallBoxes() const { return d_->boxes; }
+std::size_t OccupancyWorld::cellBoxCount() const { return d_->cell_boxes; }
+
+Box OccupancyWorld::bounds() const {
+  return {d_->x0(), d_->y0(), d_->x0() + d_->nx * d_->r,
+          d_->y0() + d_->ny * d_->r};
+}
+double OccupancyWorld::resolution() const { return d_->r; }
+std::size_t OccupancyWorld::cellsX() const {
+  return static_cast<std::size_t>(d_->nx);
+}
+std::size_t OccupancyWorld::cellsY() const {
+  return static_cast<std::size_t>(d_->ny);
+}
+std::size_t OccupancyWorld::occupiedCellCount() const {
+  return d_->occupied_count;
+}
+bool OccupancyWorld::borderWalls() const { return d_->border; }
+double OccupancyWorld::wallHeight() const { return d_->wall_height; }
+
+}  // namespace formsim::world
