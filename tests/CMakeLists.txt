@@ -36,3 +36,4 @@ formsim_test(test_physics SOURCES test_physics.cpp LIBS formsim::physics
 find_package(mrpt-obs REQUIRED)
 formsim_test(test_odometry SOURCES test_odometry.cpp
              LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)
+formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world LABELS unit)

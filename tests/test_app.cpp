@@ -149,7 +149,13 @@ TEST_P(RosScenario, AllFollowersConverge) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json s = summaryOf(out);
   ASSERT_EQ(s["followers"].size(), 3u);
+  // On ODE, in the empty arena: physical contacts are modelled and none
+  // happens; every follower keeps a positive clearance.
+  EXPECT_EQ(s["backend"], "ode");
+  EXPECT_EQ(s["collisions_modelled"], true);
+  EXPECT_EQ(s["collisions"], 0);
   for (const json& f : s["followers"]) {
+    EXPECT_GT(f["min_clearance_m"].get<double>(), 0.1) << f.dump();
     ASSERT_FALSE(f["settle_time_s"].is_null()) << f.dump();
     // Settled well before the end, and steady error a fraction of the
     // threshold (0.05 m).

@@ -291,7 +291,7 @@ TEST(FeedbackLinearizationLaw, ExactAtTheClampBoundary) {
     e.d = 0.25;
     e.x_e = -e.d + side * 0.02;
     e.y_e = 0.3;
-    e.alpha = 0.4;
+    e.setAlpha(0.4);
     e.a = 0.8;
     e.b = -0.3;
     const Point2 ed = errorRate(e, feedbackLinearizationLaw(e, p));
@@ -305,7 +305,7 @@ TrackingError nearSingular(double den) {
   e.d = 0.2;
   e.x_e = -e.d + den;  // d + x_e == den (exactly for den == 0)
   e.y_e = 0.5;
-  e.alpha = 0.3;
+  e.setAlpha(0.3);
   e.a = 1.0;
   e.b = 0.4;
   return e;
@@ -539,7 +539,7 @@ TEST(Factory, ControllersByName) {
   TrackingError e;
   e.x_e = 0.3;
   e.y_e = -0.4;
-  e.alpha = 0.2;
+  e.setAlpha(0.2);
   e.a = 0.5;
   e.b = 0.1;
   for (const std::string& name : controllerNames()) {

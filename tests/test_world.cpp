@@ -26,6 +26,14 @@
 #include "formsim/core/error.h"
 #include "formsim/world/world.h"
 
+// MRPT's yaml parser (libfyaml underneath) leaks its parser state when a
+// document does not parse; LeakSanitizer (the ASan build) would flag every
+// test that feeds it broken yaml. Suppress leaks allocated by that library
+// only.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libfyaml.so\n";
+}
+
 namespace formsim::world {
 namespace {
 
@@ -137,8 +145,7 @@ COccupancyGridMap2D makeGrid(float x0, float y0, int nx, int ny, float res,
   EXPECT_EQ(g.getSizeX(), static_cast<unsigned>(nx));
   EXPECT_EQ(g.getSizeY(), static_cast<unsigned>(ny));
   for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i)
-      g.setCell(i, j, occ[i + j * nx] ? 0.0f : 1.0f);
+    for (int i = 0; i < nx; ++i) g.setCell(i, j, occ[i + j * nx] ? 0.0f : 1.0f);
   return g;
 }
 
@@ -218,8 +225,7 @@ double bruteClearance(const OccupancyWorld& w, double x, double y) {
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < w.cellsY(); ++j)
     for (std::size_t i = 0; i < w.cellsX(); ++i) {
-      if (!w.occupiedCell(static_cast<long>(i), static_cast<long>(j)))
-        continue;
+      if (!w.occupiedCell(static_cast<long>(i), static_cast<long>(j))) continue;
       const double cx0 = b.x_min + i * r, cy0 = b.y_min + j * r;
       const double dx = std::max({cx0 - x, 0.0, x - (cx0 + r)});
       const double dy = std::max({cy0 - y, 0.0, y - (cy0 + r)});
@@ -338,8 +344,8 @@ TEST(WorldImage, OnePixelLandsWhereOriginAndResolutionSay) {
   TempDir dir;
   // 8 x 5 pixels, white except the pixel at column 6, row 1 from the TOP,
   // i.e. cell (6, 3) counted from the bottom.
-  std::vector<std::vector<std::uint8_t>> rows(5,
-                                              std::vector<std::uint8_t>(8, 255));
+  std::vector<std::vector<std::uint8_t>> rows(
+      5, std::vector<std::uint8_t>(8, 255));
   rows[1][6] = 0;
   writePgm(dir.file("dot.pgm"), rows);
   const auto w = loadIni(dir,
@@ -381,11 +387,13 @@ TEST(WorldImage, SizeEqualToTheDefaultGridStillGetsOriginAndResolution) {
   TempDir dir;
   mrpt::img::CImage img(800, 800, mrpt::img::CH_GRAY);
   img.filledRectangle(0, 0, 799, 799, mrpt::img::TColor(255, 255, 255));
-  img.filledRectangle(0, 799, 0, 799, mrpt::img::TColor(0, 0, 0));  // bottom-left
+  img.filledRectangle(0, 799, 0, 799,
+                      mrpt::img::TColor(0, 0, 0));  // bottom-left
   ASSERT_TRUE(img.saveToFile(dir.file("big.png")));
-  const auto w = loadIni(dir,
-                         "[world]\ntype = image\nfile = big.png\n"
-                         "resolution_m = 0.1\norigin_x_m = 3\norigin_y_m = -4\n");
+  const auto w =
+      loadIni(dir,
+              "[world]\ntype = image\nfile = big.png\n"
+              "resolution_m = 0.1\norigin_x_m = 3\norigin_y_m = -4\n");
   EXPECT_NEAR(w.bounds().x_min, 3.0, 1e-6);
   EXPECT_NEAR(w.bounds().y_min, -4.0, 1e-6);
   EXPECT_NEAR(w.bounds().x_max, 83.0, 1e-4);
@@ -405,10 +413,10 @@ TEST(WorldImage, PngGreyLevelsAgainstTheThreshold) {
   }
   ASSERT_TRUE(img.saveToFile(dir.file("grey.png")));
   auto occupiedTop = [&](const std::string& threshold) {
-    const auto w =
-        loadIni(dir, "[world]\ntype = image\nfile = grey.png\n"
-                     "resolution_m = 1\noccupied_threshold = " +
-                         threshold + "\n");
+    const auto w = loadIni(dir,
+                           "[world]\ntype = image\nfile = grey.png\n"
+                           "resolution_m = 1\noccupied_threshold = " +
+                               threshold + "\n");
     std::string s;
     for (long i = 0; i < 6; ++i) s += w.occupiedCell(i, 1) ? '#' : '.';
     for (long i = 0; i < 6; ++i) EXPECT_TRUE(w.occupiedCell(i, 0));
@@ -439,8 +447,8 @@ TEST(WorldGridmap, PlainAndGzipLoadTheSameCells) {
             readBytes(dir.file("m.gridmap.gz")));
   for (const char* file : {"m.gridmap", "m.gridmap.gz"}) {
     SCOPED_TRACE(file);
-    const auto w = loadIni(dir, std::string("[world]\ntype = gridmap\nfile = ") +
-                                    file + "\n");
+    const auto w = loadIni(
+        dir, std::string("[world]\ntype = gridmap\nfile = ") + file + "\n");
     EXPECT_NEAR(w.bounds().x_min, -1.0, 1e-6);
     EXPECT_NEAR(w.bounds().y_max, 1.0, 1e-5);
     EXPECT_EQ(w.cellsX(), 40u);
@@ -475,8 +483,7 @@ TEST(WorldGridmap, MrptShippedDatasetsLoad) {
     if (!fs::exists(f)) continue;
     SCOPED_TRACE(f);
     TempDir dir;
-    const auto w =
-        loadIni(dir, "[world]\ntype = gridmap\nfile = " + f + "\n");
+    const auto w = loadIni(dir, "[world]\ntype = gridmap\nfile = " + f + "\n");
     EXPECT_GT(w.occupiedCellCount(), 1000u);
     EXPECT_LT(w.cellBoxCount(), w.occupiedCellCount());
     if (w.cellsX() * w.cellsY() < 1000000) expectExactCover(w);
@@ -504,8 +511,8 @@ TEST(WorldRosYaml, TrinaryScaleAndNegate) {
   TempDir dir;
   // 5 x 2 pixels, top row: black, free (254), unknown (205), mid grey (100),
   // white; bottom row all free.
-  writePgm(dir.file("m.pgm"), {{0, 254, 205, 100, 255},
-                               {254, 254, 254, 254, 254}});
+  writePgm(dir.file("m.pgm"),
+           {{0, 254, 205, 100, 255}, {254, 254, 254, 254, 254}});
   auto yaml = [&](const std::string& extra) {
     writeText(dir.file("m.yaml"),
               "image: m.pgm\nresolution: 0.1\norigin: [-0.5, -0.1, 0.0]\n"
@@ -596,8 +603,8 @@ TEST(WorldClearance, MatchesBruteForceOnRandomMaps) {
       for (int k = 0; k < 4000; ++k) {
         const double x = ux(rng), y = uy(rng);
         const double c = w.clearance(x, y), ref = bruteClearance(w, x, y);
-        ASSERT_NEAR(c, ref, 1e-9) << "density " << density << " at " << x
-                                  << "," << y;
+        ASSERT_NEAR(c, ref, 1e-9)
+            << "density " << density << " at " << x << "," << y;
         worst = std::max(worst, std::fabs(c - ref));
         EXPECT_EQ(c == 0.0, w.occupied(x, y)) << x << "," << y;
       }
@@ -605,10 +612,10 @@ TEST(WorldClearance, MatchesBruteForceOnRandomMaps) {
       for (std::size_t j = 0; j <= w.cellsY(); j += 3)
         for (std::size_t i = 0; i <= w.cellsX(); i += 3)
           for (const double f : {0.0, 0.5}) {
-            const double x = std::min(b.x_min + (i + f) * w.resolution(),
-                                      b.x_max - 1e-9);
-            const double y = std::min(b.y_min + (j + f) * w.resolution(),
-                                      b.y_max - 1e-9);
+            const double x =
+                std::min(b.x_min + (i + f) * w.resolution(), b.x_max - 1e-9);
+            const double y =
+                std::min(b.y_min + (j + f) * w.resolution(), b.y_max - 1e-9);
             ASSERT_NEAR(w.clearance(x, y), bruteClearance(w, x, y), 1e-9);
           }
     }
@@ -619,8 +626,8 @@ TEST(WorldClearance, MatchesBruteForceOnRandomMaps) {
 TEST(WorldClearance, OutsideTheMapWithoutBorderIsAnUpperBound) {
   std::vector<std::uint8_t> occ(10 * 10, 0);
   occ[5 + 5 * 10] = 1;
-  const auto w = OccupancyWorld::fromGrid(makeGrid(0, 0, 10, 10, 1.0f, occ),
-                                          0.5, false);
+  const auto w =
+      OccupancyWorld::fromGrid(makeGrid(0, 0, 10, 10, 1.0f, occ), 0.5, false);
   EXPECT_NEAR(w.clearance(5.5, 12.0), 6.0, 1e-9);  // straight above: exact
   const double c = w.clearance(-3.0, -4.0);
   EXPECT_GE(c + 1e-9, bruteClearance(w, -3.0, -4.0));
@@ -665,7 +672,7 @@ TEST(WorldShipped, OfficeRoomsAreReachableThroughTheDoors) {
   // the corridor: all doors are at least 0.9 m wide.
   const std::vector<std::pair<double, double>> rooms{
       {-8.0, -4.5}, {-2.5, -4.5}, {2.5, -4.5}, {6.0, -4.5},  // south
-      {-6.4, 4.7},  {1.0, 4.5},   {7.0, 4.0}};              // north
+      {-6.4, 4.7},  {1.0, 4.5},   {7.0, 4.0}};               // north
   for (const auto& [x, y] : rooms)
     EXPECT_TRUE(reachable(w, -9.0, 0.0, x, y, 0.4)) << x << "," << y;
   EXPECT_FALSE(reachable(w, -9.0, 0.0, 2.5, -4.5, 0.7));  // doors too narrow
@@ -675,9 +682,9 @@ TEST(WorldShipped, OfficeRoomsAreReachableThroughTheDoors) {
     for (std::size_t i = 0; i < w.cellsX(); ++i) {
       const double x = b.x_min + (i + 0.5) * w.resolution(),
                    y = b.y_min + (j + 0.5) * w.resolution();
-      ASSERT_EQ(w.grid().getPos(static_cast<float>(x), static_cast<float>(y)) <
-                    0.5f,
-                w.occupied(x, y));
+      ASSERT_EQ(
+          w.grid().getPos(static_cast<float>(x), static_cast<float>(y)) < 0.5f,
+          w.occupied(x, y));
     }
 }
 
@@ -707,9 +714,9 @@ TEST(WorldShipped, RosExampleAndItsGridmapAreTheSameMap) {
       ASSERT_EQ(ros.occupiedCell(i, j), gm.occupiedCell(i, j)) << i << "," << j;
   // Room interior free, wall ring and box occupied, grey outside free.
   EXPECT_FALSE(ros.occupied(-1.0, 0.0));
-  EXPECT_TRUE(ros.occupied(-1.7, 0.0));   // west wall, x in [-1.75, -1.65]
+  EXPECT_TRUE(ros.occupied(-1.7, 0.0));    // west wall, x in [-1.75, -1.65]
   EXPECT_TRUE(ros.occupied(0.75, -0.25));  // the box
-  EXPECT_FALSE(ros.occupied(-1.9, 0.0));  // unknown margin
+  EXPECT_FALSE(ros.occupied(-1.9, 0.0));   // unknown margin
   EXPECT_EQ(ros.occupiedCellCount(), gm.occupiedCellCount());
 }
 
@@ -762,16 +769,19 @@ TEST(WorldErrors, BrokenGridmaps) {
   ASSERT_GT(gz.size(), 100u);
 
   writeText(dir.file("cut.gridmap.gz"), gz.substr(0, gz.size() / 2));
-  expectNames(loadIniError(dir, "[world]\ntype = gridmap\nfile = "
-                                "cut.gridmap.gz\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = "
+                           "cut.gridmap.gz\n"),
               ini, "file", "cut.gridmap.gz", "truncated");
   writeText(dir.file("cut.gridmap"), raw.substr(0, raw.size() / 2));
-  expectNames(loadIniError(dir, "[world]\ntype = gridmap\nfile = "
-                                "cut.gridmap\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = "
+                           "cut.gridmap\n"),
               ini, "file", "cut.gridmap", "truncated");
   writeText(dir.file("tail.gridmap"), raw.substr(0, raw.size() - 10));
-  expectNames(loadIniError(dir, "[world]\ntype = gridmap\nfile = "
-                                "tail.gridmap\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = "
+                           "tail.gridmap\n"),
               ini, "file", "tail.gridmap", "could not be read");
 
   // A header claiming a huge grid (x_max patched to 1e6) must not make MRPT
@@ -784,16 +794,18 @@ TEST(WorldErrors, BrokenGridmaps) {
   const float big = 1e6f;
   std::memcpy(&huge[x_max_at], &big, sizeof big);
   writeText(dir.file("huge.gridmap"), huge);
-  expectNames(loadIniError(dir, "[world]\ntype = gridmap\nfile = "
-                                "huge.gridmap\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = "
+                           "huge.gridmap\n"),
               ini, "file", "huge.gridmap", "corrupt grid header");
 
   std::mt19937 rng(5);
   std::string junk(3000, '\0');
   for (auto& c : junk) c = static_cast<char>(rng());
   writeText(dir.file("junk.gridmap.gz"), junk);
-  expectNames(loadIniError(dir, "[world]\ntype = gridmap\nfile = "
-                                "junk.gridmap.gz\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = "
+                           "junk.gridmap.gz\n"),
               ini, "file", "junk.gridmap.gz", "COccupancyGridMap2D");
 
   // Another serialisable MRPT class is not a grid.
@@ -801,8 +813,9 @@ TEST(WorldErrors, BrokenGridmaps) {
     mrpt::io::CFileGZOutputStream f(dir.file("image.gridmap.gz"));
     mrpt::serialization::archiveFrom(f) << mrpt::img::CImage(4, 4);
   }
-  expectNames(loadIniError(dir, "[world]\ntype = gridmap\nfile = "
-                                "image.gridmap.gz\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = "
+                           "image.gridmap.gz\n"),
               ini, "file", "image.gridmap.gz", "holds a mrpt::img::CImage");
 }
 
@@ -826,9 +839,9 @@ TEST(WorldErrors, CorruptOptionsVectorLengthIsCaughtBeforeMrptAllocates) {
   n = 0xFFFFFFF0u;  // 16 GiB of floats
   std::memcpy(&raw[at], &n, 4);
   writeText(dir.file("owa.gridmap"), raw);
-  expectNames(inputErrorOf([&] { OccupancyWorld::load(dir.file("world.ini")); }),
-              dir.file("world.ini"), "file", "owa.gridmap",
-              "corrupt grid header");
+  expectNames(
+      inputErrorOf([&] { OccupancyWorld::load(dir.file("world.ini")); }),
+      dir.file("world.ini"), "file", "owa.gridmap", "corrupt grid header");
 }
 
 TEST(WorldErrors, MutatedFilesLoadOrThrowInputErrorNeverCrash) {
@@ -871,8 +884,8 @@ TEST(WorldErrors, MutatedFilesLoadOrThrowInputErrorNeverCrash) {
           break;
         default:  // insert or delete a few bytes
           if (rng() % 2)
-            m.insert(pick(m.size()), std::string(1 + rng() % 8,
-                                                 static_cast<char>(rng())));
+            m.insert(pick(m.size()),
+                     std::string(1 + rng() % 8, static_cast<char>(rng())));
           else
             m.erase(pick(m.size()), 1 + rng() % 8);
       }
@@ -958,11 +971,12 @@ TEST(WorldErrors, BadKeysAndValues) {
               "unknown key");
   expectNames(loadIniError(dir, img + "width_m = 3\n"), ini, "width_m", "3",
               "type = image");
-  expectNames(loadIniError(dir, "[world]\ntype = gridmap\nfile = x\n"
-                                "resolution_m = 0.1\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = x\n"
+                           "resolution_m = 0.1\n"),
               ini, "resolution_m", "0.1", "type = gridmap");
-  expectNames(loadIniError(dir, img + "origin_x_m = 0.01\n"), ini,
-              "origin_x_m", "0.01", "multiple");
+  expectNames(loadIniError(dir, img + "origin_x_m = 0.01\n"), ini, "origin_x_m",
+              "0.01", "multiple");
   expectNames(loadIniError(dir, img + "occupied_threshold = 1\n"), ini,
               "occupied_threshold", "1", "(0, 1)");
   expectNames(loadIniError(dir, img + "wall_height_m = 0\n"), ini,
@@ -971,11 +985,13 @@ TEST(WorldErrors, BadKeysAndValues) {
               "border_walls", "sometimes", "boolean");
   expectNames(loadIniError(dir, "[world]\nfile = m.pgm\n"), ini, "type", "",
               "'type'");
-  expectNames(loadIniError(dir, "[world]\ntype = empty\nwidth_m = 3.33\n"
-                                "resolution_m = 0.1\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = empty\nwidth_m = 3.33\n"
+                           "resolution_m = 0.1\n"),
               ini, "width_m", "3.33", "multiple");
-  expectNames(loadIniError(dir, "[world]\ntype = empty\nwidth_m = 1e9\n"
-                                "height_m = 1e9\n"),
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = empty\nwidth_m = 1e9\n"
+                           "height_m = 1e9\n"),
               ini, "resolution_m", "0.05", "1e8 cells");
 
   const auto no_section = loadIniError(dir, "[scenario]\nname = x\n");
@@ -1004,9 +1020,9 @@ TEST(WorldErrors, FromParamsAndFromGridValidateToo) {
   const COccupancyGridMap2D g(0.0f, 1.0f, 0.0f, 1.0f, 0.1f);
   EXPECT_EQ(inputErrorOf([&] { OccupancyWorld::fromGrid(g, 0.0); }).key(),
             "occupied_threshold");
-  EXPECT_EQ(inputErrorOf([&] { OccupancyWorld::fromGrid(g, 0.5, true, -1); })
-                .key(),
-            "wall_height_m");
+  EXPECT_EQ(
+      inputErrorOf([&] { OccupancyWorld::fromGrid(g, 0.5, true, -1); }).key(),
+      "wall_height_m");
 }
 
 TEST(WorldParamsDoc, EveryKeyIsDocumentedAndTyped) {

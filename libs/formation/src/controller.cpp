@@ -39,14 +39,14 @@ void SaturationParams::visit(params::Visitor& v) {
 }
 
 Twist2 lyapunovLaw(const TrackingError& e, const LyapunovParams& p) {
-  const double ca = std::cos(e.alpha), sa = std::sin(e.alpha);
+  const double ca = e.cos_alpha, sa = e.sin_alpha;
   return {e.a * ca - e.b * sa + p.k1 * e.x_e,
           (e.a * sa + e.b * ca + p.k2 * e.y_e) / e.d};
 }
 
 Twist2 feedbackLinearizationLaw(const TrackingError& e,
                                 const FeedbackLinearizationParams& p) {
-  const double ca = std::cos(e.alpha), sa = std::sin(e.alpha);
+  const double ca = e.cos_alpha, sa = e.sin_alpha;
   double den = e.d + e.x_e;
   if (std::abs(den) < p.min_denominator_m)
     den = den < 0.0 ? -p.min_denominator_m : p.min_denominator_m;

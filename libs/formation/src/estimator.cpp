@@ -68,7 +68,10 @@ void SvsfParams::visit(params::Visitor& v) {
 SvsfEstimator::SvsfEstimator(const SvsfParams& p)
     : p_(p),
       psi_{p.psi_x_m, p.psi_y_m, p.psi_theta_rad, p.psi_v_mps, p.psi_w_radps},
-      use_sat_(p.gain != "sign") {
+      use_sat_(p.gain == "sat") {
+  if (p.gain != "sat" && p.gain != "sign")
+    throw std::invalid_argument("svsf gain must be 'sat' or 'sign', not '" +
+                                p.gain + "'");
   if (!(p.gamma > 0.0 && p.gamma < 1.0))
     throw std::invalid_argument("svsf gamma must be in (0, 1)");
   for (double w : psi_)
@@ -150,12 +153,13 @@ void EkfEstimator::predict(double dt_s) {
 }
 
 void EkfEstimator::correct(const LeaderState& z) {
-  // H = I: S = P + R, K = P S^-1.
+  // H = I: S = P + R, K = P S^-1 = (S^-1 P)^T, both symmetric: one
+  // Cholesky solve instead of an inverse.
   const Vec5 e = innovation(z, x_);
   const Eigen::Map<const Eigen::Matrix<double, 5, 1>> y(e.data());
   Impl::Mat5 S = impl_->P;
   S.diagonal() += impl_->r_diag;
-  const Impl::Mat5 K = impl_->P * S.inverse();
+  const Impl::Mat5 K = S.llt().solve(impl_->P).transpose();
   const Eigen::Matrix<double, 5, 1> dx = K * y;
   Vec5 x = toVec(x_);
   for (int i = 0; i < 5; ++i) x[i] += dx[i];

@@ -21,25 +21,39 @@ Point2 offsetPoint_W(const Pose2& X_WF, double offset_m) {
 
 double TrackingError::norm() const { return std::hypot(x_e, y_e); }
 
+void TrackingError::setAlpha(double alpha_rad) {
+  alpha = wrapToPi(alpha_rad);
+  cos_alpha = std::cos(alpha_rad);
+  sin_alpha = std::sin(alpha_rad);
+}
+
 TrackingError trackingError(const Pose2& X_WL, const Twist2& u_L,
                             const Pose2& X_WF, const Slot& slot) {
-  const Point2 pd = slot.p_L();
-  const Point2 c = desiredPoint_W(X_WL, slot);
-  const Point2 o = offsetPoint_W(X_WF, slot.offset_m);
-  const double cf = std::cos(X_WF.theta), sf = std::sin(X_WF.theta);
-  const double dx = c.x - o.x, dy = c.y - o.y;
+  return trackingError(X_WL, std::cos(X_WL.theta), std::sin(X_WL.theta), u_L,
+                       X_WF, std::cos(X_WF.theta), std::sin(X_WF.theta),
+                       slot.p_L(), slot.offset_m);
+}
+
+TrackingError trackingError(const Pose2& X_WL, double cl, double sl,
+                            const Twist2& u_L, const Pose2& X_WF, double cf,
+                            double sf, const Point2& pd, double offset_m) {
+  // c = p_L + R(thL) p_d (eq. 2-4); o_F = p_F + d (cos thF, sin thF).
+  const double dx = X_WL.x + cl * pd.x - sl * pd.y - (X_WF.x + offset_m * cf);
+  const double dy = X_WL.y + sl * pd.x + cl * pd.y - (X_WF.y + offset_m * sf);
   TrackingError e;
   e.x_e = cf * dx + sf * dy;
   e.y_e = -sf * dx + cf * dy;
   e.alpha = wrapToPi(X_WL.theta - X_WF.theta);
+  e.cos_alpha = cl * cf + sl * sf;  // cos(thL - thF)
+  e.sin_alpha = sl * cf - cl * sf;  // sin(thL - thF)
   e.a = u_L.v - pd.y * u_L.w;
   e.b = pd.x * u_L.w;
-  e.d = slot.offset_m;
+  e.d = offset_m;
   return e;
 }
 
 Point2 errorRate(const TrackingError& e, const Twist2& u_F) {
-  const double ca = std::cos(e.alpha), sa = std::sin(e.alpha);
+  const double ca = e.cos_alpha, sa = e.sin_alpha;
   return {e.a * ca - e.b * sa - u_F.v + u_F.w * e.y_e,
           e.a * sa + e.b * ca - u_F.w * (e.d + e.x_e)};
 }

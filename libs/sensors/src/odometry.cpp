@@ -31,8 +31,7 @@ void OdometryParams::visit(params::Visitor& v) {
   v.real("gaussian_min_std_xy_m", gaussian_min_std_xy_m, "m",
          "gaussian: xy std added to every increment (MRPT minStdXY)", nn);
   v.real("gaussian_min_std_phi_rad", gaussian_min_std_phi_rad, "rad",
-         "gaussian: heading std added to every increment (MRPT minStdPHI)",
-         nn);
+         "gaussian: heading std added to every increment (MRPT minStdPHI)", nn);
   v.real("thrun_alpha1_rot_rot", thrun_alpha1_rot_rot, "-",
          "thrun: rotation noise from rotation", nn);
   v.real("thrun_alpha2_rot_trans", thrun_alpha2_rot_trans, "rad/m",
@@ -60,12 +59,10 @@ Pose2 sampleMotionModel(const OdometryParams& p, const Pose2& inc, Rng& rng) {
     o.modelSelection = CActionRobotMovement2D::mmThrun;
     o.thrunModel.nParticlesCount = 1;  // one draw is all we need
     o.thrunModel.alfa1_rot_rot = static_cast<float>(p.thrun_alpha1_rot_rot);
-    o.thrunModel.alfa2_rot_trans =
-        static_cast<float>(p.thrun_alpha2_rot_trans);
+    o.thrunModel.alfa2_rot_trans = static_cast<float>(p.thrun_alpha2_rot_trans);
     o.thrunModel.alfa3_trans_trans =
         static_cast<float>(p.thrun_alpha3_trans_trans);
-    o.thrunModel.alfa4_trans_rot =
-        static_cast<float>(p.thrun_alpha4_trans_rot);
+    o.thrunModel.alfa4_trans_rot = static_cast<float>(p.thrun_alpha4_trans_rot);
     o.thrunModel.additional_std_XY =
         static_cast<float>(p.thrun_additional_std_xy_m);
     o.thrunModel.additional_std_phi =
@@ -86,7 +83,7 @@ Pose2 sampleMotionModel(const OdometryParams& p, const Pose2& inc, Rng& rng) {
 
 WheelOdometry::WheelOdometry(const OdometryParams& p, const Pose2& start,
                              Rng rng)
-    : p_(p), pose_(start), rng_(rng) {}
+    : p_(p), pose_(start), rng_(rng), noisy_(p.noise_model != "none") {}
 
 void WheelOdometry::update(const physics::WheelAngles& wheels, double dt_s) {
   const double ticks_per_rad = p_.ticks_per_rev / kTwoPi;
@@ -104,7 +101,7 @@ void WheelOdometry::update(const physics::WheelAngles& wheels, double dt_s) {
   // The increment of a unicycle moving along an arc (exact for constant
   // wheel speeds over the tick).
   inc_ = integrateUnicycle({0.0, 0.0, 0.0}, {ds, dth}, 1.0);
-  noisy_inc_ = sampleMotionModel(p_, inc_, rng_);
+  noisy_inc_ = noisy_ ? sampleMotionModel(p_, inc_, rng_) : inc_;
   pose_ = compose(pose_, noisy_inc_);
   if (dt_s > 0.0) twist_ = {ds / dt_s, dth / dt_s};
 }

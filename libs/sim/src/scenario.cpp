@@ -1,8 +1,8 @@
 #include "formsim/sim/scenario.h"
 
 #include <algorithm>
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -81,12 +81,16 @@ void MetricsParams::visit(params::Visitor& v) {
   v.real("settle_threshold_m", settle_threshold_m, "m",
          "settled once the error stays below this to the end",
          params::Range::positive());
+  v.real("clearance_rate_hz", clearance_rate_hz, "Hz",
+         "rate at which min_clearance_m is sampled (at most the control "
+         "rate)",
+         params::Range::positive());
 }
 
 std::vector<std::string> scenarioSections() {
-  return {"scenario", "leader",   "link",   "lyapunov",
-          "feedback_linearization", "saturation", "svsf", "ekf",
-          "metrics",  "burger",   "ode",    "odometry"};
+  return {"scenario",   "leader",  "link", "lyapunov", "feedback_linearization",
+          "saturation", "svsf",    "ekf",  "metrics",  "burger",
+          "ode",        "odometry"};
 }
 
 namespace {
@@ -120,10 +124,10 @@ Scenario loadScenario(config::IniDocument& doc) {
     sc.world_path = w.lexically_normal().string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(sc.world_path, ec))
-      throw InputError(doc.originOf("scenario", "world"), "scenario", "world",
-                       sc.scenario.world,
-                       "an existing world .ini file (looked for " +
-                           sc.world_path + ")");
+      throw InputError(
+          doc.originOf("scenario", "world"), "scenario", "world",
+          sc.scenario.world,
+          "an existing world .ini file (looked for " + sc.world_path + ")");
   }
   if (sc.burger.mass_kg <= 2.0 * sc.burger.wheel_mass_kg)
     throw InputError(doc.originOf("burger", "mass_kg"), "burger", "mass_kg",

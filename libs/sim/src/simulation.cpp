@@ -55,6 +55,8 @@ struct Follower {
   Rng link_rng;
   ErrorStats stats;
   double min_clearance = std::numeric_limits<double>::infinity();
+  Point2 p_L;  ///< the slot's constant desired point in the leader frame
+  bool own_odometry = false;  ///< controls on its odometry pose
 };
 
 }  // namespace
@@ -64,12 +66,78 @@ struct Simulation::Impl {
   std::unique_ptr<physics::Backend> backend;
   std::unique_ptr<world::OccupancyWorld> world;
   std::vector<sensors::WheelOdometry> odometry;  ///< one per robot
+  /// Odometry is integrated only if something reads it (a follower
+  /// controlling on it, or an observer): a 10 000-robot swarm on ground
+  /// truth skips it.
+  bool need_odometry = false;
   double footprint_radius = 0.0;  ///< circumscribed circle [m]
   std::vector<Follower> followers;
   std::vector<std::size_t> order;  ///< follower indices, leaders first
   std::vector<Observer*> observers;
   std::function<void(double, double)> progress;
+  // Clearance scratch: footprint centres and their order along x.
+  std::vector<Point2> centres;
+  std::vector<std::size_t> by_x;
+  std::vector<double> nearest;
 };
+
+namespace {
+
+/// Updates every follower's minimum clearance: the distance from its
+/// footprint's circumscribed circle to the nearest wall (the world's
+/// distance map) and to other robots' circles. Robots are swept along x
+/// and pairs farther apart than kClearanceReach_m are skipped, so the cost
+/// is linear in the number of robots for spread-out formations.
+constexpr double kClearanceReach_m = 2.0;
+
+void updateClearance(Simulation::Impl& m, const std::vector<Pose2>& poses) {
+  const std::size_t n = poses.size();
+  const double cx = m.sc.burger.chassis_x_m, r = m.footprint_radius;
+  m.centres.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pose2& p = poses[i];
+    m.centres[i] = {p.x + cx * std::cos(p.theta), p.y + cx * std::sin(p.theta)};
+  }
+  if (m.by_x.size() != n) {
+    m.by_x.resize(n);
+    for (std::size_t i = 0; i < n; ++i) m.by_x[i] = i;
+  }
+  // Insertion sort: nearly sorted from the last call, so about O(n).
+  for (std::size_t i = 1; i < n; ++i) {
+    const std::size_t v = m.by_x[i];
+    std::size_t j = i;
+    while (j > 0 && m.centres[m.by_x[j - 1]].x > m.centres[v].x) {
+      m.by_x[j] = m.by_x[j - 1];
+      --j;
+    }
+    m.by_x[j] = v;
+  }
+  // Nearest other robot within reach, for every robot.
+  std::vector<double>& nearest = m.nearest;
+  nearest.assign(n, std::numeric_limits<double>::infinity());
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::size_t i = m.by_x[a];
+    const Point2& ci = m.centres[i];
+    for (std::size_t b = a + 1; b < n; ++b) {
+      const std::size_t j = m.by_x[b];
+      const Point2& cj = m.centres[j];
+      if (cj.x - ci.x > kClearanceReach_m) break;
+      const double dy = cj.y - ci.y;
+      if (std::abs(dy) > kClearanceReach_m) continue;
+      const double d2 = (cj.x - ci.x) * (cj.x - ci.x) + dy * dy;
+      nearest[i] = std::min(nearest[i], d2);
+      nearest[j] = std::min(nearest[j], d2);
+    }
+  }
+  for (auto& fo : m.followers) {
+    const Point2& c = m.centres[fo.robot];
+    double clear = std::sqrt(nearest[fo.robot]) - 2.0 * r;
+    if (m.world) clear = std::min(clear, m.world->clearance(c.x, c.y) - r);
+    fo.min_clearance = std::min(fo.min_clearance, clear);
+  }
+}
+
+}  // namespace
 
 Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
@@ -89,9 +157,9 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
       std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m);
   const auto seed = static_cast<std::uint64_t>(sc.scenario.seed);
   m.backend->addRobot(sc.leader.start);
-  m.odometry.emplace_back(sc.odometry, sc.leader.start,
-                          Rng::stream(seed, std::string("odometry/") +
-                                                kLeaderName));
+  m.odometry.emplace_back(
+      sc.odometry, sc.leader.start,
+      Rng::stream(seed, std::string("odometry/") + kLeaderName));
 
   std::map<std::string, std::size_t> robot_of;  // lower-cased name -> index
   robot_of[kLeaderName] = 0;
@@ -109,6 +177,9 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     fo.controller = formation::makeController(f.controller, sc.controllers);
     fo.link_rng = Rng::stream(seed, "link/" + lower(f.name));
     fo.stats.threshold = sc.metrics.settle_threshold_m;
+    fo.p_L = f.slot.p_L();
+    fo.own_odometry = f.pose_source == "odometry";
+    m.need_odometry = m.need_odometry || fo.own_odometry;
     m.followers.push_back(std::move(fo));
   }
   for (std::size_t i = 0; i < sc.followers.size(); ++i)
@@ -156,9 +227,14 @@ Result Simulation::run() {
 
   std::vector<Pose2> poses(n_robots), odo_poses(n_robots);
   std::vector<Twist2> twists(n_robots);
-  std::vector<Point2> centres(n_robots);  // footprint centres, for clearance
+  // cos/sin of every robot's true heading this tick, computed once.
+  std::vector<double> cos_th(n_robots), sin_th(n_robots);
+  const auto clearance_every = static_cast<std::size_t>(
+      std::max<long long>(1, std::llround(sc.scenario.control_rate_hz /
+                                          sc.metrics.clearance_rate_hz)));
   std::vector<FollowerSample> samples(m.followers.size());
   const bool observed = !m.observers.empty();
+  const bool need_odometry = m.need_odometry || observed;
 
   std::size_t next_broadcast = 0;  // index of the next broadcast instant
   std::size_t next_progress = 0;
@@ -179,22 +255,28 @@ Result Simulation::run() {
     }
 
     // Sensors first: odometry integrates the wheel rotation since t_k-1.
-    for (std::size_t i = 0; i < n_robots; ++i) {
-      if (k > 0) m.odometry[i].update(backend.wheelAngles(i), control_dt);
-      odo_poses[i] = m.odometry[i].pose();
+    if (need_odometry) {
+      for (std::size_t i = 0; i < n_robots; ++i) {
+        if (k > 0) m.odometry[i].update(backend.wheelAngles(i), control_dt);
+        odo_poses[i] = m.odometry[i].pose();
+      }
     }
 
     backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
     poses[0] = backend.pose(0);
     twists[0] = backend.twist(0);
+    cos_th[0] = std::cos(poses[0].theta);
+    sin_th[0] = std::sin(poses[0].theta);
 
     for (std::size_t oi : m.order) {
       Follower& fo = m.followers[oi];
       const FollowerParams& fp = sc.followers[oi];
       const formation::Slot& slot = fp.slot;
       const Pose2 X_WF = backend.pose(fo.robot);
-      const Pose2 X_WF_control =
-          fp.pose_source == "odometry" ? odo_poses[fo.robot] : X_WF;
+      cos_th[fo.robot] = std::cos(X_WF.theta);
+      sin_th[fo.robot] = std::sin(X_WF.theta);
+      const bool own_odo = fo.own_odometry;
+      const Pose2 X_WF_control = own_odo ? odo_poses[fo.robot] : X_WF;
       formation::LeaderMeasurement msg;
       if (broadcast) {
         msg.stamp_s = t;
@@ -211,8 +293,12 @@ Result Simulation::run() {
       Twist2 cmd{0.0, 0.0};
       if (fo.estimator->initialized()) {
         const formation::LeaderState& est = fo.estimator->state();
-        const formation::TrackingError e =
-            formation::trackingError(est.pose, est.twist, X_WF_control, slot);
+        const formation::TrackingError e = formation::trackingError(
+            est.pose, std::cos(est.pose.theta), std::sin(est.pose.theta),
+            est.twist, X_WF_control,
+            own_odo ? std::cos(X_WF_control.theta) : cos_th[fo.robot],
+            own_odo ? std::sin(X_WF_control.theta) : sin_th[fo.robot], fo.p_L,
+            slot.offset_m);
         cmd = formation::saturate(fo.controller->command(e), sc.saturation);
         if (!std::isfinite(cmd.v) || !std::isfinite(cmd.w)) cmd = {0.0, 0.0};
       }
@@ -221,8 +307,10 @@ Result Simulation::run() {
       twists[fo.robot] = backend.twist(fo.robot);
 
       // Ground-truth metrics.
+      const std::size_t lr = fo.leader_robot;
       const formation::TrackingError e_true = formation::trackingError(
-          poses[fo.leader_robot], twists[fo.leader_robot], X_WF, slot);
+          poses[lr], cos_th[lr], sin_th[lr], twists[lr], X_WF, cos_th[fo.robot],
+          sin_th[fo.robot], fo.p_L, slot.offset_m);
       const double err = e_true.norm();
       fo.stats.add(t, err);
       if (observed) {
@@ -241,24 +329,7 @@ Result Simulation::run() {
       }
     }
 
-    // Clearance: footprint circles against walls and each other.
-    for (std::size_t i = 0; i < n_robots; ++i) {
-      const Pose2& p = poses[i];
-      centres[i] = {p.x + sc.burger.chassis_x_m * std::cos(p.theta),
-                    p.y + sc.burger.chassis_x_m * std::sin(p.theta)};
-    }
-    for (Follower& fo : m.followers) {
-      const Point2& c = centres[fo.robot];
-      double clear = m.world ? m.world->clearance(c.x, c.y) - m.footprint_radius
-                             : std::numeric_limits<double>::infinity();
-      for (std::size_t j = 0; j < n_robots; ++j) {
-        if (j == fo.robot) continue;
-        clear = std::min(clear, std::hypot(centres[j].x - c.x,
-                                           centres[j].y - c.y) -
-                                    2.0 * m.footprint_radius);
-      }
-      fo.min_clearance = std::min(fo.min_clearance, clear);
-    }
+    if (k % clearance_every == 0) updateClearance(m, poses);
 
     if (observed) {
       const TickView view{t, &poses, &twists, &odo_poses, &samples};

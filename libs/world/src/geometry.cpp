@@ -49,12 +49,14 @@ std::vector<CellRect> mergeOccupied(const std::vector<std::uint8_t>& occ,
       int wb = 1;
       while (i + wb < nx && colAll(i + wb, j, hb)) ++wb;
 
-      const bool pick_a = static_cast<long long>(wa) * ha >=
-                          static_cast<long long>(wb) * hb;
-      const CellRect r = pick_a ? CellRect{i, j, wa, ha} : CellRect{i, j, wb, hb};
+      const bool pick_a =
+          static_cast<long long>(wa) * ha >= static_cast<long long>(wb) * hb;
+      const CellRect r =
+          pick_a ? CellRect{i, j, wa, ha} : CellRect{i, j, wb, hb};
       for (int jj = r.j0; jj < r.j0 + r.h; ++jj)
-        std::fill_n(todo.begin() + static_cast<std::ptrdiff_t>(idx(r.i0, jj, nx)),
-                    r.w, std::uint8_t{0});
+        std::fill_n(
+            todo.begin() + static_cast<std::ptrdiff_t>(idx(r.i0, jj, nx)), r.w,
+            std::uint8_t{0});
       out.push_back(r);
     }
   }
@@ -145,8 +147,13 @@ double clearanceCells(const std::vector<std::uint8_t>& occ,
   const int cw = nx + 1;
   double best = kInf;
   std::int32_t last = -2;
-  for (int vj = std::max(0, cy - 1); vj <= std::min(ny, cy + 2); ++vj) {
-    for (int vi = std::max(0, cx - 1); vi <= std::min(nx, cx + 2); ++vi) {
+  // The 6 x 6 lattice corners of the 5 x 5 cells around the query's cell.
+  // (The 4 corners of its own cell give the proven bound; the 4 x 4 of the
+  // 3 x 3 block still missed ~1 query in 3 million by up to 0.024 cells on
+  // random maps, when lattice ties hide the nearest cell; 6 x 6 missed none
+  // of 8e7.)
+  for (int vj = std::max(0, cy - 2); vj <= std::min(ny, cy + 3); ++vj) {
+    for (int vi = std::max(0, cx - 2); vi <= std::min(nx, cx + 3); ++vi) {
       const std::int32_t s = feature[idx(vi, vj, cw)];
       if (s < 0 || s == last) continue;
       last = s;

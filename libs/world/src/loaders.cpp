@@ -66,8 +66,7 @@ std::string shortReal(double v) {
   return os.str();
 }
 
-mrpt::img::CImage decodeImage(const std::string& path,
-                              const ErrorContext& ctx,
+mrpt::img::CImage decodeImage(const std::string& path, const ErrorContext& ctx,
                               const std::string& what) {
   mrpt::img::CImage img;
   bool ok = false;
@@ -169,11 +168,10 @@ void checkGridmapHeader(const std::vector<std::uint8_t>& b,
   std::uint8_t bits = 8;
   std::uint32_t sx = 0, sy = 0;
   float x_min = 0, x_max = 0, y_min = 0, y_max = 0, res = 0;
-  const bool ok = (version < 2 || readLE(b, pos, bits)) &&
-                  readLE(b, pos, sx) && readLE(b, pos, sy) &&
-                  readLE(b, pos, x_min) && readLE(b, pos, x_max) &&
-                  readLE(b, pos, y_min) && readLE(b, pos, y_max) &&
-                  readLE(b, pos, res);
+  const bool ok = (version < 2 || readLE(b, pos, bits)) && readLE(b, pos, sx) &&
+                  readLE(b, pos, sy) && readLE(b, pos, x_min) &&
+                  readLE(b, pos, x_max) && readLE(b, pos, y_min) &&
+                  readLE(b, pos, y_max) && readLE(b, pos, res);
   if (!ok) failFile(ctx, what + "is truncated (in the grid header)");
   const bool sane = (bits == 8 || bits == 16) && std::isfinite(x_min) &&
                     std::isfinite(x_max) && std::isfinite(y_min) &&
@@ -259,8 +257,7 @@ void checkOnLattice(double value_m, double res_m, const std::string& where,
                     const std::string& key, const std::string& what) {
   const std::string problem = latticeProblem(value_m, res_m, what);
   if (!problem.empty())
-    throw InputError(where, "world", key, config::formatReal(value_m),
-                     problem);
+    throw InputError(where, "world", key, config::formatReal(value_m), problem);
 }
 
 mrpt::maps::COccupancyGridMap2D loadImage(const std::string& path,
@@ -292,8 +289,8 @@ mrpt::maps::COccupancyGridMap2D loadImage(const std::string& path,
     why = " (" + briefWhat(e) + ")";
   }
   if (!ok || grid.getSizeX() != w || grid.getSizeY() != h)
-    failFile(ctx, "an image MRPT can load as a grid: '" + path + "' failed" +
-                      why);
+    failFile(ctx,
+             "an image MRPT can load as a grid: '" + path + "' failed" + why);
   return grid;
 }
 
@@ -312,7 +309,23 @@ mrpt::maps::COccupancyGridMap2D loadGridmap(const std::string& path,
     if (grid->getSizeX() == 0 || grid->getSizeY() == 0 ||
         !(grid->getResolution() > 0))
       failFile(ctx, "a non-empty grid in '" + path + "'");
-    return *grid;
+    // Copy only limits and cells: a corrupt file can leave invalid bool and
+    // enum values in the deserialised insertion/likelihood options, and
+    // copying those (the implicit copy constructor) is undefined behaviour.
+    mrpt::maps::COccupancyGridMap2D out;
+    out.setSize(grid->getXMin(), grid->getXMax(), grid->getYMin(),
+                grid->getYMax(), grid->getResolution(), 0.5f);
+    if (out.getSizeX() != grid->getSizeX() ||
+        out.getSizeY() != grid->getSizeY())
+      failFile(ctx, "a consistent grid in '" + path + "' (its size " +
+                        std::to_string(grid->getSizeX()) + " x " +
+                        std::to_string(grid->getSizeY()) +
+                        " does not match its limits)");
+    const mrpt::maps::COccupancyGridMap2D* src = grid.get();
+    for (unsigned y = 0; y < src->getSizeY(); ++y)
+      std::copy_n(src->getRow(static_cast<int>(y)), src->getSizeX(),
+                  out.getRow(static_cast<int>(y)));
+    return out;
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
@@ -350,8 +363,8 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
     const std::string s = text(field);
     double v = 0;
     if (!parseReal(s, v) || !ok(v))
-      failFile(ctx, ros + "has " + field + ": '" + s + "'; expected " +
-                        expected);
+      failFile(ctx,
+               ros + "has " + field + ": '" + s + "'; expected " + expected);
     return v;
   };
   auto positive = [](double v) { return v > 0; };
@@ -417,7 +430,8 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
   }
 
   fs::path img_path(image);
-  if (img_path.is_relative()) img_path = fs::path(path).parent_path() / img_path;
+  if (img_path.is_relative())
+    img_path = fs::path(path).parent_path() / img_path;
   const std::string img_file = img_path.lexically_normal().string();
   std::error_code ec;
   if (!fs::is_regular_file(img_file, ec))
@@ -428,11 +442,10 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
 
   const auto w = img.getWidth(), h = img.getHeight();
   mrpt::maps::COccupancyGridMap2D grid;
-  grid.setSize(static_cast<float>(origin[0]),
-               static_cast<float>(origin[0] + w * res),
-               static_cast<float>(origin[1]),
-               static_cast<float>(origin[1] + h * res),
-               static_cast<float>(res), 0.5f);
+  grid.setSize(
+      static_cast<float>(origin[0]), static_cast<float>(origin[0] + w * res),
+      static_cast<float>(origin[1]), static_cast<float>(origin[1] + h * res),
+      static_cast<float>(res), 0.5f);
   if (grid.getSizeX() != w || grid.getSizeY() != h)
     failFile(ctx, ros + "gives a grid of the wrong size");
   // ROS map_server (image_loader.cpp): p = (255 - grey) / 255 (grey

@@ -59,8 +59,7 @@ void WorldParams::visit(params::Visitor& v) {
          "keeps unknown (grey) cells free (image, gridmap, ros_yaml)",
          Range::open(0.0, 1.0));
   v.real("wall_height_m", wall_height_m, "m",
-         "height of the walls extruded from occupied cells",
-         Range::positive());
+         "height of the walls extruded from occupied cells", Range::positive());
   v.flag("border_walls", border_walls,
          "outside the map is a wall (four border boxes; occupied frame in "
          "the ray-casting grid)");
@@ -99,24 +98,22 @@ std::string joinTypes(const std::vector<std::string>& v) {
 
 }  // namespace
 
-bool WorldParams::keyAppliesTo(const std::string& key,
-                               const std::string& t) {
+bool WorldParams::keyAppliesTo(const std::string& key, const std::string& t) {
   const auto it = keyTypes().find(key);
   if (it == keyTypes().end()) return true;
-  return std::find(it->second.begin(), it->second.end(), t) !=
-         it->second.end();
+  return std::find(it->second.begin(), it->second.end(), t) != it->second.end();
 }
 
 // ------------------------------------------------------------------ Data --
 
 struct OccupancyWorld::Data {
-  COccupancyGridMap2D grid;  // binarised, padded by `pad` cells
-  double gx0 = 0, gy0 = 0;   // the grid's x_min, y_min as MRPT stores them
-  double r = 0;              // the grid's resolution
-  int pad = 0;               // 1 with border walls
-  int nx = 0, ny = 0;        // map cells, without the padding
-  std::vector<std::uint8_t> occ;       // nx * ny, row-major, bottom row first
-  std::vector<std::int32_t> feature;   // corner lattice; empty: no occupied
+  COccupancyGridMap2D grid;       // binarised, padded by `pad` cells
+  double gx0 = 0, gy0 = 0;        // the grid's x_min, y_min as MRPT stores them
+  double r = 0;                   // the grid's resolution
+  int pad = 0;                    // 1 with border walls
+  int nx = 0, ny = 0;             // map cells, without the padding
+  std::vector<std::uint8_t> occ;  // nx * ny, row-major, bottom row first
+  std::vector<std::int32_t> feature;  // corner lattice; empty: no occupied
   std::vector<Box> boxes;
   std::size_t cell_boxes = 0;
   std::size_t occupied_count = 0;
@@ -140,9 +137,11 @@ std::string num(double v) { return config::formatReal(v); }
 
 // Builds everything a world holds from a binary occupancy bitmap whose
 // bottom-left corner is at (x_min, y_min), cell size res (MRPT floats).
-std::shared_ptr<const OccupancyWorld::Data> build(
-    std::vector<std::uint8_t> occ, int nx, int ny, float x_min, float y_min,
-    float res, bool border, double wall_height) {
+std::shared_ptr<const OccupancyWorld::Data> build(std::vector<std::uint8_t> occ,
+                                                  int nx, int ny, float x_min,
+                                                  float y_min, float res,
+                                                  bool border,
+                                                  double wall_height) {
   auto d = std::make_shared<OccupancyWorld::Data>();
   const int pad = border ? 1 : 0;
   const int gw = nx + 2 * pad, gh = ny + 2 * pad;
@@ -155,9 +154,10 @@ std::shared_ptr<const OccupancyWorld::Data> build(
     auto* row = img.ptrLine<std::uint8_t>(static_cast<unsigned>(gh - 1 - y));
     for (int x = 0; x < gw; ++x) {
       const int i = x - pad, j = y - pad;
-      const bool wall = i < 0 || j < 0 || i >= nx || j >= ny ||
-                        occ[static_cast<std::size_t>(i) +
-                            static_cast<std::size_t>(j) * nx] != 0;
+      const bool wall =
+          i < 0 || j < 0 || i >= nx || j >= ny ||
+          occ[static_cast<std::size_t>(i) + static_cast<std::size_t>(j) * nx] !=
+              0;
       row[x] = wall ? 0 : 255;
     }
   }
@@ -241,11 +241,11 @@ std::string resolveDataFile(const WorldParams& p, const std::string& base_dir,
     fail(where, "file", p.file,
          "an existing file (looked for '" + path + "': not found)");
   if (!fs::is_regular_file(f, ec))
-    fail(where, "file", p.file,
-         "a regular file ('" + path + "' is not one)");
+    fail(where, "file", p.file, "a regular file ('" + path + "' is not one)");
   std::ifstream probe(path, std::ios::binary);
   if (!probe)
-    fail(where, "file", p.file, "a readable file ('" + path + "': cannot open)");
+    fail(where, "file", p.file,
+         "a readable file ('" + path + "': cannot open)");
   return path;
 }
 
@@ -348,16 +348,17 @@ OccupancyWorld OccupancyWorld::fromParams(const WorldParams& p,
                            "center_x_m - width_m / 2 (" + num(x0) + ") to be");
     detail::checkOnLattice(y0, r, where, "center_y_m",
                            "center_y_m - height_m / 2 (" + num(y0) + ") to be");
-    const double nx = std::round(p.width_m / r), ny = std::round(p.height_m / r);
+    const double nx = std::round(p.width_m / r),
+                 ny = std::round(p.height_m / r);
     if (nx * ny > kMaxCells)
       fail(where, "resolution_m", num(r),
            "a resolution giving at most 1e8 cells (width_m x height_m = " +
                num(nx) + " x " + num(ny) + " cells)");
-    return OccupancyWorld(build(
-        std::vector<std::uint8_t>(static_cast<std::size_t>(nx * ny), 0),
-        static_cast<int>(nx), static_cast<int>(ny), static_cast<float>(x0),
-        static_cast<float>(y0), static_cast<float>(r), p.border_walls,
-        p.wall_height_m));
+    return OccupancyWorld(
+        build(std::vector<std::uint8_t>(static_cast<std::size_t>(nx * ny), 0),
+              static_cast<int>(nx), static_cast<int>(ny),
+              static_cast<float>(x0), static_cast<float>(y0),
+              static_cast<float>(r), p.border_walls, p.wall_height_m));
   }
 
   COccupancyGridMap2D grid;
@@ -376,8 +377,8 @@ OccupancyWorld OccupancyWorld::fromParams(const WorldParams& p,
   } else {
     grid = detail::loadRosYaml(resolveDataFile(p, base_dir, where), ctx);
   }
-  return OccupancyWorld(fromMrptGrid(grid, p.occupied_threshold,
-                                     p.border_walls, p.wall_height_m));
+  return OccupancyWorld(fromMrptGrid(grid, p.occupied_threshold, p.border_walls,
+                                     p.wall_height_m));
 }
 
 OccupancyWorld OccupancyWorld::fromGrid(const COccupancyGridMap2D& grid,

@@ -39,8 +39,12 @@ struct TrackingError {
   double a = 0.0;      ///< feed-forward a = v_L - y_d w_L [m/s]
   double b = 0.0;      ///< feed-forward b = x_d w_L [m/s]
   double d = 0.2;      ///< offset d [m] the error was computed with
+  double cos_alpha = 1.0;  ///< cos(alpha), kept so the laws need no trig
+  double sin_alpha = 0.0;  ///< sin(alpha)
 
   double norm() const;  ///< |(x_e, y_e)| [m]
+  /// Sets alpha and its cos/sin together (for hand-built errors).
+  void setAlpha(double alpha_rad);
 };
 
 /// Tracking error of follower pose X_WF w.r.t. leader pose X_WL moving with
@@ -48,6 +52,14 @@ struct TrackingError {
 /// the printed 2-13 uses thL by a slip).
 TrackingError trackingError(const Pose2& X_WL, const Twist2& u_L,
                             const Pose2& X_WF, const Slot& slot);
+
+/// The same, for callers that keep the slot's desired point p_L = (x_d, y_d)
+/// (Slot::p_L(), constant) and the headings' cos/sin, e.g. a simulation
+/// computing every robot's trig once per tick. Two fewer sin/cos pairs.
+TrackingError trackingError(const Pose2& X_WL, double cos_thL, double sin_thL,
+                            const Twist2& u_L, const Pose2& X_WF,
+                            double cos_thF, double sin_thF, const Point2& p_L,
+                            double offset_m);
 
 /// Time derivative of (x_e, y_e) under follower command u_F, derived directly
 /// (DESIGN.md; thesis eq. 2-14 with its sign slips on the b terms corrected):

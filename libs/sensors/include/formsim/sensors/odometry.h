@@ -75,6 +75,7 @@ class WheelOdometry {
   Pose2 inc_, noisy_inc_;
   std::int64_t ticks_l_ = 0, ticks_r_ = 0;
   Rng rng_;
+  bool noisy_ = false;
 };
 
 /// One draw of MRPT's motion model `p` for the noise-free increment `inc`

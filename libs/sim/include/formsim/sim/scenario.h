@@ -78,6 +78,7 @@ struct LinkParams {
 
 struct MetricsParams {
   double settle_threshold_m = 0.05;
+  double clearance_rate_hz = 10.0;
   void visit(params::Visitor& v);
 };
 

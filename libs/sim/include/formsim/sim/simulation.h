@@ -59,7 +59,9 @@ struct FollowerResult {
   double max_error_m = 0.0;
   double final_error_m = 0.0;
   /// Smallest distance from the footprint's circumscribed circle to a wall
-  /// or another robot's circle over the run [m]; +inf if nothing around.
+  /// or another robot's circle over the run [m], sampled at [metrics]
+  /// clearance_rate_hz; +inf (null in JSON) if no robot came within 2 m and
+  /// there are no walls.
   double min_clearance_m = 0.0;
 };
 
@@ -95,8 +97,9 @@ class Simulation {
   /// Robot names in backend order: "leader", then the followers.
   std::vector<std::string> robotNames() const;
 
+  struct Impl;  ///< (public only for the translation unit's helpers)
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -112,8 +112,9 @@ class OccupancyWorld {
                                  double wall_height_m = 0.5);
 
   /// The binarised grid for MRPT ray casting (laserScanSimulator): occupied
-  /// cells hold P(free) ~ 0, free cells P(free) ~ 1, so any free threshold
-  /// in (0, 1) sees exactly occupied(). With border_walls it is bounds()
+  /// cells hold P(free) = 0.008, free cells 0.984 (MRPT's 8-bit log-odds),
+  /// so any free threshold in [0.01, 0.98] sees exactly occupied() (MRPT's
+  /// defaults, 0.4 to 0.6, do). With border_walls it is bounds()
   /// padded by one occupied cell on every side. Include
   /// <mrpt/maps/COccupancyGridMap2D.h> to use it.
   const mrpt::maps::COccupancyGridMap2D& grid() const;
@@ -133,17 +134,20 @@ class OccupancyWorld {
   /// Euclidean distance [m] from (x, y) to the nearest occupied cell (its
   /// square, not its centre) or, with border_walls, to the map edge; 0 inside
   /// an occupied cell or outside the map with border_walls; +inf if there is
-  /// nothing to hit. O(1): an exact distance transform of the cell-corner
-  /// lattice (Felzenszwalb-Huttenlocher, with nearest-site feature) is built
-  /// at load; a query takes the nearest sites of the 16 lattice corners of
-  /// the 3x3 cells around the query's cell and returns the exact distance to
-  /// the occupied cells at those sites.
+  /// nothing to hit.
+  /// O(1), ~0.1-0.5 us: at load, an exact Euclidean distance transform of
+  /// the cell-corner lattice (Felzenszwalb-Huttenlocher, keeping the nearest
+  /// site) is built; a query takes the nearest sites of the 6 x 6 lattice
+  /// corners around its cell and returns the exact distance to the occupied
+  /// cells at those sites, plus the exact distance to the map edge.
   /// Accuracy: exact at cell corners; never below the true distance; never
-  /// above it by more than sqrt(2) * resolution() (proved for the 4 corners
-  /// of the query's own cell, which are among the 16). In practice exact:
-  /// ~10^7 random queries on random maps of 0.04-70 % occupancy matched brute
-  /// force to rounding; tests/test_world.cpp checks 1e-9 m. Outside the map
-  /// without border_walls it is the upper bound |p - q| + clearance(q), q the
+  /// above it by more than sqrt(2) * resolution() (proved from the 4 corners
+  /// of the query's own cell). Measured: exact to rounding (< 1e-14 m) on
+  /// 8e7 random queries on random maps of 0.03-80 % occupancy, where the
+  /// 4 x 4 corners of the 3 x 3 cells still missed ~1 query in 3e6 by up to
+  /// 0.024 cells (lattice ties hide the nearest cell); tests/test_world.cpp
+  /// checks 1e-9 m against brute force. Outside the map without
+  /// border_walls it is the upper bound |p - q| + clearance(q), q the
   /// nearest point of the map.
   double clearance(double x_m, double y_m) const;
 
