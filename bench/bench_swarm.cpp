@@ -7,7 +7,8 @@
 //                                svsf (default), ekf or raw)
 //
 // The scenario is built in code: kinematic backend, 100 Hz control, 10 ms
-// physics step, a 100 Hz noise-free link, the leader on the "rounded"
+// physics step, a noise-free link at 20 Hz (the default broadcast rate) or
+// the rate given, the leader on the "rounded"
 // stadium loop (scaled to the formation's width), every follower with the
 // SVSF estimator and the saturated Lyapunov law. The followers stand in a grid
 // of columns behind the leader: row 0 follows the leader (behind, spread
@@ -52,7 +53,7 @@ double peakRssMb() {
 }
 
 sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
-                        const std::string& estimator) {
+                        const std::string& estimator, double link_hz) {
   sim::Scenario sc;
   sc.source = "bench_swarm";
   sc.scenario.name = "swarm" + std::to_string(n_followers);
@@ -61,7 +62,7 @@ sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
   sc.scenario.backend = "kinematic";
   sc.scenario.control_rate_hz = kControlRateHz;
   sc.scenario.physics_dt_s = 0.01;
-  sc.link.rate_hz = 100.0;
+  sc.link.rate_hz = link_hz;
   sc.leader.start = {0.0, 0.0, 0.0};
 
   const auto columns = static_cast<std::size_t>(
@@ -117,9 +118,10 @@ sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
 }
 
 int runOne(std::size_t n, double duration_s,
-           const std::string& estimator = "svsf") {
+           const std::string& estimator = "svsf",
+           double link_hz = sim::LinkParams{}.rate_hz) {
   const auto t0 = std::chrono::steady_clock::now();
-  const sim::Scenario sc = makeSwarm(n, duration_s, estimator);
+  const sim::Scenario sc = makeSwarm(n, duration_s, estimator, link_hz);
   sim::Simulation simulation(sc);
   const double build_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
@@ -139,12 +141,13 @@ int runOne(std::size_t n, double duration_s,
       (static_cast<double>(n) * static_cast<double>(r.ticks));
 
   std::printf(
-      "%s  robots %6zu  sim %7.2f s  wall %6.3f s  real-time x%7.2f  "
+      "%s link %3.0f Hz  robots %6zu  sim %7.2f s  wall %6.3f s  "
+      "real-time x%7.2f  "
       "%6.1f ns/follower-tick  peak RSS %6.1f MB  (build %.3f s; "
       "final error mean %.4f m, max %.4f m; RMS mean %.4f m)\n",
-      estimator.c_str(), n + 1, r.sim_time_s, r.wall_time_s, r.real_time_factor,
-      ns_per_follower_tick, peakRssMb(), build_s, mean_final, max_final,
-      mean_rms);
+      estimator.c_str(), link_hz, n + 1, r.sim_time_s, r.wall_time_s,
+      r.real_time_factor, ns_per_follower_tick, peakRssMb(), build_s,
+      mean_final, max_final, mean_rms);
   std::fflush(stdout);
   return 0;
 }
@@ -162,7 +165,8 @@ int main(int argc, char** argv) {
     const long n = std::strtol(argv[1], nullptr, 10);
     if (n < 1) {
       std::fprintf(stderr,
-                   "usage: %s [N_FOLLOWERS [SIM_SECONDS [ESTIMATOR]]]\n",
+                   "usage: %s [N_FOLLOWERS [SIM_SECONDS [ESTIMATOR "
+                   "[LINK_HZ]]]]\n",
                    argv[0]);
       return 2;
     }
@@ -173,18 +177,23 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "SIM_SECONDS must be > 0\n");
       return 2;
     }
-    return runOne(nf, d, argc > 3 ? argv[3] : "svsf");
+    return runOne(
+        nf, d, argc > 3 ? argv[3] : "svsf",
+        argc > 4 ? std::strtod(argv[4], nullptr) : sim::LinkParams{}.rate_hz);
   }
-  // Default: each size in its own process so that VmHWM is its own peak.
+  // Default: each case in its own process so that VmHWM is its own peak;
+  // the shipped default broadcast rate (20 Hz), then a message every tick.
   int status_all = 0;
-  for (const std::size_t n : {std::size_t{1000}, std::size_t{10000}}) {
+  const std::pair<std::size_t, double> cases[] = {
+      {1000, 20.0}, {10000, 20.0}, {10000, 100.0}};
+  for (const auto& [n, link_hz] : cases) {
     std::fflush(stdout);
     const pid_t pid = fork();
     if (pid < 0) {
       std::perror("fork");
       return 1;
     }
-    if (pid == 0) _exit(runOne(n, defaultDuration(n)));
+    if (pid == 0) _exit(runOne(n, defaultDuration(n), "svsf", link_hz));
     int status = 0;
     waitpid(pid, &status, 0);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) status_all = 1;

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
-#include <unordered_map>
 #include <mutex>
+#include <unordered_map>
 #include <vector>
 
 #include "formsim/core/error.h"
@@ -74,7 +74,7 @@ struct OdeBackend::Impl {
   };
   static constexpr double kWallCell = 1.0;  // [m]
   std::vector<Wall> walls;
-  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> wall_grid;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> wall_grid;
   std::vector<std::uint32_t> wall_stamp;
   std::uint32_t stamp = 0;
   std::vector<std::size_t> sweep;  // robot indices sorted by x
@@ -106,9 +106,8 @@ struct OdeBackend::Impl {
                     b.wheel_friction * load);
   }
 
-  void groundContact(dBodyID body, const dVector3 p, double radius,
-                     double mu, const Robot* servo = nullptr,
-                     double wheel_radps = 0.0) {
+  void groundContact(dBodyID body, const dVector3 p, double radius, double mu,
+                     const Robot* servo = nullptr, double wheel_radps = 0.0) {
     const double depth = radius - p[2];
     if (depth <= 0.0) return;
     dContact c{};
@@ -163,8 +162,10 @@ struct OdeBackend::Impl {
     }
   }
 
-  static std::int64_t cellKey(std::int64_t cx, std::int64_t cy) {
-    return (cx << 32) ^ (cy & 0xffffffff);
+  static std::uint64_t cellKey(std::int64_t cx, std::int64_t cy) {
+    // Unsigned: shifting a negative cell index would be undefined.
+    return (static_cast<std::uint64_t>(cx) << 32) ^
+           static_cast<std::uint32_t>(cy);
   }
 
   /// Centre of robot i's contact box in W.
@@ -227,8 +228,7 @@ struct OdeBackend::Impl {
             if (wall_stamp[w] == stamp) continue;
             wall_stamp[w] = stamp;
             const Wall& wl = walls[w];
-            if (wl.x1 < x0 || wl.x0 > x1 || wl.y1 < y0 || wl.y0 > y1)
-              continue;
+            if (wl.x1 < x0 || wl.x0 > x1 || wl.y1 < y0 || wl.y0 > y1) continue;
             nearCallback(this, rb.box, wl.geom);
           }
         }
@@ -417,9 +417,9 @@ void OdeBackend::addStaticBox(double x_min, double y_min, double x_max,
 void OdeBackend::setCommand(std::size_t i, const Twist2& u) {
   Impl& m = *impl_;
   FORMSIM_CHECK(i < m.r.size(), "robot index out of range");
-  const WheelSpeeds ws = clampWheels(
-      twistToWheels(u, m.b.wheel_radius_m, m.b.wheel_separation_m),
-      m.b.max_wheel_radps);
+  const WheelSpeeds ws =
+      clampWheels(twistToWheels(u, m.b.wheel_radius_m, m.b.wheel_separation_m),
+                  m.b.max_wheel_radps);
   m.r[i].cmd = ws;
   if (m.lean()) return;
   dJointSetHingeParam(m.r[i].hinge[0], dParamVel, ws.left_radps);
@@ -468,9 +468,7 @@ WheelAngles OdeBackend::wheelAngles(std::size_t i) const {
 
 std::size_t OdeBackend::collisions() const { return impl_->collisions; }
 
-bool OdeBackend::inContact(std::size_t i) const {
-  return impl_->r[i].contact;
-}
+bool OdeBackend::inContact(std::size_t i) const { return impl_->r[i].contact; }
 
 double OdeBackend::time() const { return impl_->time(); }
 
