@@ -20,7 +20,9 @@ function(formsim_add_library)
 endfunction()
 
 function(formsim_warnings tgt)
-  target_compile_options(${tgt} PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+  target_compile_options(${tgt} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
+    # No code reads errno after a math call: let sqrt/hypot inline.
+    -fno-math-errno)
   if(FORMSIM_WARNINGS_AS_ERRORS)
     target_compile_options(${tgt} PRIVATE -Werror)
   endif()

@@ -17,13 +17,29 @@ void LeaderEstimator::step(double t_s, const LeaderMeasurement* z) {
     last_stamp_s_ = z->stamp_s;
     initialized_ = true;
     onInit(x_);
+    refreshTrig();
     return;
   }
   predict(std::max(0.0, t_s - t_s_));
   t_s_ = std::max(t_s_, t_s);
-  if (!z || z->stamp_s <= last_stamp_s_) return;  // none, or out of order
-  last_stamp_s_ = z->stamp_s;
-  correct(predictUnicycle(z->state, std::max(0.0, t_s - z->stamp_s)));
+  if (z && z->stamp_s > last_stamp_s_) {  // else none, or out of order
+    last_stamp_s_ = z->stamp_s;
+    correct(predictUnicycle(z->state, std::max(0.0, t_s - z->stamp_s)));
+  }
+  refreshTrig();
+}
+
+void LeaderEstimator::refreshTrig() {
+  if (x_.pose.theta == trig_th_) return;
+  trig_th_ = x_.pose.theta;
+  cos_th_ = std::cos(trig_th_);
+  sin_th_ = std::sin(trig_th_);
+}
+
+void LeaderEstimator::predictState(double dt_s) {
+  if (dt_s <= 0.0) return;
+  refreshTrig();  // a no-op unless a subclass changed x_ behind step()
+  x_.pose = integrateUnicycle(x_.pose, cos_th_, sin_th_, x_.twist, dt_s);
 }
 
 Vec5 toVec(const LeaderState& s) {
@@ -80,7 +96,7 @@ SvsfEstimator::SvsfEstimator(const SvsfParams& p)
 
 void SvsfEstimator::onInit(const LeaderState&) { e_post_.fill(0.0); }
 
-void SvsfEstimator::predict(double dt_s) { x_ = predictUnicycle(x_, dt_s); }
+void SvsfEstimator::predict(double dt_s) { predictState(dt_s); }
 
 void SvsfEstimator::correct(const LeaderState& z) {
   const Vec5 e_prior = innovation(z, x_);
@@ -139,15 +155,14 @@ void EkfEstimator::onInit(const LeaderState&) {
 
 void EkfEstimator::predict(double dt_s) {
   if (dt_s <= 0.0) return;
-  const double th = x_.pose.theta, v = x_.twist.v;
-  const double c = std::cos(th), s = std::sin(th);
+  const double v = x_.twist.v, c = cosHeading(), s = sinHeading();
   Impl::Mat5 F = Impl::Mat5::Identity();
   F(0, 2) = -v * s * dt_s;
   F(0, 3) = c * dt_s;
   F(1, 2) = v * c * dt_s;
   F(1, 3) = s * dt_s;
   F(2, 4) = dt_s;
-  x_ = predictUnicycle(x_, dt_s);
+  predictState(dt_s);
   impl_->P = F * impl_->P * F.transpose();
   impl_->P.diagonal() += impl_->q_diag * dt_s;
 }

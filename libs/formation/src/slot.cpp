@@ -19,8 +19,6 @@ Point2 offsetPoint_W(const Pose2& X_WF, double offset_m) {
           X_WF.y + offset_m * std::sin(X_WF.theta)};
 }
 
-double TrackingError::norm() const { return std::hypot(x_e, y_e); }
-
 void TrackingError::setAlpha(double alpha_rad) {
   alpha = wrapToPi(alpha_rad);
   cos_alpha = std::cos(alpha_rad);
@@ -32,24 +30,6 @@ TrackingError trackingError(const Pose2& X_WL, const Twist2& u_L,
   return trackingError(X_WL, std::cos(X_WL.theta), std::sin(X_WL.theta), u_L,
                        X_WF, std::cos(X_WF.theta), std::sin(X_WF.theta),
                        slot.p_L(), slot.offset_m);
-}
-
-TrackingError trackingError(const Pose2& X_WL, double cl, double sl,
-                            const Twist2& u_L, const Pose2& X_WF, double cf,
-                            double sf, const Point2& pd, double offset_m) {
-  // c = p_L + R(thL) p_d (eq. 2-4); o_F = p_F + d (cos thF, sin thF).
-  const double dx = X_WL.x + cl * pd.x - sl * pd.y - (X_WF.x + offset_m * cf);
-  const double dy = X_WL.y + sl * pd.x + cl * pd.y - (X_WF.y + offset_m * sf);
-  TrackingError e;
-  e.x_e = cf * dx + sf * dy;
-  e.y_e = -sf * dx + cf * dy;
-  e.alpha = wrapToPi(X_WL.theta - X_WF.theta);
-  e.cos_alpha = cl * cf + sl * sf;  // cos(thL - thF)
-  e.sin_alpha = sl * cf - cl * sf;  // sin(thL - thF)
-  e.a = u_L.v - pd.y * u_L.w;
-  e.b = pd.x * u_L.w;
-  e.d = offset_m;
-  return e;
 }
 
 Point2 errorRate(const TrackingError& e, const Twist2& u_F) {

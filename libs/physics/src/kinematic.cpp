@@ -1,5 +1,7 @@
 #include "formsim/physics/kinematic.h"
 
+#include <cmath>
+
 #include "formsim/core/error.h"
 #include "formsim/core/unicycle.h"
 
@@ -12,6 +14,8 @@ std::size_t KinematicBackend::addRobot(const Pose2& X_W0) {
   x_.push_back(X_W0.x);
   y_.push_back(X_W0.y);
   th_.push_back(wrapToPi(X_W0.theta));
+  c_.push_back(std::cos(th_.back()));
+  s_.push_back(std::sin(th_.back()));
   v_.push_back(0.0);
   w_.push_back(0.0);
   wl_.push_back(0.0);
@@ -30,10 +34,14 @@ void KinematicBackend::advance(double dt_s) {
   const std::size_t n = x_.size();
   const double half_b = 0.5 * b_, inv_r = 1.0 / r_;
   for (std::size_t i = 0; i < n; ++i) {
-    const Pose2 p =
-        integrateUnicycle({x_[i], y_[i], th_[i]}, {v_[i], w_[i]}, dt_s);
+    const Pose2 p = integrateUnicycle({x_[i], y_[i], th_[i]}, c_[i], s_[i],
+                                      {v_[i], w_[i]}, dt_s);
     x_[i] = p.x;
     y_[i] = p.y;
+    if (p.theta != th_[i]) {
+      c_[i] = std::cos(p.theta);
+      s_[i] = std::sin(p.theta);
+    }
     th_[i] = p.theta;
     wl_[i] += (v_[i] - half_b * w_[i]) * inv_r * dt_s;
     wr_[i] += (v_[i] + half_b * w_[i]) * inv_r * dt_s;

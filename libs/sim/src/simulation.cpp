@@ -88,7 +88,7 @@ namespace {
 /// distance map) and to other robots' circles. Robots are swept along x
 /// and pairs farther apart than kClearanceReach_m are skipped, so the cost
 /// is linear in the number of robots for spread-out formations.
-constexpr double kClearanceReach_m = 2.0;
+constexpr double kClearanceReach_m = 1.0;
 
 void updateClearance(Simulation::Impl& m, const std::vector<Pose2>& poses) {
   const std::size_t n = poses.size();
@@ -265,16 +265,14 @@ Result Simulation::run() {
     backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
     poses[0] = backend.pose(0);
     twists[0] = backend.twist(0);
-    cos_th[0] = std::cos(poses[0].theta);
-    sin_th[0] = std::sin(poses[0].theta);
+    backend.headingCosSin(0, cos_th[0], sin_th[0]);
 
     for (std::size_t oi : m.order) {
       Follower& fo = m.followers[oi];
       const FollowerParams& fp = sc.followers[oi];
       const formation::Slot& slot = fp.slot;
       const Pose2 X_WF = backend.pose(fo.robot);
-      cos_th[fo.robot] = std::cos(X_WF.theta);
-      sin_th[fo.robot] = std::sin(X_WF.theta);
+      backend.headingCosSin(fo.robot, cos_th[fo.robot], sin_th[fo.robot]);
       const bool own_odo = fo.own_odometry;
       const Pose2 X_WF_control = own_odo ? odo_poses[fo.robot] : X_WF;
       formation::LeaderMeasurement msg;
@@ -294,7 +292,7 @@ Result Simulation::run() {
       if (fo.estimator->initialized()) {
         const formation::LeaderState& est = fo.estimator->state();
         const formation::TrackingError e = formation::trackingError(
-            est.pose, std::cos(est.pose.theta), std::sin(est.pose.theta),
+            est.pose, fo.estimator->cosHeading(), fo.estimator->sinHeading(),
             est.twist, X_WF_control,
             own_odo ? std::cos(X_WF_control.theta) : cos_th[fo.robot],
             own_odo ? std::sin(X_WF_control.theta) : sin_th[fo.robot], fo.p_L,

@@ -11,9 +11,11 @@ namespace formsim {
 /// exactly along the arc (not Euler): for w != 0 the robot moves on a circle
 /// of radius v/w. Series forms are used for small |w dt| (no 0/0, no
 /// cancellation, fewer trig calls).
-inline Pose2 integrateUnicycle(const Pose2& X_W, const Twist2& u, double dt_s) {
+/// The same with cos/sin of the start heading given (c0, s0), for callers
+/// that already have them.
+inline Pose2 integrateUnicycle(const Pose2& X_W, double c0, double s0,
+                               const Twist2& u, double dt_s) {
   const double dth = u.w * dt_s;
-  const double s0 = std::sin(X_W.theta), c0 = std::cos(X_W.theta);
   double dx_R, dy_R;  // displacement in the robot frame at the start
   const double a = std::abs(dth);
   if (a < 1e-6) {
@@ -43,6 +45,11 @@ inline Pose2 integrateUnicycle(const Pose2& X_W, const Twist2& u, double dt_s) {
   }
   return {X_W.x + c0 * dx_R - s0 * dy_R, X_W.y + s0 * dx_R + c0 * dy_R,
           wrapToPi(X_W.theta + dth)};
+}
+
+inline Pose2 integrateUnicycle(const Pose2& X_W, const Twist2& u, double dt_s) {
+  return integrateUnicycle(X_W, std::cos(X_W.theta), std::sin(X_W.theta), u,
+                           dt_s);
 }
 
 }  // namespace formsim

@@ -48,6 +48,10 @@ class LeaderEstimator {
   bool initialized() const { return initialized_; }
   /// The estimate at the time of the last step().
   const LeaderState& state() const { return x_; }
+  /// cos and sin of the estimate's heading, kept with it (a swarm's
+  /// followers need them every tick; computing them once saves a sin/cos).
+  double cosHeading() const { return cos_th_; }
+  double sinHeading() const { return sin_th_; }
   virtual const char* name() const = 0;
 
  protected:
@@ -57,10 +61,15 @@ class LeaderEstimator {
   virtual void correct(const LeaderState& z) = 0;
   /// Called on the first measurement, after x_ = z.
   virtual void onInit(const LeaderState& z) { (void)z; }
+  /// x_ = predictUnicycle(x_, dt_s), reusing the kept cos/sin of x_'s heading.
+  void predictState(double dt_s);
 
   LeaderState x_;
 
  private:
+  void refreshTrig();
+  double cos_th_ = 1.0, sin_th_ = 0.0, trig_th_ = 0.0;
+
   bool initialized_ = false;
   double t_s_ = 0.0;
   double last_stamp_s_ = 0.0;

@@ -10,6 +10,8 @@
 // tables use it (psi = 7pi/6 puts the follower behind-right).
 #pragma once
 
+#include <cmath>
+
 #include "formsim/core/params.h"
 #include "formsim/core/pose.h"
 
@@ -42,7 +44,8 @@ struct TrackingError {
   double cos_alpha = 1.0;  ///< cos(alpha), kept so the laws need no trig
   double sin_alpha = 0.0;  ///< sin(alpha)
 
-  double norm() const;  ///< |(x_e, y_e)| [m]
+  /// |(x_e, y_e)| [m] (plain sqrt: errors are far from overflow).
+  double norm() const { return std::sqrt(x_e * x_e + y_e * y_e); }
   /// Sets alpha and its cos/sin together (for hand-built errors).
   void setAlpha(double alpha_rad);
 };
@@ -56,10 +59,25 @@ TrackingError trackingError(const Pose2& X_WL, const Twist2& u_L,
 /// The same, for callers that keep the slot's desired point p_L = (x_d, y_d)
 /// (Slot::p_L(), constant) and the headings' cos/sin, e.g. a simulation
 /// computing every robot's trig once per tick. Two fewer sin/cos pairs.
-TrackingError trackingError(const Pose2& X_WL, double cos_thL, double sin_thL,
-                            const Twist2& u_L, const Pose2& X_WF,
-                            double cos_thF, double sin_thF, const Point2& p_L,
-                            double offset_m);
+/// Inline: it runs twice per follower per tick in large swarms.
+inline TrackingError trackingError(const Pose2& X_WL, double cl, double sl,
+                                   const Twist2& u_L, const Pose2& X_WF,
+                                   double cf, double sf, const Point2& pd,
+                                   double offset_m) {
+  // c = p_L + R(thL) p_d (eq. 2-4); o_F = p_F + d (cos thF, sin thF).
+  const double dx = X_WL.x + cl * pd.x - sl * pd.y - (X_WF.x + offset_m * cf);
+  const double dy = X_WL.y + sl * pd.x + cl * pd.y - (X_WF.y + offset_m * sf);
+  TrackingError e;
+  e.x_e = cf * dx + sf * dy;
+  e.y_e = -sf * dx + cf * dy;
+  e.alpha = wrapToPi(X_WL.theta - X_WF.theta);
+  e.cos_alpha = cl * cf + sl * sf;  // cos(thL - thF)
+  e.sin_alpha = sl * cf - cl * sf;  // sin(thL - thF)
+  e.a = u_L.v - pd.y * u_L.w;
+  e.b = pd.x * u_L.w;
+  e.d = offset_m;
+  return e;
+}
 
 /// Time derivative of (x_e, y_e) under follower command u_F, derived directly
 /// (DESIGN.md; thesis eq. 2-14 with its sign slips on the b terms corrected):

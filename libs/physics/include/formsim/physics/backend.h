@@ -6,6 +6,7 @@
 // physics step. Robots are addressed by the index addRobot() returned.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -42,6 +43,13 @@ class Backend {
   virtual Pose2 pose(std::size_t i) const = 0;
   /// Ground-truth twist of robot i in its own frame.
   virtual Twist2 twist(std::size_t i) const = 0;
+  /// cos and sin of robot i's heading (backends that keep them return them
+  /// without recomputing).
+  virtual void headingCosSin(std::size_t i, double& c, double& s) const {
+    const double th = pose(i).theta;
+    c = std::cos(th);
+    s = std::sin(th);
+  }
   /// Wheel rotation of robot i, what its encoders measure.
   virtual WheelAngles wheelAngles(std::size_t i) const = 0;
 

@@ -28,6 +28,10 @@ class KinematicBackend final : public Backend {
   Pose2 pose(std::size_t i) const override;
   Twist2 twist(std::size_t i) const override;
   WheelAngles wheelAngles(std::size_t i) const override;
+  void headingCosSin(std::size_t i, double& c, double& s) const override {
+    c = c_[i];
+    s = s_[i];
+  }
   bool modelsContacts() const override { return false; }
   std::size_t collisions() const override { return 0; }
   bool inContact(std::size_t) const override { return false; }
@@ -35,6 +39,7 @@ class KinematicBackend final : public Backend {
  private:
   double r_, b_;
   std::vector<double> x_, y_, th_, v_, w_, wl_, wr_;
+  std::vector<double> c_, s_;  // cos/sin of th_, kept with it
 };
 
 }  // namespace formsim::physics

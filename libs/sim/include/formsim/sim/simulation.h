@@ -60,7 +60,7 @@ struct FollowerResult {
   double final_error_m = 0.0;
   /// Smallest distance from the footprint's circumscribed circle to a wall
   /// or another robot's circle over the run [m], sampled at [metrics]
-  /// clearance_rate_hz; +inf (null in JSON) if no robot came within 2 m and
+  /// clearance_rate_hz; +inf (null in JSON) if no robot came within 1 m and
   /// there are no walls.
   double min_clearance_m = 0.0;
 };
