@@ -37,3 +37,7 @@ find_package(mrpt-obs REQUIRED)
 formsim_test(test_odometry SOURCES test_odometry.cpp
              LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)
 formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world LABELS unit)
+formsim_test(test_laser SOURCES test_laser.cpp
+             LIBS formsim::sensors formsim::world LABELS unit)
+formsim_test(test_rawlog SOURCES test_rawlog.cpp LIBS mrpt::obs LABELS e2e)
+add_dependencies(test_rawlog formsim)

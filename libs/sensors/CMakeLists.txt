@@ -1,6 +1,7 @@
 find_package(mrpt-obs REQUIRED)
 find_package(mrpt-random REQUIRED)
+find_package(mrpt-maps REQUIRED)
 formsim_add_library(NAME sensors
-  SOURCES src/odometry.cpp
+  SOURCES src/odometry.cpp src/laser.cpp
   DEPS_PUBLIC formsim::core formsim::physics
-  DEPS_PRIVATE mrpt::obs mrpt::random)
+  DEPS_PRIVATE formsim::world mrpt::obs mrpt::random mrpt::maps)

@@ -13,6 +13,7 @@
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
+#include "formsim/io/rawlog.h"
 
 namespace fs = std::filesystem;
 
@@ -22,6 +23,12 @@ void OutputParams::visit(params::Visitor& v) {
   v.flag("metrics_csv", metrics_csv, "write metrics.csv");
   v.flag("trajectories_csv", trajectories_csv, "write trajectories.csv");
   v.flag("plots", plots, "write the four PNG plots (needs gnuplot)");
+  v.flag("rawlog", rawlog,
+         "write run.rawlog (MRPT observations: odometry, ground truth, "
+         "scans)");
+  v.real("rawlog_rate_hz", rawlog_rate_hz, "Hz",
+         "rate of the odometry and ground-truth entries in run.rawlog",
+         params::Range::positive());
   v.integer("plot_width_px", plot_width_px, "px", "plot width",
             params::Range::closed(200, 8000));
   v.integer("plot_height_px", plot_height_px, "px", "plot height",
@@ -408,6 +415,13 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   std::unique_ptr<MetricsWriter> metrics;
   std::unique_ptr<TrajectoryWriter> traj;
   std::unique_ptr<PlotRecorder> plots;
+  std::unique_ptr<RawlogWriter> rawlog;
+  if (cfg.output.rawlog) {
+    rawlog = std::make_unique<RawlogWriter>((dir / "run.rawlog").string(),
+                                            cfg.scenario, names,
+                                            cfg.output.rawlog_rate_hz);
+    simu.addObserver(rawlog.get());
+  }
   if (cfg.output.metrics_csv) {
     metrics =
         std::make_unique<MetricsWriter>(dir / "metrics.csv", cfg.scenario);
@@ -428,6 +442,7 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (show) std::fprintf(stderr, "\n");
   if (metrics) metrics->close();
   if (traj) traj->close();
+  if (rawlog) rawlog->close();
   if (plots) writePlots(dir.string(), cfg.output, *plots);
   writeSummary((dir / "summary.json").string(), cfg, r);
   return r;

@@ -116,6 +116,12 @@ Scenario loadScenario(config::IniDocument& doc) {
   config::load(doc, "burger", sc.burger);
   config::load(doc, "ode", sc.ode);
   config::load(doc, "odometry", sc.odometry);
+  config::load(doc, "laser", sc.laser);
+  if (sc.laser.range_min_m >= sc.laser.range_max_m)
+    throw InputError(
+        doc.originOf("laser", "range_min_m"), "laser", "range_min_m",
+        config::formatReal(sc.laser.range_min_m),
+        "less than range_max_m = " + config::formatReal(sc.laser.range_max_m));
   sc.ode.step_s = sc.scenario.physics_dt_s;
   if (!sc.scenario.world.empty()) {
     std::filesystem::path w(sc.scenario.world);
@@ -173,6 +179,13 @@ Scenario loadScenario(config::IniDocument& doc) {
     f.name = name;
     config::load(doc, name, f);
     sc.followers.push_back(f);
+  }
+  // Laser carriers name robots.
+  for (const auto& c : sc.laser.carriers) {
+    const std::string l = lower(c);
+    if (l != kLeaderName && l != "all" && !names.count(l))
+      fail("laser", "carriers", c,
+           "'leader', 'all' or names listed in [scenario] followers");
   }
   // Each follower's leader resolves, without cycles.
   std::map<std::string, std::string> parent;
@@ -243,6 +256,10 @@ void writeScenarioReference(config::IniWriter& w) {
             "integrates with, MRPT motion-model noise per increment (one\n"
             "increment per control tick).");
   sc.odometry.visit(w);
+  w.section("laser",
+            "The LDS-01 2-D laser (MRPT grid ray casting; robots see each\n"
+            "other).");
+  sc.laser.visit(w);
 }
 
 }  // namespace formsim::sim

@@ -66,6 +66,9 @@ struct Simulation::Impl {
   std::unique_ptr<physics::Backend> backend;
   std::unique_ptr<world::OccupancyWorld> world;
   std::vector<sensors::WheelOdometry> odometry;  ///< one per robot
+  std::unique_ptr<sensors::LaserSimulator> laser;
+  std::vector<std::size_t> laser_carriers;  ///< backend indices
+  std::vector<Rng> laser_rng;               ///< one per carrier
   /// Odometry is integrated only if something reads it (a follower
   /// controlling on it, or an observer): a 10 000-robot swarm on ground
   /// truth skips it.
@@ -185,6 +188,21 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   for (std::size_t i = 0; i < sc.followers.size(); ++i)
     m.followers[i].leader_robot = robot_of.at(lower(sc.followers[i].leader));
 
+  // Lasers.
+  for (std::size_t r = 0; r < m.backend->robotCount(); ++r) {
+    const std::string name =
+        r == 0 ? std::string(kLeaderName) : lower(sc.followers[r - 1].name);
+    bool carries = false;
+    for (const auto& c : sc.laser.carriers)
+      carries = carries || lower(c) == "all" || lower(c) == name;
+    if (!carries) continue;
+    m.laser_carriers.push_back(r);
+    m.laser_rng.push_back(Rng::stream(seed, "laser/" + name));
+  }
+  if (!m.laser_carriers.empty())
+    m.laser =
+        std::make_unique<sensors::LaserSimulator>(sc.laser, m.world.get());
+
   // Leaders before their followers: repeated passes over the config order
   // keep the order stable and deterministic (the loader rejected cycles).
   std::vector<bool> placed(m.backend->robotCount(), false);
@@ -229,6 +247,12 @@ Result Simulation::run() {
   std::vector<Twist2> twists(n_robots);
   // cos/sin of every robot's true heading this tick, computed once.
   std::vector<double> cos_th(n_robots), sin_th(n_robots);
+  std::vector<sensors::LaserScan> scans;
+  std::vector<sensors::Footprint> footprints;
+  // Scans are taken at multiples of the laser period (on the control
+  // clock), and only when something reads them.
+  const double laser_dt = 1.0 / sc.laser.rate_hz;
+  std::size_t next_scan = 0;
   const auto clearance_every = static_cast<std::size_t>(
       std::max<long long>(1, std::llround(sc.scenario.control_rate_hz /
                                           sc.metrics.clearance_rate_hz)));
@@ -329,8 +353,33 @@ Result Simulation::run() {
 
     if (k % clearance_every == 0) updateClearance(m, poses);
 
+    scans.clear();
+    if (m.laser && observed &&
+        static_cast<double>(next_scan) * laser_dt <= t + 1e-9 * control_dt) {
+      while (static_cast<double>(next_scan) * laser_dt <= t + 1e-9 * control_dt)
+        ++next_scan;
+      const double hl = 0.5 * sc.burger.length_m, hw = 0.5 * sc.burger.width_m;
+      for (std::size_t c = 0; c < m.laser_carriers.size(); ++c) {
+        const std::size_t r = m.laser_carriers[c];
+        footprints.clear();
+        for (std::size_t j = 0; j < n_robots; ++j) {
+          if (j == r) continue;
+          const Pose2& p = poses[j];
+          footprints.push_back(
+              {compose(p, {sc.burger.chassis_x_m, 0.0, 0.0}), hl, hw});
+        }
+        sensors::LaserScan s;
+        s.robot = r;
+        s.t_s = t;
+        m.laser->scan(poses[r], footprints, m.laser_rng[c], s);
+        scans.push_back(std::move(s));
+      }
+    }
+
     if (observed) {
-      const TickView view{t, &poses, &twists, &odo_poses, &samples};
+      TickView view{t, &poses, &twists, &odo_poses, &samples};
+      view.scans = &scans;
+      view.odometry_state = &m.odometry;
       for (Observer* o : m.observers) o->onTick(view);
     }
     if (m.progress && k >= next_progress) {

@@ -8,6 +8,7 @@
 //   summary.json      per-follower settle time and errors, real-time factor
 //   trajectories.png, tracking_errors.png, linear_velocity.png,
 //   angular_velocity.png   the thesis's four plots (gnuplot)
+//   run.rawlog        MRPT rawlog: odometry, ground truth, laser scans
 #pragma once
 
 #include <iosfwd>
@@ -24,6 +25,8 @@ struct OutputParams {
   bool metrics_csv = true;
   bool trajectories_csv = true;
   bool plots = true;
+  bool rawlog = true;
+  double rawlog_rate_hz = 10.0;
   std::int64_t plot_width_px = 1000;
   std::int64_t plot_height_px = 750;
   void visit(params::Visitor& v);

@@ -11,6 +11,7 @@
 //   [metrics]   settle threshold
 //   [burger] [ode]  the robot model and the ODE solver (backend = ode)
 //   [odometry]  wheel odometry and its MRPT motion-model noise
+//   [laser]     the LDS-01 laser: who carries one, rate, beams, noise
 #pragma once
 
 #include <cstdint>
@@ -25,6 +26,7 @@
 #include "formsim/nav/trajectory.h"
 #include "formsim/physics/burger.h"
 #include "formsim/physics/ode_backend.h"
+#include "formsim/sensors/laser.h"
 #include "formsim/sensors/odometry.h"
 
 namespace formsim::config {
@@ -96,6 +98,7 @@ struct Scenario {
   physics::BurgerParams burger;
   physics::OdeParams ode;  ///< step_s is taken from scenario.physics_dt_s
   sensors::OdometryParams odometry;
+  sensors::LaserParams laser;
 };
 
 /// Sections the scenario loader understands (follower sections aside).

@@ -21,6 +21,8 @@
 #include <vector>
 
 #include "formsim/formation/estimator.h"
+#include "formsim/sensors/laser.h"
+#include "formsim/sensors/odometry.h"
 #include "formsim/sim/scenario.h"
 
 namespace formsim::physics {
@@ -48,6 +50,10 @@ struct TickView {
   /// Odometry pose of every robot, same indexing.
   const std::vector<Pose2>* odometry = nullptr;
   const std::vector<FollowerSample>* followers = nullptr;
+  /// Laser scans taken at this tick (empty on most ticks).
+  const std::vector<sensors::LaserScan>* scans = nullptr;
+  /// Per robot: its odometry (encoder ticks, speeds) for logging.
+  const std::vector<sensors::WheelOdometry>* odometry_state = nullptr;
 };
 
 struct FollowerResult {

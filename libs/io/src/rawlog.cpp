@@ -1,0 +1,114 @@
+#include "formsim/io/rawlog.h"
+
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRobotPose.h>
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace formsim::io {
+
+namespace {
+/// MRPT treats a zero timestamp as "no timestamp", so sim time t is logged
+/// as 2000-01-01T00:00:00Z + t: deterministic, and valid for every tool.
+constexpr double kEpoch_s = 946684800.0;
+mrpt::Clock::time_point stampOf(double t_s) {
+  return mrpt::Clock::fromDouble(kEpoch_s + t_s);
+}
+}  // namespace
+
+struct RawlogWriter::Impl {
+  mrpt::io::CFileGZOutputStream f;
+  const sim::Scenario& sc;
+  std::vector<std::string> names;
+  double period_s;
+  std::size_t next = 0;  // index of the next logging instant
+  std::vector<std::int64_t> last_ticks_l, last_ticks_r;
+  Impl(const sim::Scenario& s) : sc(s) {}
+};
+
+RawlogWriter::RawlogWriter(const std::string& path, const sim::Scenario& sc,
+                           std::vector<std::string> robot_names, double rate_hz)
+    : impl_(std::make_unique<Impl>(sc)) {
+  Impl& m = *impl_;
+  if (!m.f.open(path)) throw std::runtime_error("cannot write " + path);
+  m.names = std::move(robot_names);
+  m.period_s = 1.0 / rate_hz;
+  m.last_ticks_l.assign(m.names.size(), 0);
+  m.last_ticks_r.assign(m.names.size(), 0);
+}
+
+RawlogWriter::~RawlogWriter() = default;
+
+void RawlogWriter::onTick(const sim::TickView& tick) {
+  Impl& m = *impl_;
+  auto arch = mrpt::serialization::archiveFrom(m.f);
+  const auto stamp = stampOf(tick.t_s);
+  const double eps = 1e-9 * m.period_s;
+  if (static_cast<double>(m.next) * m.period_s <= tick.t_s + eps) {
+    while (static_cast<double>(m.next) * m.period_s <= tick.t_s + eps) ++m.next;
+    for (std::size_t i = 0; i < m.names.size(); ++i) {
+      const Pose2& gt = (*tick.poses)[i];
+      const Twist2& u = (*tick.twists)[i];
+      mrpt::obs::CObservationRobotPose g;
+      g.sensorLabel = m.names[i] + "_gt";
+      g.timestamp = stamp;
+      g.pose.mean = mrpt::poses::CPose3D(gt.x, gt.y, 0.0, gt.theta, 0.0, 0.0);
+      g.pose.cov.setDiagonal(1e-12);
+      arch << g;
+
+      mrpt::obs::CObservationOdometry o;
+      o.sensorLabel = m.names[i] + "_odom";
+      o.timestamp = stamp;
+      const Pose2& op = (*tick.odometry)[i];
+      o.odometry = mrpt::poses::CPose2D(op.x, op.y, op.theta);
+      if (tick.odometry_state) {
+        const auto& odo = (*tick.odometry_state)[i];
+        o.hasEncodersInfo = true;
+        o.encoderLeftTicks =
+            static_cast<std::int32_t>(odo.ticksLeft() - m.last_ticks_l[i]);
+        o.encoderRightTicks =
+            static_cast<std::int32_t>(odo.ticksRight() - m.last_ticks_r[i]);
+        m.last_ticks_l[i] = odo.ticksLeft();
+        m.last_ticks_r[i] = odo.ticksRight();
+        o.hasVelocities = true;
+        o.velocityLocal =
+            mrpt::math::TTwist2D(odo.twist().v, 0.0, odo.twist().w);
+      } else {
+        o.hasVelocities = true;
+        o.velocityLocal = mrpt::math::TTwist2D(u.v, 0.0, u.w);
+      }
+      arch << o;
+      count_ += 2;
+    }
+  }
+  if (tick.scans) {
+    const auto& lp = m.sc.laser;
+    for (const auto& s : *tick.scans) {
+      mrpt::obs::CObservation2DRangeScan o;
+      o.sensorLabel = m.names[s.robot] + "_laser";
+      o.timestamp = stampOf(s.t_s);
+      o.aperture = static_cast<float>(lp.fov_rad);
+      o.maxRange = static_cast<float>(lp.range_max_m);
+      o.rightToLeft = true;
+      o.stdError = static_cast<float>(lp.range_noise_m);
+      o.sensorPose =
+          mrpt::poses::CPose3D(lp.mount_x_m, lp.mount_y_m, lp.mount_z_m);
+      o.resizeScan(s.ranges.size());
+      for (std::size_t k = 0; k < s.ranges.size(); ++k) {
+        o.setScanRange(k, s.ranges[k]);
+        o.setScanRangeValidity(k, s.valid[k] != 0);
+      }
+      arch << o;
+      ++count_;
+    }
+  }
+}
+
+void RawlogWriter::close() { impl_->f.close(); }
+
+}  // namespace formsim::io

@@ -1,0 +1,146 @@
+// The LDS-01 laser: ranges against analytic geometry (a square room, a
+// robot in front), min/max range, and noise statistics.
+#include <gtest/gtest.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+
+#include <cmath>
+
+#include "formsim/sensors/laser.h"
+#include "formsim/world/world.h"
+
+using namespace formsim;
+using namespace formsim::sensors;
+
+namespace {
+
+/// A 4 m x 4 m room (inner faces at x, y = +-2 m) in a 6 m grid, 5 cm cells.
+world::OccupancyWorld squareRoom() {
+  mrpt::maps::COccupancyGridMap2D g(-3.0f, 3.0f, -3.0f, 3.0f, 0.05f);
+  for (unsigned cx = 0; cx < g.getSizeX(); ++cx)
+    for (unsigned cy = 0; cy < g.getSizeY(); ++cy) {
+      const double x = g.idx2x(cx), y = g.idx2y(cy);
+      const bool wall =
+          (std::abs(x) > 2.0 && std::abs(x) < 2.2 && std::abs(y) < 2.2) ||
+          (std::abs(y) > 2.0 && std::abs(y) < 2.2 && std::abs(x) < 2.2);
+      g.setCell(cx, cy, wall ? 0.0f : 1.0f);
+    }
+  return world::OccupancyWorld::fromGrid(g, 0.5, true, 0.5);
+}
+
+/// Analytic distance from (sx, sy) along bearing a to the square's faces.
+double roomRange(double sx, double sy, double a) {
+  const double dx = std::cos(a), dy = std::sin(a);
+  double t = 1e9;
+  if (dx > 1e-12) t = std::min(t, (2.0 - sx) / dx);
+  if (dx < -1e-12) t = std::min(t, (-2.0 - sx) / dx);
+  if (dy > 1e-12) t = std::min(t, (2.0 - sy) / dy);
+  if (dy < -1e-12) t = std::min(t, (-2.0 - sy) / dy);
+  return t;
+}
+
+}  // namespace
+
+TEST(Laser, BeamLayoutIsOneDegreeOver360) {
+  LaserSimulator las(LaserParams{}, nullptr);
+  EXPECT_NEAR(las.beamAngle(0), -M_PI + M_PI / 360.0, 1e-12);
+  EXPECT_NEAR(las.beamAngle(1) - las.beamAngle(0), M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(las.beamAngle(359), M_PI - M_PI / 360.0, 1e-12);
+}
+
+TEST(Laser, SquareRoomMatchesTheGeometry) {
+  const world::OccupancyWorld room = squareRoom();
+  LaserParams p;
+  p.range_noise_m = 0.0;
+  p.range_max_m = 5.0;
+  LaserSimulator las(p, &room);
+  const Pose2 X_WB{0.3, -0.4, 0.5};
+  Rng rng(1);
+  LaserScan s;
+  las.scan(X_WB, {}, rng, s);
+  ASSERT_EQ(s.ranges.size(), 360u);
+  const Pose2 S = las.sensorPose(X_WB);
+  int checked = 0;
+  for (std::size_t i = 0; i < 360; ++i) {
+    const double expect = roomRange(S.x, S.y, S.theta + las.beamAngle(i));
+    ASSERT_TRUE(s.valid[i]) << i;
+    // Ray casting on 5 cm cells: within one cell (along the beam, up to
+    // 1.5 cells at grazing angles near the corners).
+    EXPECT_NEAR(s.ranges[i], expect, 0.075) << "beam " << i;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 360);
+}
+
+TEST(Laser, SeesAnotherRobot) {
+  LaserParams p;
+  p.range_noise_m = 0.0;
+  LaserSimulator las(p, nullptr);
+  const Pose2 X_WB{0.0, 0.0, 0.0};
+  // A Burger 1.5 m ahead of the sensor, turned sideways: its long side
+  // (0.178 m wide footprint turned 90 deg) faces us, near face 0.069 m
+  // before its centre.
+  Footprint other{{las.sensorPose(X_WB).x + 1.5, 0.0, M_PI / 2}, 0.069, 0.089};
+  Rng rng(1);
+  LaserScan s;
+  las.scan(X_WB, {other}, rng, s);
+  // The beams closest to straight ahead (+-0.5 deg) see it at 1.5 - 0.089.
+  EXPECT_TRUE(s.valid[179] && s.valid[180]);
+  EXPECT_NEAR(s.ranges[180], 1.5 - 0.089, 1e-4);
+  // Beams past its edge (atan(0.069 / 1.41) = 2.8 deg) see nothing.
+  EXPECT_FALSE(s.valid[180 + 4]);
+  EXPECT_FALSE(s.valid[0]);  // straight behind: nothing within 3.5 m
+}
+
+TEST(Laser, MinAndMaxRange) {
+  LaserParams p;
+  p.range_noise_m = 0.0;
+  LaserSimulator las(p, nullptr);
+  Rng rng(1);
+  LaserScan s;
+  // Nothing around: every beam is a no-return, reported as range_max_m.
+  las.scan({0, 0, 0}, {}, rng, s);
+  for (std::size_t i = 0; i < s.valid.size(); ++i) {
+    EXPECT_FALSE(s.valid[i]);
+    EXPECT_FLOAT_EQ(s.ranges[i], 3.5f);
+  }
+  // A robot closer than range_min_m is not seen (LDS-01 returns nothing).
+  const Pose2 S = las.sensorPose({0, 0, 0});
+  Footprint near{{S.x + 0.15, 0.0, 0.0}, 0.069, 0.089};  // face at 0.081 m
+  las.scan({0, 0, 0}, {near}, rng, s);
+  EXPECT_FALSE(s.valid[180]);
+  // Farther than range_max_m: not seen either.
+  Footprint far{{S.x + 3.7, 0.0, 0.0}, 0.069, 0.089};  // face at 3.631 m
+  las.scan({0, 0, 0}, {far}, rng, s);
+  EXPECT_FALSE(s.valid[180]);
+}
+
+TEST(Laser, RangeNoiseHasTheConfiguredSpread) {
+  LaserParams p;
+  p.range_noise_m = 0.02;
+  LaserSimulator las(p, nullptr);
+  const Pose2 S = las.sensorPose({0, 0, 0});
+  Footprint wall{{S.x + 2.0 + 0.5, 0.0, 0.0}, 0.5, 3.0};  // face at 2.0 m
+  Rng rng(3);
+  LaserScan s;
+  const int n = 2000;
+  double sum = 0, sum2 = 0;
+  for (int k = 0; k < n; ++k) {
+    las.scan({0, 0, 0}, {wall}, rng, s);
+    sum += s.ranges[180];
+    sum2 += s.ranges[180] * s.ranges[180];
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 2.0, 4.0 * 0.02 / std::sqrt(n));
+  EXPECT_NEAR(sd / 0.02, 1.0, 4.0 * std::sqrt(0.5 / n));
+}
+
+TEST(Laser, RayFootprintIntersection) {
+  const Footprint f{{2.0, 0.0, 0.0}, 0.5, 0.25};
+  EXPECT_NEAR(rayHitsFootprint(0, 0, 1, 0, f), 1.5, 1e-12);
+  EXPECT_TRUE(std::isinf(rayHitsFootprint(0, 0, -1, 0, f)));
+  EXPECT_TRUE(std::isinf(rayHitsFootprint(0, 1, 1, 0, f)));    // passes by
+  EXPECT_TRUE(std::isinf(rayHitsFootprint(2.0, 0, 1, 0, f)));  // inside
+  const double d = std::sqrt(0.5);
+  EXPECT_NEAR(rayHitsFootprint(1.0, -0.75, d, d, f), std::sqrt(2.0) * 0.5,
+              1e-12);  // enters through the bottom face at (1.5, -0.25)
+}
