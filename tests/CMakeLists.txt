@@ -41,3 +41,11 @@ formsim_test(test_laser SOURCES test_laser.cpp
              LIBS formsim::sensors formsim::world LABELS unit)
 formsim_test(test_rawlog SOURCES test_rawlog.cpp LIBS mrpt::obs LABELS e2e)
 add_dependencies(test_rawlog formsim)
+find_package(octomap REQUIRED)
+find_package(mrpt-maps REQUIRED)
+find_package(mrpt-io REQUIRED)
+formsim_test(test_maps SOURCES test_maps.cpp
+             LIBS formsim::world mrpt::maps mrpt::io ${OCTOMAP_LIBRARIES}
+             LABELS e2e)
+target_include_directories(test_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+add_dependencies(test_maps formsim)

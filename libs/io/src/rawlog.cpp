@@ -8,18 +8,11 @@
 #include <mrpt/serialization/CArchive.h>
 
 #include <cmath>
+
 #include <stdexcept>
+#include "mrpt_obs.h"
 
 namespace formsim::io {
-
-namespace {
-/// MRPT treats a zero timestamp as "no timestamp", so sim time t is logged
-/// as 2000-01-01T00:00:00Z + t: deterministic, and valid for every tool.
-constexpr double kEpoch_s = 946684800.0;
-mrpt::Clock::time_point stampOf(double t_s) {
-  return mrpt::Clock::fromDouble(kEpoch_s + t_s);
-}
-}  // namespace
 
 struct RawlogWriter::Impl {
   mrpt::io::CFileGZOutputStream f;
@@ -47,7 +40,7 @@ RawlogWriter::~RawlogWriter() = default;
 void RawlogWriter::onTick(const sim::TickView& tick) {
   Impl& m = *impl_;
   auto arch = mrpt::serialization::archiveFrom(m.f);
-  const auto stamp = stampOf(tick.t_s);
+  const auto stamp = detail::stampOf(tick.t_s);
   const double eps = 1e-9 * m.period_s;
   if (static_cast<double>(m.next) * m.period_s <= tick.t_s + eps) {
     while (static_cast<double>(m.next) * m.period_s <= tick.t_s + eps) ++m.next;
@@ -89,21 +82,8 @@ void RawlogWriter::onTick(const sim::TickView& tick) {
   if (tick.scans) {
     const auto& lp = m.sc.laser;
     for (const auto& s : *tick.scans) {
-      mrpt::obs::CObservation2DRangeScan o;
-      o.sensorLabel = m.names[s.robot] + "_laser";
-      o.timestamp = stampOf(s.t_s);
-      o.aperture = static_cast<float>(lp.fov_rad);
-      o.maxRange = static_cast<float>(lp.range_max_m);
-      o.rightToLeft = true;
-      o.stdError = static_cast<float>(lp.range_noise_m);
-      o.sensorPose =
-          mrpt::poses::CPose3D(lp.mount_x_m, lp.mount_y_m, lp.mount_z_m);
-      o.resizeScan(s.ranges.size());
-      for (std::size_t k = 0; k < s.ranges.size(); ++k) {
-        o.setScanRange(k, s.ranges[k]);
-        o.setScanRangeValidity(k, s.valid[k] != 0);
-      }
-      arch << o;
+      const auto o = detail::toMrptScan(s, lp, m.names[s.robot] + "_laser");
+      arch << *o;
       ++count_;
     }
   }

@@ -13,6 +13,7 @@
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
+#include "formsim/io/maps.h"
 #include "formsim/io/rawlog.h"
 
 namespace fs = std::filesystem;
@@ -28,6 +29,15 @@ void OutputParams::visit(params::Visitor& v) {
          "scans)");
   v.real("rawlog_rate_hz", rawlog_rate_hz, "Hz",
          "rate of the odometry and ground-truth entries in run.rawlog",
+         params::Range::positive());
+  v.flag("simplemap", maps.simplemap,
+         "write run.simplemap (ground-truth poses + scans)");
+  v.flag("gridmap", maps.gridmap,
+         "write map.png and map.gridmap.gz built from the scans");
+  v.flag("octomap", maps.octomap,
+         "write map.bt (OctoMap) built from the scans");
+  v.real("map_resolution_m", maps.resolution_m, "m",
+         "cell size of the built grid map and OctoMap",
          params::Range::positive());
   v.integer("plot_width_px", plot_width_px, "px", "plot width",
             params::Range::closed(200, 8000));
@@ -416,6 +426,12 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   std::unique_ptr<TrajectoryWriter> traj;
   std::unique_ptr<PlotRecorder> plots;
   std::unique_ptr<RawlogWriter> rawlog;
+  std::unique_ptr<MapBuilder> map_builder;
+  const MapOutputs& mo = cfg.output.maps;
+  if (mo.simplemap || mo.gridmap || mo.octomap) {
+    map_builder = std::make_unique<MapBuilder>(cfg.scenario, names, mo);
+    simu.addObserver(map_builder.get());
+  }
   if (cfg.output.rawlog) {
     rawlog = std::make_unique<RawlogWriter>((dir / "run.rawlog").string(),
                                             cfg.scenario, names,
@@ -443,6 +459,7 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (metrics) metrics->close();
   if (traj) traj->close();
   if (rawlog) rawlog->close();
+  if (map_builder) map_builder->write(dir.string());
   if (plots) writePlots(dir.string(), cfg.output, *plots);
   writeSummary((dir / "summary.json").string(), cfg, r);
   return r;

@@ -9,6 +9,7 @@
 //   trajectories.png, tracking_errors.png, linear_velocity.png,
 //   angular_velocity.png   the thesis's four plots (gnuplot)
 //   run.rawlog        MRPT rawlog: odometry, ground truth, laser scans
+//   run.simplemap, map.png, map.gridmap.gz, map.bt   maps from the scans
 #pragma once
 
 #include <iosfwd>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "formsim/core/params.h"
+#include "formsim/io/maps.h"
 #include "formsim/sim/scenario.h"
 #include "formsim/sim/simulation.h"
 
@@ -27,6 +29,7 @@ struct OutputParams {
   bool plots = true;
   bool rawlog = true;
   double rawlog_rate_hz = 10.0;
+  MapOutputs maps;
   std::int64_t plot_width_px = 1000;
   std::int64_t plot_height_px = 750;
   void visit(params::Visitor& v);

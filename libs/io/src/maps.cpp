@@ -1,0 +1,118 @@
+#include "formsim/io/maps.h"
+
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/poses/CPose3DPDFGaussian.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <octomap/OcTree.h>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <stdexcept>
+
+#include "mrpt_obs.h"
+
+namespace fs = std::filesystem;
+
+namespace formsim::io {
+
+struct MapBuilder::Impl {
+  const sim::Scenario& sc;
+  std::vector<std::string> names;
+  MapOutputs what;
+  mrpt::maps::CSimpleMap simplemap;
+  mrpt::maps::COccupancyGridMap2D grid;
+  octomap::OcTree octo;
+  std::size_t scans = 0;
+  Impl(const sim::Scenario& s, const MapOutputs& w)
+      : sc(s),
+        what(w),
+        grid(-10.0f, 10.0f, -10.0f, 10.0f, static_cast<float>(w.resolution_m)),
+        octo(w.resolution_m) {
+    // Scans are noisy (LDS-01: 1 cm); MRPT's defaults suit that. Do not
+    // mark free the cells of max-range (no-return) beams far away.
+    grid.insertionOptions.maxDistanceInsertion =
+        static_cast<float>(s.laser.range_max_m);
+  }
+};
+
+MapBuilder::MapBuilder(const sim::Scenario& sc,
+                       std::vector<std::string> robot_names,
+                       const MapOutputs& what)
+    : impl_(std::make_unique<Impl>(sc, what)) {
+  impl_->names = std::move(robot_names);
+}
+
+MapBuilder::~MapBuilder() = default;
+
+void MapBuilder::onTick(const sim::TickView& tick) {
+  Impl& m = *impl_;
+  if (!tick.scans) return;
+  for (const auto& s : *tick.scans) {
+    const Pose2& p = (*tick.poses)[s.robot];
+    const mrpt::poses::CPose3D pose(p.x, p.y, 0.0, p.theta, 0.0, 0.0);
+    const auto obs =
+        detail::toMrptScan(s, m.sc.laser, m.names[s.robot] + "_laser");
+    if (m.what.gridmap) m.grid.insertObservation(*obs, pose);
+    if (m.what.octomap) {
+      // The scan's hits as 3-D points at the sensor's height, inserted with
+      // OctoMap's ray casting from the sensor (free along the beam).
+      const Pose2& S = s.sensor_W;
+      const double z = m.sc.laser.mount_z_m;
+      octomap::Pointcloud cloud;
+      for (std::size_t k = 0; k < s.ranges.size(); ++k) {
+        if (!s.valid[k]) continue;
+        const double a = S.theta - 0.5 * m.sc.laser.fov_rad +
+                         m.sc.laser.fov_rad * static_cast<double>(k) /
+                             static_cast<double>(s.ranges.size() - 1);
+        cloud.push_back(static_cast<float>(S.x + s.ranges[k] * std::cos(a)),
+                        static_cast<float>(S.y + s.ranges[k] * std::sin(a)),
+                        static_cast<float>(z));
+      }
+      m.octo.insertPointCloud(
+          cloud,
+          octomap::point3d(static_cast<float>(S.x), static_cast<float>(S.y),
+                           static_cast<float>(z)),
+          m.sc.laser.range_max_m);
+    }
+    if (m.what.simplemap) {
+      auto sf = std::make_shared<mrpt::obs::CSensoryFrame>();
+      sf->insert(obs);
+      auto pdf = std::make_shared<mrpt::poses::CPose3DPDFGaussian>();
+      pdf->mean = pose;
+      pdf->cov.setDiagonal(1e-12);
+      m.simplemap.insert(pdf, sf);
+    }
+    ++m.scans;
+  }
+}
+
+std::size_t MapBuilder::write(const std::string& out_dir) {
+  Impl& m = *impl_;
+  const fs::path dir(out_dir);
+  if (m.what.simplemap &&
+      !m.simplemap.saveToFile((dir / "run.simplemap").string()))
+    throw std::runtime_error("cannot write run.simplemap");
+  if (m.what.gridmap) {
+    if (!m.grid.saveAsBitmapFile((dir / "map.png").string()))
+      throw std::runtime_error("cannot write map.png");
+    mrpt::io::CFileGZOutputStream f((dir / "map.gridmap.gz").string());
+    auto arch = mrpt::serialization::archiveFrom(f);
+    arch << m.grid;
+  }
+  if (m.what.octomap) {
+    // OctoMap prints progress ("done.") on std::cout: keep stdout ours.
+    std::streambuf* const out = std::cout.rdbuf(nullptr);
+    const bool ok = m.octo.writeBinary((dir / "map.bt").string());
+    std::cout.rdbuf(out);
+    std::cout.clear();
+    if (!ok) throw std::runtime_error("cannot write map.bt");
+  }
+  return m.scans;
+}
+
+}  // namespace formsim::io

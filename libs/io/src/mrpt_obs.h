@@ -1,0 +1,23 @@
+// Private helpers: formsim records as MRPT observations.
+#pragma once
+
+#include <mrpt/obs/CObservation2DRangeScan.h>
+
+#include <memory>
+#include <string>
+
+#include "formsim/sensors/laser.h"
+
+namespace formsim::io::detail {
+
+/// Sim time t as an MRPT timestamp: 2000-01-01T00:00:00Z + t (MRPT reads a
+/// zero timestamp as none).
+mrpt::Clock::time_point stampOf(double t_s);
+
+/// A formsim scan as MRPT's CObservation2DRangeScan (same beam layout:
+/// N rays over the aperture, first at -aperture/2, counter-clockwise).
+std::shared_ptr<mrpt::obs::CObservation2DRangeScan> toMrptScan(
+    const sensors::LaserScan& s, const sensors::LaserParams& p,
+    const std::string& label);
+
+}  // namespace formsim::io::detail
