@@ -50,8 +50,13 @@ double LaserSimulator::beamAngle(std::size_t i) const {
 
 double rayHitsFootprint(double ox, double oy, double dx, double dy,
                         const Footprint& f) {
+  return rayHitsFootprint(ox, oy, dx, dy, f, std::cos(f.centre_W.theta),
+                          std::sin(f.centre_W.theta));
+}
+
+double rayHitsFootprint(double ox, double oy, double dx, double dy,
+                        const Footprint& f, double c, double s) {
   // Into the rectangle's frame, then a slab test.
-  const double c = std::cos(f.centre_W.theta), s = std::sin(f.centre_W.theta);
   const double rx = ox - f.centre_W.x, ry = oy - f.centre_W.y;
   const double px = c * rx + s * ry, py = -s * rx + c * ry;
   const double qx = c * dx + s * dy, qy = -s * dx + c * dy;
@@ -93,11 +98,40 @@ void LaserSimulator::scan(const Pose2& X_WB,
     for (std::size_t i = 0; i < n && i < o.getScanSize(); ++i)
       if (o.getScanRangeValidity(i)) r[i] = o.getScanRange(i);
   }
+  // Other robots: each footprint's frame computed once per scan, a bounding
+  // circle test before the slab test.
+  struct Box {
+    Footprint f;
+    double c, s, reach2;
+  };
+  std::vector<Box> boxes;
+  boxes.reserve(others.size());
+  for (const Footprint& f : others) {
+    const double dx = f.centre_W.x - S.x, dy = f.centre_W.y - S.y;
+    const double rad = std::hypot(f.half_length_m, f.half_width_m);
+    const double reach = p_.range_max_m + rad;
+    if (dx * dx + dy * dy > reach * reach) continue;  // out of range
+    boxes.push_back(
+        {f, std::cos(f.centre_W.theta), std::sin(f.centre_W.theta), rad * rad});
+  }
+  const double step = p_.fov_rad / (static_cast<double>(n) - 1.0);
+  const double cs = std::cos(step), ss = std::sin(step);
+  double dx = std::cos(S.theta - 0.5 * p_.fov_rad);
+  double dy = std::sin(S.theta - 0.5 * p_.fov_rad);
   for (std::size_t i = 0; i < n; ++i) {
-    const double a = S.theta + beamAngle(i);
-    const double dx = std::cos(a), dy = std::sin(a);
-    for (const Footprint& f : others)
-      r[i] = std::min(r[i], rayHitsFootprint(S.x, S.y, dx, dy, f));
+    if (i > 0) {  // rotate the beam direction by one step
+      const double ndx = cs * dx - ss * dy;
+      dy = ss * dx + cs * dy;
+      dx = ndx;
+    }
+    for (const Box& b : boxes) {
+      // Closest approach of the beam to the box centre vs its circle.
+      const double ox = b.f.centre_W.x - S.x, oy = b.f.centre_W.y - S.y;
+      const double along = ox * dx + oy * dy;
+      const double across = ox * dy - oy * dx;
+      if (along < 0.0 || across * across > b.reach2) continue;
+      r[i] = std::min(r[i], rayHitsFootprint(S.x, S.y, dx, dy, b.f, b.c, b.s));
+    }
     if (r[i] > p_.range_max_m || r[i] < p_.range_min_m) continue;
     const double noisy =
         std::clamp(rng.normal(r[i], p_.range_noise_m), 0.0, p_.range_max_m);

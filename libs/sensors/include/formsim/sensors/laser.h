@@ -84,5 +84,8 @@ class LaserSimulator {
 /// rectangle f, or +inf if it misses (or starts inside).
 double rayHitsFootprint(double ox, double oy, double dx, double dy,
                         const Footprint& f);
+/// The same with cos/sin of the rectangle's heading given.
+double rayHitsFootprint(double ox, double oy, double dx, double dy,
+                        const Footprint& f, double cos_th, double sin_th);
 
 }  // namespace formsim::sensors
