@@ -281,7 +281,25 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"unknown_option",
                  "[scenario]\nfollowers = f\n[f]\n",
                  "--frobnicate",
-                 {"frobnicate"}}),
+                 {"frobnicate"}},
+        BadInput{"missing_world",
+                 "[scenario]\nfollowers = f\nworld = no_such_world.ini\n"
+                 "[f]\n",
+                 "",
+                 {"[scenario]", "world", "no_such_world.ini"}},
+        BadInput{"bad_world_image",
+                 "[scenario]\nfollowers = f\nbackend = ode\n[f]\n",
+                 "--set scenario.world=" FORMSIM_SOURCE_DIR
+                 "/tests/data/bad_world.ini",
+                 {"bad_world.ini", "[world]", "file"}},
+        BadInput{"laser_carrier",
+                 "[scenario]\nfollowers = f\n[f]\n[laser]\ncarriers = g\n",
+                 "",
+                 {"[laser]", "carriers", "'g'"}},
+        BadInput{"burger_mass",
+                 "[scenario]\nfollowers = f\n[f]\n[burger]\nmass_kg = 0.05\n",
+                 "",
+                 {"[burger]", "mass_kg"}}),
     [](const ::testing::TestParamInfo<BadInput>& i) {
       return std::string(i.param.name);
     });

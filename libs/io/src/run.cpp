@@ -408,6 +408,9 @@ void writeSummary(const std::string& path, const RunConfig& cfg,
 // -------------------------------------------------------------------- run --
 
 sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
+  // Build everything first (this loads the world: a bad world file must
+  // fail before anything is written).
+  sim::Simulation simu(cfg.scenario);
   const fs::path dir(opt.out_dir);
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -420,7 +423,6 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   // A stale summary from an earlier run must not outlive a failed new one.
   fs::remove(dir / "summary.json", ec);
 
-  sim::Simulation simu(cfg.scenario);
   const auto names = simu.robotNames();
   std::unique_ptr<MetricsWriter> metrics;
   std::unique_ptr<TrajectoryWriter> traj;
