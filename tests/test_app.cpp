@@ -282,6 +282,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "[scenario]\nfollowers = f\n[f]\n",
                  "--frobnicate",
                  {"frobnicate"}},
+        BadInput{"binary_garbage",
+                 "\x83\x8a\x01\xb3=\xcb\x16?\n\xa8\xdd\x00\xc6",
+                 "",
+                 {"garbage.ini:2", "\\xa8\\xdd"}},
         BadInput{"missing_world",
                  "[scenario]\nfollowers = f\nworld = no_such_world.ini\n"
                  "[f]\n",

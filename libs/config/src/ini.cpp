@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -94,6 +95,10 @@ IniDocument& IniDocument::operator=(IniDocument&&) noexcept = default;
 IniDocument::~IniDocument() = default;
 
 IniDocument IniDocument::fromFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path, "", "", "",
+                     "a readable .ini file (this is a directory)");
   std::ifstream f(path, std::ios::binary);
   if (!f)
     throw InputError(path, "", "", "", "a readable .ini file (cannot open it)");

@@ -1,21 +1,43 @@
 #include "formsim/core/error.h"
 
+#include <cstdio>
 #include <sstream>
 
 namespace formsim {
 
 namespace {
+/// The value as shown in messages: non-printable bytes as \xNN, long
+/// values cut, so a binary file cannot garble the terminal.
+std::string printable(const std::string& v) {
+  std::string out;
+  for (unsigned char c : v) {
+    if (out.size() > 160) {
+      out += "...";
+      break;
+    }
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
 std::string formatInputError(const std::string& where,
                              const std::string& section, const std::string& key,
                              const std::string& value,
                              const std::string& expected) {
   std::ostringstream os;
-  os << where << ":";
+  os << where;
+  if (!section.empty() || !key.empty() || !value.empty()) os << ":";
   if (!section.empty()) os << " [" << section << "]";
   if (!key.empty())
-    os << " " << key << " = '" << value << "'";
+    os << " " << key << " = '" << printable(value) << "'";
   else if (!value.empty())
-    os << " '" << value << "'";
+    os << " '" << printable(value) << "'";
   os << ": expected " << expected;
   return os.str();
 }
