@@ -94,8 +94,18 @@ TEST(App, MatlabLyapunovReproducesTheThesis) {
        {"name", "controller", "estimator", "settle_threshold_m",
         "settle_time_s", "rms_error_m", "max_error_m", "final_error_m"})
     EXPECT_TRUE(f.contains(key)) << key;
-  for (const char* png : {"trajectories.png", "tracking_errors.png",
-                          "linear_velocity.png", "angular_velocity.png"}) {
+  // The animation: a GIF with one graphic-control block per frame.
+  const std::string gif = slurp(out / "formation.gif");
+  ASSERT_GT(gif.size(), 1000u);
+  EXPECT_EQ(gif.substr(0, 6), "GIF89a");
+  std::size_t frames = 0;
+  for (auto p = gif.find("\x21\xf9\x04"); p != std::string::npos;
+       p = gif.find("\x21\xf9\x04", p + 3))
+    ++frames;
+  EXPECT_EQ(frames, 80u);
+  for (const char* png :
+       {"trajectories.png", "tracking_errors.png", "linear_velocity.png",
+        "angular_velocity.png", "overview.png"}) {
     EXPECT_TRUE(fs::exists(out / png)) << png;
     EXPECT_GT(fs::file_size(out / png), 5000u) << png;
   }

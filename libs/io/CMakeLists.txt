@@ -6,6 +6,6 @@ find_package(octomap REQUIRED)
 formsim_add_library(NAME io
   SOURCES src/run.cpp src/rawlog.cpp src/maps.cpp src/mrpt_obs.cpp
   DEPS_PUBLIC formsim::sim
-  DEPS_PRIVATE formsim::config nlohmann_json::nlohmann_json mrpt::obs
+  DEPS_PRIVATE formsim::config formsim::world nlohmann_json::nlohmann_json mrpt::obs
                mrpt::io mrpt::maps mrpt::serialization ${OCTOMAP_LIBRARIES})
 target_include_directories(formsim_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

@@ -8,10 +8,13 @@
 #include <mrpt/poses/CPose3DPDFGaussian.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <fcntl.h>
 #include <octomap/OcTree.h>
+#include <unistd.h>
 #include <cmath>
+
+#include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <stdexcept>
 
 #include "mrpt_obs.h"
@@ -105,11 +108,19 @@ std::size_t MapBuilder::write(const std::string& out_dir) {
     arch << m.grid;
   }
   if (m.what.octomap) {
-    // OctoMap prints progress ("done.") on std::cout: keep stdout ours.
-    std::streambuf* const out = std::cout.rdbuf(nullptr);
+    // OctoMap prints its progress ("done.") with fprintf(stderr): silence
+    // file descriptor 2 around the call (this thread is the only writer).
+    std::fflush(stderr);
+    const int saved = ::dup(2);
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    if (null_fd >= 0) ::dup2(null_fd, 2);
     const bool ok = m.octo.writeBinary((dir / "map.bt").string());
-    std::cout.rdbuf(out);
-    std::cout.clear();
+    std::fflush(stderr);
+    if (saved >= 0) {
+      ::dup2(saved, 2);
+      ::close(saved);
+    }
+    if (null_fd >= 0) ::close(null_fd);
     if (!ok) throw std::runtime_error("cannot write map.bt");
   }
   return m.scans;

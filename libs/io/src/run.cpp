@@ -15,6 +15,9 @@
 #include "formsim/core/error.h"
 #include "formsim/io/maps.h"
 #include "formsim/io/rawlog.h"
+#include "formsim/world/world.h"
+
+#include <mrpt/maps/COccupancyGridMap2D.h>
 
 namespace fs = std::filesystem;
 
@@ -43,6 +46,11 @@ void OutputParams::visit(params::Visitor& v) {
             params::Range::closed(200, 8000));
   v.integer("plot_height_px", plot_height_px, "px", "plot height",
             params::Range::closed(200, 8000));
+  v.flag("animation", animation,
+         "write formation.gif, the formation moving (with plots)");
+  v.integer("animation_frames", animation_frames, "-",
+            "frames of formation.gif (0.08 s each)",
+            params::Range::closed(2, 2000));
 }
 
 RunConfig loadRunConfig(const std::string& path,
@@ -245,7 +253,7 @@ void PlotRecorder::onTick(const sim::TickView& tick) {
 }
 
 bool writePlots(const std::string& out_dir, const OutputParams& out,
-                const PlotRecorder& rec) {
+                const PlotRecorder& rec, const world::OccupancyWorld* world) {
   static const char* kColours[] = {"#000000", "#d62728", "#2ca02c", "#1f77b4",
                                    "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
                                    "#17becf", "#bcbd22", "#7f7f7f"};
@@ -331,6 +339,90 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   gp << "set output 'angular_velocity.png'\nset title 'Angular velocity'\n"
         "set xlabel 't [s]'\nset ylabel '{/Symbol w} [rad/s]'\n";
   plotAll(0, "1:5", "lines");
+  // 5. Overview: the world map, every trajectory, start (circle) and end
+  // (arrow along the final heading).
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const auto& sr : series)
+    for (std::size_t k = 0; k < sr.x.size(); ++k) {
+      x0 = std::min(x0, sr.x[k]);
+      x1 = std::max(x1, sr.x[k]);
+      y0 = std::min(y0, sr.y[k]);
+      y1 = std::max(y1, sr.y[k]);
+    }
+  const double margin = 1.0;
+  std::string map_layer;
+  if (world) {
+    const auto& g = world->grid();
+    if (g.saveAsBitmapFile((fs::path(out_dir) / "world_map.png").string())) {
+      std::snprintf(buf, sizeof buf,
+                    "'world_map.png' binary filetype=png origin=(%.6g,%.6g) "
+                    "dx=%.6g dy=%.6g with rgbimage notitle, ",
+                    g.getXMin(), g.getYMin(), g.getResolution(),
+                    g.getResolution());
+      map_layer = buf;
+      // Show the map around the run, or all of it if it is small.
+      const world::Box b = world->bounds();
+      if ((b.x_max - b.x_min) * (b.y_max - b.y_min) < 2500.0) {
+        x0 = std::min(x0 + margin, b.x_min);
+        x1 = std::max(x1 - margin, b.x_max);
+        y0 = std::min(y0 + margin, b.y_min);
+        y1 = std::max(y1 - margin, b.y_max);
+      }
+    }
+  }
+  std::snprintf(buf, sizeof buf,
+                "set xrange [%.6g:%.6g]\nset yrange [%.6g:%.6g]\n", x0 - margin,
+                x1 + margin, y0 - margin, y1 + margin);
+  const std::string ranges = buf;
+  gp << "set output 'overview.png'\nset title 'The run (ground truth)'\n"
+        "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
+     << ranges << "plot " << map_layer;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const auto& sr = series[i];
+    if (sr.t.empty()) continue;
+    if (i) gp << ", \\\n     ";
+    const double th =
+        std::atan2(sr.y.size() > 1 ? sr.y.back() - sr.y[sr.y.size() - 2] : 0.0,
+                   sr.x.size() > 1 ? sr.x.back() - sr.x[sr.x.size() - 2] : 1.0);
+    std::snprintf(
+        buf, sizeof buf,
+        "$r%zu using 2:3 with lines lw 2 lc rgb '%s' title '%s', "
+        "'+' using (%.6g):(%.6g) every ::0::0 with points pt 6 ps 1.5 "
+        "lc rgb '%s' notitle, '+' using (%.6g):(%.6g):(%.6g):(%.6g) "
+        "every ::0::0 with vectors head filled lw 2 lc rgb '%s' "
+        "notitle",
+        i, colour(i), names[i].c_str(), sr.x.front(), sr.y.front(), colour(i),
+        sr.x.back(), sr.y.back(), 0.3 * std::cos(th), 0.3 * std::sin(th),
+        colour(i));
+    gp << buf;
+  }
+  gp << "\nset size noratio\nset autoscale\n";
+
+  // 6. The formation moving, as an animated GIF (small: 640 x 480).
+  if (out.animation && !series.empty() && series[0].t.size() > 1) {
+    const std::size_t n = series[0].t.size();
+    const auto frames = static_cast<std::size_t>(out.animation_frames);
+    gp << "set terminal gif animate delay 8 size 640,480 optimize\n"
+          "set output 'formation.gif'\nset size ratio -1\nset key off\n"
+          "set xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+       << ranges;
+    for (std::size_t f = 1; f <= frames; ++f) {
+      const std::size_t k = (n - 1) * f / frames;
+      std::snprintf(buf, sizeof buf, "set title 't = %.1f s'\nplot %s",
+                    series[0].t[k], map_layer.c_str());
+      gp << buf;
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        if (i) gp << ", ";
+        std::snprintf(buf, sizeof buf,
+                      "$r%zu every ::0::%zu using 2:3 with lines lw 1 lc rgb "
+                      "'%s', $r%zu every ::%zu::%zu using 2:3 with points pt 7 "
+                      "ps 1.5 lc rgb '%s'",
+                      i, k, colour(i), i, k, k, colour(i));
+        gp << buf;
+      }
+      gp << "\n";
+    }
+  }
   gp << "unset output\n";
 
   const fs::path script = fs::path(out_dir) / "plots.gp";
@@ -462,7 +554,7 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (traj) traj->close();
   if (rawlog) rawlog->close();
   if (map_builder) map_builder->write(dir.string());
-  if (plots) writePlots(dir.string(), cfg.output, *plots);
+  if (plots) writePlots(dir.string(), cfg.output, *plots, simu.world());
   writeSummary((dir / "summary.json").string(), cfg, r);
   return r;
 }

@@ -226,6 +226,10 @@ void Simulation::setProgress(std::function<void(double, double)> fn) {
   impl_->progress = std::move(fn);
 }
 
+const world::OccupancyWorld* Simulation::world() const {
+  return impl_->world.get();
+}
+
 std::vector<std::string> Simulation::robotNames() const {
   std::vector<std::string> names{kLeaderName};
   for (const auto& f : impl_->sc.followers) names.push_back(f.name);

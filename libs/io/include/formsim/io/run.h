@@ -8,6 +8,7 @@
 //   summary.json      per-follower settle time and errors, real-time factor
 //   trajectories.png, tracking_errors.png, linear_velocity.png,
 //   angular_velocity.png   the thesis's four plots (gnuplot)
+//   overview.png, formation.gif   the run over the world map, and animated
 //   run.rawlog        MRPT rawlog: odometry, ground truth, laser scans
 //   run.simplemap, map.png, map.gridmap.gz, map.bt   maps from the scans
 #pragma once
@@ -21,6 +22,10 @@
 #include "formsim/sim/scenario.h"
 #include "formsim/sim/simulation.h"
 
+namespace formsim::world {
+class OccupancyWorld;
+}
+
 namespace formsim::io {
 
 struct OutputParams {
@@ -32,6 +37,8 @@ struct OutputParams {
   MapOutputs maps;
   std::int64_t plot_width_px = 1000;
   std::int64_t plot_height_px = 750;
+  bool animation = true;
+  std::int64_t animation_frames = 80;
   void visit(params::Visitor& v);
 };
 
@@ -91,7 +98,10 @@ class PlotRecorder final : public sim::Observer {
 /// Writes plots.gp (self-contained: the data is inlined) and runs gnuplot on
 /// it to make the four PNGs. Returns false, with a message on stderr, if
 /// gnuplot is missing or fails; the script stays in out_dir either way.
+/// Also writes overview.png (every trajectory over the world map, start and
+/// end poses) and, if enabled, formation.gif (the formation moving); the
+/// world map goes to world_map.png when there is a world.
 bool writePlots(const std::string& out_dir, const OutputParams& out,
-                const PlotRecorder& rec);
+                const PlotRecorder& rec, const world::OccupancyWorld* world);
 
 }  // namespace formsim::io

@@ -28,6 +28,9 @@
 namespace formsim::physics {
 class Backend;
 }
+namespace formsim::world {
+class OccupancyWorld;
+}
 
 namespace formsim::sim {
 
@@ -102,6 +105,8 @@ class Simulation {
 
   /// Robot names in backend order: "leader", then the followers.
   std::vector<std::string> robotNames() const;
+  /// The world the robots drive in, or null (an endless floor).
+  const world::OccupancyWorld* world() const;
 
   struct Impl;  ///< (public only for the translation unit's helpers)
 
