@@ -22,12 +22,6 @@ std::string lower(std::string s) {
                  [](unsigned char c) { return std::tolower(c); });
   return s;
 }
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
 /// Removes a trailing "// comment" from a key = value line: a "//" at the
 /// start of the value or after whitespace. (MRPT keeps the comment as the
 /// value when the value itself is empty: "key = // note" reads "// note".)
@@ -57,7 +51,22 @@ std::vector<std::string> splitList(const std::string& s) {
   if (!cur.empty()) out.push_back(cur);
   return out;
 }
-bool parseReal(const std::string& s, double& out) {
+std::string joinOptions(const std::vector<std::string>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+  return s;
+}
+}  // namespace
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+bool parseReal(const std::string& text, double& out) {
+  const std::string s = trim(text);
   if (s.empty()) return false;
   errno = 0;
   char* end = nullptr;
@@ -67,12 +76,6 @@ bool parseReal(const std::string& s, double& out) {
   out = v;
   return true;
 }
-std::string joinOptions(const std::vector<std::string>& v) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
-  return s;
-}
-}  // namespace
 
 std::string formatReal(double v) {
   char buf[64];

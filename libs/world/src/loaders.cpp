@@ -38,24 +38,8 @@ constexpr std::size_t kMaxGridmapBytes = std::size_t{2} << 30;
   throw InputError(ctx.where, "world", "file", ctx.file_value, expected);
 }
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
-
-bool parseReal(const std::string& text, double& out) {
-  const std::string s = trim(text);
-  if (s.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v))
-    return false;
-  out = v;
-  return true;
-}
+using config::parseReal;
+using config::trim;
 
 // A suggestion for the user: 10 significant digits hide the binary noise
 // of floor(k) * res (3.3 rather than 3.3000000000000003).

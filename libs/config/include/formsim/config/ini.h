@@ -131,4 +131,11 @@ class IniWriter final : public params::Visitor {
 /// Shortest decimal text that reads back as exactly `v`.
 std::string formatReal(double v);
 
+/// `s` without leading and trailing whitespace.
+std::string trim(const std::string& s);
+
+/// Strict number parsing: the whole of `s` (surrounding whitespace allowed)
+/// must be one finite number. Returns false, leaving `out`, otherwise.
+bool parseReal(const std::string& s, double& out);
+
 }  // namespace formsim::config
