@@ -44,8 +44,9 @@ add_dependencies(test_rawlog formsim)
 find_package(octomap REQUIRED)
 find_package(mrpt-maps REQUIRED)
 find_package(mrpt-io REQUIRED)
+find_package(mrpt-opengl REQUIRED)
 formsim_test(test_maps SOURCES test_maps.cpp
-             LIBS formsim::world mrpt::maps mrpt::io ${OCTOMAP_LIBRARIES}
+             LIBS formsim::world mrpt::maps mrpt::io mrpt::opengl ${OCTOMAP_LIBRARIES}
              LABELS e2e)
 target_include_directories(test_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 add_dependencies(test_maps formsim)

@@ -5,6 +5,9 @@
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/opengl/CBox.h>
+#include <mrpt/opengl/COpenGLScene.h>
+#include <mrpt/opengl/CSetOfLines.h>
 #include <mrpt/serialization/CArchive.h>
 
 #include <octomap/OcTree.h>
@@ -28,11 +31,9 @@ const fs::path& runOffice() {
          std::string(
              ::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(o);
-    const std::string cmd = std::string(FORMSIM_APP) + " " +
-                            FORMSIM_SOURCE_DIR +
-                            "/tests/data/office_map.ini --quiet --set "
-                            "output.plots=false --out " +
-                            o.string();
+    const std::string cmd =
+        std::string(FORMSIM_APP) + " " + FORMSIM_SOURCE_DIR +
+        "/tests/data/office_map.ini --quiet --out " + o.string();
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     return o;
   }();
@@ -133,4 +134,22 @@ TEST(Maps, Observations2mapReadsTheSimplemap) {
       " < /dev/null > " + (runOffice() / "o2m.log").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   EXPECT_TRUE(fs::exists(runOffice() / "o2m_gridmap_no00.gridmap"));
+}
+
+TEST(Maps, SceneHasTheWallsAndEveryTrajectory) {
+  mrpt::opengl::COpenGLScene scene;
+  ASSERT_TRUE(scene.loadFromFile((runOffice() / "run.3Dscene").string()));
+  for (const char* robot : {"leader", "f1"}) {
+    auto obj = scene.getByName(robot);
+    ASSERT_TRUE(obj) << robot;
+    auto traj = std::dynamic_pointer_cast<mrpt::opengl::CSetOfLines>(obj);
+    ASSERT_TRUE(traj) << robot;
+    EXPECT_GT(traj->getLineCount(), 100u) << robot;
+    EXPECT_TRUE(scene.getByName(std::string(robot) + "_final")) << robot;
+  }
+  // Walls near the run: the office's boxes around the corridor.
+  std::size_t boxes = 0;
+  for (const auto& o : *scene.getViewport("main"))
+    boxes += std::dynamic_pointer_cast<mrpt::opengl::CBox>(o) != nullptr;
+  EXPECT_GT(boxes, 10u);
 }

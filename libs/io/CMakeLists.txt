@@ -3,9 +3,11 @@ find_package(mrpt-io REQUIRED)
 find_package(mrpt-maps REQUIRED)
 find_package(mrpt-serialization REQUIRED)
 find_package(octomap REQUIRED)
+find_package(mrpt-opengl REQUIRED)
+find_package(mrpt-img REQUIRED)
 formsim_add_library(NAME io
-  SOURCES src/run.cpp src/rawlog.cpp src/maps.cpp src/mrpt_obs.cpp
+  SOURCES src/run.cpp src/rawlog.cpp src/maps.cpp src/mrpt_obs.cpp src/scene.cpp
   DEPS_PUBLIC formsim::sim
   DEPS_PRIVATE formsim::config formsim::world nlohmann_json::nlohmann_json mrpt::obs
-               mrpt::io mrpt::maps mrpt::serialization ${OCTOMAP_LIBRARIES})
+               mrpt::io mrpt::maps mrpt::serialization mrpt::opengl mrpt::img ${OCTOMAP_LIBRARIES})
 target_include_directories(formsim_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

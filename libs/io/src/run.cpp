@@ -15,9 +15,10 @@
 #include "formsim/core/error.h"
 #include "formsim/io/maps.h"
 #include "formsim/io/rawlog.h"
+#include "formsim/io/scene.h"
 #include "formsim/world/world.h"
 
-#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/img/CImage.h>
 
 namespace fs = std::filesystem;
 
@@ -46,6 +47,8 @@ void OutputParams::visit(params::Visitor& v) {
             params::Range::closed(200, 8000));
   v.integer("plot_height_px", plot_height_px, "px", "plot height",
             params::Range::closed(200, 8000));
+  v.flag("scene3d", scene3d,
+         "write run.3Dscene (walls, trajectories; MRPT SceneViewer3D)");
   v.flag("animation", animation,
          "write formation.gif, the formation moving (with plots)");
   v.integer("animation_frames", animation_frames, "-",
@@ -352,22 +355,33 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   const double margin = 1.0;
   std::string map_layer;
   if (world) {
-    const auto& g = world->grid();
-    if (g.saveAsBitmapFile((fs::path(out_dir) / "world_map.png").string())) {
-      std::snprintf(buf, sizeof buf,
-                    "'world_map.png' binary filetype=png origin=(%.6g,%.6g) "
-                    "dx=%.6g dy=%.6g with rgbimage notitle, ",
-                    g.getXMin(), g.getYMin(), g.getResolution(),
-                    g.getResolution());
-      map_layer = buf;
-      // Show the map around the run, or all of it if it is small.
-      const world::Box b = world->bounds();
-      if ((b.x_max - b.x_min) * (b.y_max - b.y_min) < 2500.0) {
-        x0 = std::min(x0 + margin, b.x_min);
-        x1 = std::max(x1 - margin, b.x_max);
-        y0 = std::min(y0 + margin, b.y_min);
-        y1 = std::max(y1 - margin, b.y_max);
+    // Show the map around the run, or all of it if it is small.
+    const world::Box b = world->bounds();
+    if ((b.x_max - b.x_min) * (b.y_max - b.y_min) < 2500.0) {
+      x0 = std::min(x0 + margin, b.x_min);
+      x1 = std::max(x1 - margin, b.x_max);
+      y0 = std::min(y0 + margin, b.y_min);
+      y1 = std::max(y1 - margin, b.y_max);
+    }
+    // The map image covers just that view, at most 400 pixels wide: gnuplot
+    // draws the whole image in every frame of the animation.
+    const double vx0 = x0 - margin, vy0 = y0 - margin;
+    const double w_m = x1 - x0 + 2 * margin, h_m = y1 - y0 + 2 * margin;
+    const double px = std::max(world->resolution(), std::max(w_m, h_m) / 400.0);
+    const auto w = static_cast<unsigned>(std::ceil(w_m / px));
+    const auto h = static_cast<unsigned>(std::ceil(h_m / px));
+    mrpt::img::CImage img(w, h, mrpt::img::CH_GRAY);
+    for (unsigned r = 0; r < h; ++r)  // row 0 is the top (largest y)
+      for (unsigned c = 0; c < w; ++c) {
+        const double x = vx0 + (c + 0.5) * px, y = vy0 + (h - r - 0.5) * px;
+        *img(c, r) = world->occupied(x, y) ? 0 : 250;
       }
+    if (img.saveToFile((fs::path(out_dir) / "world_map.png").string())) {
+      std::snprintf(buf, sizeof buf,
+                    "'world_map.png' binary filetype=png origin=(%.9g,%.9g) "
+                    "dx=%.9g dy=%.9g with rgbimage notitle, ",
+                    vx0, vy0, px, px);
+      map_layer = buf;
     }
   }
   std::snprintf(buf, sizeof buf,
@@ -555,6 +569,11 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (rawlog) rawlog->close();
   if (map_builder) map_builder->write(dir.string());
   if (plots) writePlots(dir.string(), cfg.output, *plots, simu.world());
+  if (plots && cfg.output.scene3d &&
+      !write3DScene((dir / "run.3Dscene").string(), *plots, simu.world(),
+                    cfg.scenario.burger.length_m, cfg.scenario.burger.width_m,
+                    cfg.scenario.burger.height_m))
+    throw std::runtime_error("cannot write run.3Dscene");
   writeSummary((dir / "summary.json").string(), cfg, r);
   return r;
 }

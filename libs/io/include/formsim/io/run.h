@@ -9,6 +9,7 @@
 //   trajectories.png, tracking_errors.png, linear_velocity.png,
 //   angular_velocity.png   the thesis's four plots (gnuplot)
 //   overview.png, formation.gif   the run over the world map, and animated
+//   run.3Dscene       MRPT 3-D scene: walls, trajectories (with plots on)
 //   run.rawlog        MRPT rawlog: odometry, ground truth, laser scans
 //   run.simplemap, map.png, map.gridmap.gz, map.bt   maps from the scans
 #pragma once
@@ -37,8 +38,9 @@ struct OutputParams {
   MapOutputs maps;
   std::int64_t plot_width_px = 1000;
   std::int64_t plot_height_px = 750;
+  bool scene3d = true;
   bool animation = true;
-  std::int64_t animation_frames = 80;
+  std::int64_t animation_frames = 50;
   void visit(params::Visitor& v);
 };
 
