@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
       }
       std::printf(
           "outputs in %s/ (summary.json, metrics.csv, "
-          "trajectories.csv, *.png)\n",
+          "trajectories.csv, *.png, run.rawlog, maps)\n",
           opt.out_dir.c_str());
     }
     return 0;
