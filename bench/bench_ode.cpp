@@ -69,11 +69,11 @@ int main(int argc, char** argv) {
   for (const char* model : {"lean", "hinged"}) {
     sim::Scenario sc = cfg.scenario;
     sc.burger.model = model;
-    std::printf("%-44s %9.0fx\n",
-                (std::string("seed_rounded_lyapunov, 60 s, ") + model +
-                 ", no output")
-                    .c_str(),
-                bestRtf(sc, reps));
+    std::printf(
+        "%-44s %9.0fx\n",
+        (std::string("seed_rounded_lyapunov, 60 s, ") + model + ", no output")
+            .c_str(),
+        bestRtf(sc, reps));
   }
   {
     // The whole run as the app does it: CSV, plots off (gnuplot is a
@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
     io::RunConfig c = cfg;
     c.output.plots = false;
     io::RunOptions opt;
-    opt.out_dir = (std::filesystem::temp_directory_path() / "formsim_bench")
-                      .string();
+    opt.out_dir =
+        (std::filesystem::temp_directory_path() / "formsim_bench").string();
     opt.quiet = true;
     double best = 0.0;
     for (int r = 0; r < reps; ++r)

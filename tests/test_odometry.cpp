@@ -29,8 +29,8 @@ TEST(Odometry, NoiseFreeTracksGroundTruthOver30s) {
       be.advance(0.01);
       odo.update(be.wheelAngles(0), 0.01);
       const Pose2 p = be.pose(0);
-      worst = std::max(worst, std::hypot(odo.pose().x - p.x,
-                                         odo.pose().y - p.y));
+      worst =
+          std::max(worst, std::hypot(odo.pose().x - p.x, odo.pose().y - p.y));
     }
     // 4.5 m driven; encoder quantisation (0.05 mm/tick) and the contact
     // model's small slip keep odometry within 2 cm of truth.
@@ -145,7 +145,8 @@ TEST(Odometry, DriftSpreadGrowsLikeTheModelSays) {
   double mean = 0.0;
   for (int s = 0; s < seeds; ++s) {
     WheelOdometry odo(p, {}, Rng::stream(99, "robot" + std::to_string(s)));
-    for (int k = 1; k <= steps; ++k) odo.update({k * step_rad, k * step_rad}, 0.1);
+    for (int k = 1; k <= steps; ++k)
+      odo.update({k * step_rad, k * step_rad}, 0.1);
     err[s] = odo.pose().x - 0.02 * steps;
     mean += err[s] / seeds;
   }

@@ -21,8 +21,7 @@ void BurgerParams::visit(params::Visitor& v) {
   v.real("mass_kg", mass_kg, "kg", "total mass, wheels included", pos);
   v.real("chassis_x_m", chassis_x_m, "m",
          "footprint centre ahead of the wheel axle (negative: behind)");
-  v.real("com_height_m", com_height_m, "m", "centre of mass above ground",
-         pos);
+  v.real("com_height_m", com_height_m, "m", "centre of mass above ground", pos);
   v.real("caster_x_m", caster_x_m, "m",
          "caster ball ahead of the wheel axle (negative: behind)");
   v.real("caster_radius_m", caster_radius_m, "m", "caster ball radius", pos);

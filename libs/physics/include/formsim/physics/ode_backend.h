@@ -37,12 +37,12 @@ struct OdeParams {
   /// Fixed physics step [s]; set by the caller (the scenario's
   /// physics_dt_s), not part of visit().
   double step_s = 0.001;
-  std::string stepper = "exact";  ///< exact (dWorldStep) | quickstep
-  std::int64_t iterations = 20;   ///< QuickStep solver iterations
-  double erp = 0.2;               ///< joint error reduction [-]
-  double cfm = 1e-6;              ///< joint constraint force mixing
-  double contact_erp = 0.2;       ///< contact softness: error reduction
-  double contact_cfm = 1e-5;      ///< contact softness: force mixing
+  std::string stepper = "exact";      ///< exact (dWorldStep) | quickstep
+  std::int64_t iterations = 20;       ///< QuickStep solver iterations
+  double erp = 0.2;                   ///< joint error reduction [-]
+  double cfm = 1e-6;                  ///< joint constraint force mixing
+  double contact_erp = 0.2;           ///< contact softness: error reduction
+  double contact_cfm = 1e-5;          ///< contact softness: force mixing
   double collision_debounce_s = 0.2;  ///< a contact ends after this gap [s]
   void visit(params::Visitor& v);
 };
