@@ -10,6 +10,8 @@ bash scripts/install-deps.sh
 bash scripts/build.sh
 ./build/apps/formsim/formsim "$CONFIG" --out "$OUT"
 echo
-echo "Done. Open $OUT/trajectories.png, $OUT/tracking_errors.png,"
-echo "$OUT/linear_velocity.png, $OUT/angular_velocity.png;"
-echo "numbers in $OUT/summary.json and $OUT/metrics.csv."
+echo "Done. Open $OUT/overview.png, $OUT/formation.gif and the thesis's"
+echo "plots $OUT/trajectories.png, $OUT/tracking_errors.png,"
+echo "$OUT/linear_velocity.png, $OUT/angular_velocity.png; numbers in"
+echo "$OUT/summary.json and $OUT/metrics.csv; MRPT files: $OUT/run.rawlog"
+echo "(rawlog-edit, RawLogViewer), $OUT/run.simplemap, $OUT/map.*, $OUT/run.3Dscene."
