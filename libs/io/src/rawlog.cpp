@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include <stdexcept>
+#include "formsim/core/schedule.h"
 #include "mrpt_obs.h"
 
 namespace formsim::io {
@@ -18,8 +19,7 @@ struct RawlogWriter::Impl {
   mrpt::io::CFileGZOutputStream f;
   const sim::Scenario& sc;
   std::vector<std::string> names;
-  double period_s;
-  std::size_t next = 0;  // index of the next logging instant
+  PeriodicSchedule log_due{1.0, 0.0};  // set in the constructor
   std::vector<std::int64_t> last_ticks_l, last_ticks_r;
   Impl(const sim::Scenario& s) : sc(s) {}
 };
@@ -30,7 +30,7 @@ RawlogWriter::RawlogWriter(const std::string& path, const sim::Scenario& sc,
   Impl& m = *impl_;
   if (!m.f.open(path)) throw std::runtime_error("cannot write " + path);
   m.names = std::move(robot_names);
-  m.period_s = 1.0 / rate_hz;
+  m.log_due = PeriodicSchedule(1.0 / rate_hz, 1e-9 / rate_hz);
   m.last_ticks_l.assign(m.names.size(), 0);
   m.last_ticks_r.assign(m.names.size(), 0);
 }
@@ -41,9 +41,7 @@ void RawlogWriter::onTick(const sim::TickView& tick) {
   Impl& m = *impl_;
   auto arch = mrpt::serialization::archiveFrom(m.f);
   const auto stamp = detail::stampOf(tick.t_s);
-  const double eps = 1e-9 * m.period_s;
-  if (static_cast<double>(m.next) * m.period_s <= tick.t_s + eps) {
-    while (static_cast<double>(m.next) * m.period_s <= tick.t_s + eps) ++m.next;
+  if (m.log_due.due(tick.t_s)) {
     for (std::size_t i = 0; i < m.names.size(); ++i) {
       const Pose2& gt = (*tick.poses)[i];
       const Twist2& u = (*tick.twists)[i];

@@ -8,6 +8,7 @@
 
 #include "formsim/core/error.h"
 #include "formsim/core/rng.h"
+#include "formsim/core/schedule.h"
 #include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
 #include "formsim/sensors/odometry.h"
@@ -28,7 +29,6 @@ struct ErrorStats {
   // RMS is over the samples after it, i.e. from the settle time on.
   double sum_sq_at_last_above = 0.0;
   std::size_t n_at_last_above = 0;
-  bool ever_above = false;
   std::optional<double> settled_since;
 
   void add(double t, double e) {
@@ -37,7 +37,6 @@ struct ErrorStats {
     max = std::max(max, e);
     last = e;
     if (!(e < threshold)) {  // NaN counts as not settled
-      ever_above = true;
       sum_sq_at_last_above = sum_sq;
       n_at_last_above = n;
       settled_since.reset();
@@ -255,8 +254,7 @@ Result Simulation::run() {
   std::vector<sensors::Footprint> footprints;
   // Scans are taken at multiples of the laser period (on the control
   // clock), and only when something reads them.
-  const double laser_dt = 1.0 / sc.laser.rate_hz;
-  std::size_t next_scan = 0;
+  PeriodicSchedule scan_due(1.0 / sc.laser.rate_hz, 1e-9 * control_dt);
   const auto clearance_every = static_cast<std::size_t>(
       std::max<long long>(1, std::llround(sc.scenario.control_rate_hz /
                                           sc.metrics.clearance_rate_hz)));
@@ -264,7 +262,7 @@ Result Simulation::run() {
   const bool observed = !m.observers.empty();
   const bool need_odometry = m.need_odometry || observed;
 
-  std::size_t next_broadcast = 0;  // index of the next broadcast instant
+  PeriodicSchedule broadcast_due(broadcast_dt, 1e-9 * control_dt);
   std::size_t next_progress = 0;
   const auto wall0 = std::chrono::steady_clock::now();
 
@@ -275,12 +273,7 @@ Result Simulation::run() {
     // A broadcast is due when its instant j * broadcast_dt has been reached
     // (up to rounding); with a broadcast rate above the control rate only
     // the newest is kept, as a receiver polling its socket would.
-    bool broadcast = false;
-    while (static_cast<double>(next_broadcast) * broadcast_dt <=
-           t + 1e-9 * control_dt) {
-      broadcast = true;
-      ++next_broadcast;
-    }
+    const bool broadcast = broadcast_due.due(t);
 
     // Sensors first: odometry integrates the wheel rotation since t_k-1.
     if (need_odometry) {
@@ -358,10 +351,7 @@ Result Simulation::run() {
     if (k % clearance_every == 0) updateClearance(m, poses);
 
     scans.clear();
-    if (m.laser && observed &&
-        static_cast<double>(next_scan) * laser_dt <= t + 1e-9 * control_dt) {
-      while (static_cast<double>(next_scan) * laser_dt <= t + 1e-9 * control_dt)
-        ++next_scan;
+    if (m.laser && observed && scan_due.due(t)) {
       const double hl = 0.5 * sc.burger.length_m, hw = 0.5 * sc.burger.width_m;
       for (std::size_t c = 0; c < m.laser_carriers.size(); ++c) {
         const std::size_t r = m.laser_carriers[c];
