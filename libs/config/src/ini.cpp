@@ -17,11 +17,6 @@
 namespace formsim::config {
 
 namespace {
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
 /// Removes a trailing "// comment" from a key = value line: a "//" at the
 /// start of the value or after whitespace. (MRPT keeps the comment as the
 /// value when the value itself is empty: "key = // note" reads "// note".)
@@ -75,6 +70,12 @@ bool parseReal(const std::string& text, double& out) {
     return false;
   out = v;
   return true;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return s;
 }
 
 std::string formatReal(double v) {

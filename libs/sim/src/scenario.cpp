@@ -93,12 +93,7 @@ std::vector<std::string> scenarioSections() {
           "ode",        "odometry"};
 }
 
-namespace {
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(c));
-  return s;
-}
-}  // namespace
+using config::lower;
 
 Scenario loadScenario(config::IniDocument& doc) {
   Scenario sc;

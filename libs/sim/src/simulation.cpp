@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 
+#include "formsim/config/ini.h"
 #include "formsim/core/error.h"
 #include "formsim/core/rng.h"
 #include "formsim/core/schedule.h"
@@ -165,10 +166,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
 
   std::map<std::string, std::size_t> robot_of;  // lower-cased name -> index
   robot_of[kLeaderName] = 0;
-  const auto lower = [](std::string s) {
-    for (auto& c : s) c = static_cast<char>(std::tolower(c));
-    return s;
-  };
+  using config::lower;
   for (const auto& f : sc.followers) {
     Follower fo;
     fo.robot = m.backend->addRobot(f.start);

@@ -131,6 +131,9 @@ class IniWriter final : public params::Visitor {
 /// Shortest decimal text that reads back as exactly `v`.
 std::string formatReal(double v);
 
+/// `s` in lower case (ASCII): how MRPT compares section and key names.
+std::string lower(std::string s);
+
 /// `s` without leading and trailing whitespace.
 std::string trim(const std::string& s);
 
