@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "formsim/core/error.h"
+#include "formsim/core/sort.h"
 
 namespace formsim::physics {
 
@@ -183,16 +184,7 @@ struct OdeBackend::Impl {
       double y;
       boxCentre(r[i], xs[i], y);
     }
-    // Insertion sort: the order barely changes between steps, so O(n).
-    for (std::size_t i = 1; i < n; ++i) {
-      const std::size_t v = sweep[i];
-      std::size_t j = i;
-      while (j > 0 && xs[sweep[j - 1]] > xs[v]) {
-        sweep[j] = sweep[j - 1];
-        --j;
-      }
-      sweep[j] = v;
-    }
+    insertionSortBy(sweep, [&xs](std::size_t i) { return xs[i]; });
     const double reach = 2.0 * robot_radius;
     for (std::size_t a = 0; a < n; ++a) {
       const std::size_t i = sweep[a];

@@ -10,6 +10,7 @@
 #include "formsim/core/error.h"
 #include "formsim/core/rng.h"
 #include "formsim/core/schedule.h"
+#include "formsim/core/sort.h"
 #include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
 #include "formsim/sensors/odometry.h"
@@ -105,16 +106,7 @@ void updateClearance(Simulation::Impl& m, const std::vector<Pose2>& poses) {
     m.by_x.resize(n);
     for (std::size_t i = 0; i < n; ++i) m.by_x[i] = i;
   }
-  // Insertion sort: nearly sorted from the last call, so about O(n).
-  for (std::size_t i = 1; i < n; ++i) {
-    const std::size_t v = m.by_x[i];
-    std::size_t j = i;
-    while (j > 0 && m.centres[m.by_x[j - 1]].x > m.centres[v].x) {
-      m.by_x[j] = m.by_x[j - 1];
-      --j;
-    }
-    m.by_x[j] = v;
-  }
+  insertionSortBy(m.by_x, [&m](std::size_t i) { return m.centres[i].x; });
   // Nearest other robot within reach, for every robot.
   std::vector<double>& nearest = m.nearest;
   nearest.assign(n, std::numeric_limits<double>::infinity());
