@@ -17,6 +17,7 @@
 #include "formsim/io/rawlog.h"
 #include "formsim/io/scene.h"
 #include "formsim/world/world.h"
+#include "palette.h"
 
 #include <mrpt/img/CImage.h>
 
@@ -257,12 +258,7 @@ void PlotRecorder::onTick(const sim::TickView& tick) {
 
 bool writePlots(const std::string& out_dir, const OutputParams& out,
                 const PlotRecorder& rec, const world::OccupancyWorld* world) {
-  static const char* kColours[] = {"#000000", "#d62728", "#2ca02c", "#1f77b4",
-                                   "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
-                                   "#17becf", "#bcbd22", "#7f7f7f"};
-  const auto colour = [](std::size_t i) {
-    return i == 0 ? kColours[0] : kColours[1 + (i - 1) % 10];
-  };
+  const auto colour = detail::robotColourHex;
   const auto& names = rec.names();
   const auto& series = rec.series();
   std::ostringstream gp;

@@ -7,21 +7,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 
 #include "formsim/io/run.h"
 #include "formsim/world/world.h"
+#include "palette.h"
 
 namespace formsim::io {
 
 namespace {
 mrpt::img::TColor colourOf(std::size_t i) {
-  // The plots' palette (black leader, then tab10 without its grey).
-  static const unsigned char rgb[][3] = {
-      {0, 0, 0},      {214, 39, 40},   {44, 160, 44},  {31, 119, 180},
-      {255, 127, 14}, {148, 103, 189}, {140, 86, 75},  {227, 119, 194},
-      {23, 190, 207}, {188, 189, 34},  {127, 127, 127}};
-  const auto& c = i == 0 ? rgb[0] : rgb[1 + (i - 1) % 10];
-  return {c[0], c[1], c[2]};
+  // The plots' colour, "#rrggbb".
+  const unsigned long v =
+      std::strtoul(detail::robotColourHex(i) + 1, nullptr, 16);
+  return {static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 8),
+          static_cast<std::uint8_t>(v)};
 }
 }  // namespace
 
