@@ -83,6 +83,8 @@ struct Simulation::Impl {
   std::vector<Point2> centres;
   std::vector<std::size_t> by_x;
   std::vector<double> nearest;
+
+  void updateClearance(const std::vector<Pose2>& poses);
 };
 
 namespace {
@@ -93,8 +95,10 @@ namespace {
 /// and pairs farther apart than kClearanceReach_m are skipped, so the cost
 /// is linear in the number of robots for spread-out formations.
 constexpr double kClearanceReach_m = 1.0;
+}  // namespace
 
-void updateClearance(Simulation::Impl& m, const std::vector<Pose2>& poses) {
+void Simulation::Impl::updateClearance(const std::vector<Pose2>& poses) {
+  Impl& m = *this;
   const std::size_t n = poses.size();
   const double cx = m.sc.burger.chassis_x_m, r = m.footprint_radius;
   m.centres.resize(n);
@@ -108,7 +112,6 @@ void updateClearance(Simulation::Impl& m, const std::vector<Pose2>& poses) {
   }
   insertionSortBy(m.by_x, [&m](std::size_t i) { return m.centres[i].x; });
   // Nearest other robot within reach, for every robot.
-  std::vector<double>& nearest = m.nearest;
   nearest.assign(n, std::numeric_limits<double>::infinity());
   for (std::size_t a = 0; a < n; ++a) {
     const std::size_t i = m.by_x[a];
@@ -131,8 +134,6 @@ void updateClearance(Simulation::Impl& m, const std::vector<Pose2>& poses) {
     fo.min_clearance = std::min(fo.min_clearance, clear);
   }
 }
-
-}  // namespace
 
 Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
@@ -338,7 +339,7 @@ Result Simulation::run() {
       }
     }
 
-    if (k % clearance_every == 0) updateClearance(m, poses);
+    if (k % clearance_every == 0) m.updateClearance(poses);
 
     scans.clear();
     if (m.laser && observed && scan_due.due(t)) {

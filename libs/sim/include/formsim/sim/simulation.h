@@ -108,9 +108,8 @@ class Simulation {
   /// The world the robots drive in, or null (an endless floor).
   const world::OccupancyWorld* world() const;
 
-  struct Impl;  ///< (public only for the translation unit's helpers)
-
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
