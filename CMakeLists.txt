@@ -35,6 +35,7 @@ set(FORMSIM_SHARE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/share/formsim")
 
 add_subdirectory(libs/core)
 add_subdirectory(libs/formation)
+add_subdirectory(libs/follower)
 add_subdirectory(libs/config)
 add_subdirectory(libs/world)
 add_subdirectory(libs/physics)
@@ -51,6 +52,8 @@ endif()
 if(FORMSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+install(DIRECTORY share/formsim DESTINATION ${CMAKE_INSTALL_DATADIR})
 
 # --- install / export: find_package(formsim) in other projects ---
 install(EXPORT formsimTargets NAMESPACE formsim::

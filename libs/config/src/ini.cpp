@@ -121,16 +121,30 @@ IniDocument IniDocument::fromString(const std::string& text,
   // key = value: MRPT would silently ignore them.
   // Whole-line comments are blanked before MRPT sees the text (MRPT would
   // read a '//' line containing '=' as a key); line numbers are kept.
+  // A value may go on over several lines, each but the last ending in '\'
+  // (as in MRPT's own configs): they are joined into one line here, and
+  // blank lines keep the line numbers of what follows.
   std::istringstream is(text);
-  std::string raw, cleaned;
-  int lineno = 0;
+  std::string raw, cleaned, joined;
+  int lineno = 0, continued = 0;
   while (std::getline(is, raw)) {
     ++lineno;
     std::string l = trim(raw);
+    if (continued > 0 || (!l.empty() && l.back() == '\\')) {
+      const bool more = !l.empty() && l.back() == '\\';
+      joined += ' ' + (more ? l.substr(0, l.size() - 1) : l);
+      ++continued;
+      if (more) continue;
+      l = trim(joined);
+      raw = l;
+      joined.clear();
+    }
     const bool is_comment =
         !l.empty() && (l[0] == '#' || l[0] == ';' || l.rfind("//", 0) == 0);
     cleaned += is_comment ? std::string() : stripTrailingComment(raw);
     cleaned += '\n';
+    for (; continued > 1; --continued) cleaned += '\n';
+    continued = 0;
     if (l.empty() || is_comment || l[0] == '@') continue;
     if (l[0] == '[') {
       if (l.find(']') == std::string::npos)
@@ -142,6 +156,11 @@ IniDocument IniDocument::fromString(const std::string& text,
       throw InputError(source + ":" + std::to_string(lineno), "", "", l,
                        "'key = value', a '[section]' or a comment");
   }
+  if (continued > 0)
+    throw InputError(source + ":" + std::to_string(lineno), "", "",
+                     trim(joined),
+                     "a value continued with '\\' to end on a later line "
+                     "(the file ends)");
   try {
     doc.impl_->cfg.setContent(cleaned);
   } catch (const std::exception& e) {

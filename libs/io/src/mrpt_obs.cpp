@@ -1,13 +1,12 @@
 #include "mrpt_obs.h"
 
+#include "formsim/nav/sim_clock.h"
+
 #include <mrpt/poses/CPose3D.h>
 
 namespace formsim::io::detail {
 
-mrpt::Clock::time_point stampOf(double t_s) {
-  constexpr double kEpoch_s = 946684800.0;  // 2000-01-01T00:00:00Z
-  return mrpt::Clock::fromDouble(kEpoch_s + t_s);
-}
+mrpt::Clock::time_point stampOf(double t_s) { return nav::simStamp(t_s); }
 
 std::shared_ptr<mrpt::obs::CObservation2DRangeScan> toMrptScan(
     const sensors::LaserScan& s, const sensors::LaserParams& p,

@@ -16,6 +16,8 @@
 #include "formsim/io/maps.h"
 #include "formsim/io/rawlog.h"
 #include "formsim/io/scene.h"
+#include "formsim/nav/simulated_robot.h"
+#include "formsim/nav/trajectory.h"
 #include "formsim/world/world.h"
 #include "palette.h"
 
@@ -458,6 +460,32 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   return true;
 }
 
+// ------------------------------------------------------------- nav events --
+
+namespace {
+/// nav_events.csv: the leader navigator's events in order (and on stderr).
+void writeNavEvents(const std::string& path,
+                    const std::vector<nav::NavEvent>& events, bool quiet) {
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << "t_s,event,waypoint\n";
+    for (const auto& e : events) {
+      f << config::formatReal(e.t_s) << ',' << nav::toString(e.type) << ','
+        << e.waypoint << '\n';
+      // Logged as they come in the run's timeline; new targets are
+      // implied by the reached ones and not worth a line.
+      if (!quiet && e.type != nav::NavEvent::Type::new_waypoint_target)
+        std::fprintf(
+            stderr, "[%8.2f s] leader: %s%s\n", e.t_s, nav::toString(e.type),
+            e.waypoint >= 0 ? (" #" + std::to_string(e.waypoint)).c_str() : "");
+    }
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+}  // namespace
+
 // ---------------------------------------------------------------- summary --
 
 void writeSummary(const std::string& path, const RunConfig& cfg,
@@ -498,6 +526,27 @@ void writeSummary(const std::string& path, const RunConfig& cfg,
     fol.push_back(o);
   }
   j["followers"] = fol;
+  ordered_json lead;
+  lead["driver"] = r.leader.driver;
+  lead["path_length_m"] = r.leader.path_length_m;
+  lead["waypoints_reached"] = r.leader.waypoints_reached;
+  lead["waypoints_total"] = r.leader.waypoints_total;
+  if (r.leader.driver == nav::kReactiveNavDriver) {
+    lead["navigation_finished"] = r.leader.navigation_finished;
+    lead["navigation_failed"] = r.leader.navigation_failed;
+    // Every event type with its count (zeros included: a reader need not
+    // know which ones can happen).
+    ordered_json ev;
+    for (int t = 0;
+         t <= static_cast<int>(nav::NavEvent::Type::navigation_error); ++t) {
+      const auto type = static_cast<nav::NavEvent::Type>(t);
+      std::size_t n = 0;
+      for (const auto& e : r.leader.events) n += e.type == type ? 1 : 0;
+      ev[nav::toString(type)] = n;
+    }
+    lead["events"] = ev;
+  }
+  j["leader"] = lead;
   const std::string tmp = path + ".part";
   {
     std::ofstream f(tmp, std::ios::binary);
@@ -524,6 +573,7 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
                      "a directory that can be created (" + ec.message() + ")");
   // A stale summary from an earlier run must not outlive a failed new one.
   fs::remove(dir / "summary.json", ec);
+  fs::remove(dir / "nav_events.csv", ec);
 
   const auto names = simu.robotNames();
   std::unique_ptr<MetricsWriter> metrics;
@@ -570,6 +620,9 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
                     cfg.scenario.burger.length_m, cfg.scenario.burger.width_m,
                     cfg.scenario.burger.height_m))
     throw std::runtime_error("cannot write run.3Dscene");
+  if (r.leader.driver == nav::kReactiveNavDriver)
+    writeNavEvents((dir / "nav_events.csv").string(), r.leader.events,
+                   opt.quiet);
   writeSummary((dir / "summary.json").string(), cfg, r);
   return r;
 }

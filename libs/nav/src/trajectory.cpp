@@ -12,9 +12,19 @@ const std::vector<std::string>& trajectoryNames() {
   return names;
 }
 
+const std::vector<std::string>& leaderDriverNames() {
+  static const std::vector<std::string> names = [] {
+    auto n = trajectoryNames();
+    n.push_back(kReactiveNavDriver);
+    return n;
+  }();
+  return names;
+}
+
 void TrajectoryParams::visit(params::Visitor& v) {
-  v.choice("driver", driver, trajectoryNames(),
-           "leader trajectory (constant twist, stadium loop, weaving S)");
+  v.choice("driver", driver, leaderDriverNames(),
+           "leader driver: an open-loop trajectory (constant twist, stadium "
+           "loop, weaving S) or MRPT's reactive navigator through waypoints");
   v.real("v_mps", v_mps, "m/s", "leader cruise speed");
   v.real("w_radps", w_radps, "rad/s", "yaw rate of the constant driver");
   v.real("turn_radius_m", turn_radius_m, "m",

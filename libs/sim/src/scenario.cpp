@@ -36,6 +36,7 @@ void LeaderParams::visit(params::Visitor& v) {
   v.real("y_m", start.y, "m", "start position y in W");
   v.real("theta_rad", start.theta, "rad", "start heading in W");
   trajectory.visit(v);
+  nav.visit(v);
 }
 
 void FollowerParams::visit(params::Visitor& v) {
@@ -130,6 +131,44 @@ Scenario loadScenario(config::IniDocument& doc) {
           sc.scenario.world,
           "an existing world .ini file (looked for " + sc.world_path + ")");
   }
+  if (sc.leader.trajectory.driver == nav::kReactiveNavDriver) {
+    const auto& wp = sc.leader.nav.waypoints_m;
+    if (wp.empty() || wp.size() % 2 != 0)
+      throw InputError(doc.originOf("leader", "nav_waypoints_m"), "leader",
+                       "nav_waypoints_m",
+                       std::to_string(wp.size()) + " numbers",
+                       "x y pairs in W (at least one waypoint) for driver = "
+                       "reactive_nav");
+    if (sc.leader.nav.rate_hz > sc.scenario.control_rate_hz)
+      throw InputError(doc.originOf("leader", "nav_rate_hz"), "leader",
+                       "nav_rate_hz", config::formatReal(sc.leader.nav.rate_hz),
+                       "at most [scenario] control_rate_hz = " +
+                           config::formatReal(sc.scenario.control_rate_hz));
+    bool leader_laser = false;
+    for (const auto& c : sc.laser.carriers)
+      leader_laser =
+          leader_laser || lower(c) == kLeaderName || lower(c) == "all";
+    if (!leader_laser)
+      throw InputError(doc.originOf("laser", "carriers"), "laser", "carriers",
+                       "",
+                       "the leader among the carriers: the reactive_nav "
+                       "driver senses obstacles with its laser");
+    if (sc.leader.nav.config.empty()) {
+      sc.nav_config_path = nav::defaultNavConfigPath();
+    } else {
+      std::filesystem::path c(sc.leader.nav.config);
+      if (c.is_relative())
+        c = std::filesystem::path(doc.source()).parent_path() / c;
+      sc.nav_config_path = c.lexically_normal().string();
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(sc.nav_config_path, ec))
+        throw InputError(doc.originOf("leader", "nav_config"), "leader",
+                         "nav_config", sc.leader.nav.config,
+                         "an existing MRPT reactive-navigation .ini (looked "
+                         "for " +
+                             sc.nav_config_path + ")");
+    }
+  }
   if (sc.burger.mass_kg <= 2.0 * sc.burger.wheel_mass_kg)
     throw InputError(doc.originOf("burger", "mass_kg"), "burger", "mass_kg",
                      config::formatReal(sc.burger.mass_kg),
@@ -208,7 +247,10 @@ void writeScenarioReference(config::IniWriter& w) {
   Scenario sc;
   w.section("scenario", "The run: time, seed, dynamics and rates.");
   sc.scenario.visit(w);
-  w.section("leader", "The leader: start pose and open-loop trajectory.");
+  w.section("leader",
+            "The leader: start pose and driver (an open-loop trajectory, or\n"
+            "MRPT's reactive navigator through waypoints on its odometry and\n"
+            "laser: the nav_* keys).");
   sc.leader.visit(w);
   FollowerParams f;
   f.name = sc.scenario.followers.front();

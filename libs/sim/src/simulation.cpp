@@ -11,6 +11,9 @@
 #include "formsim/core/rng.h"
 #include "formsim/core/schedule.h"
 #include "formsim/core/sort.h"
+#include "formsim/follower/follower_component.h"
+#include "formsim/nav/reactive_leader.h"
+#include "formsim/nav/simulated_robot.h"
 #include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
 #include "formsim/sensors/odometry.h"
@@ -48,11 +51,13 @@ struct ErrorStats {
   }
 };
 
+/// A follower: formsim drives it exactly as it would drive a robot outside
+/// the simulator, a FollowerComponent over the robot's CRobot2NavInterface.
 struct Follower {
   std::size_t robot = 0;         ///< backend index
   std::size_t leader_robot = 0;  ///< backend index of its leader
-  std::unique_ptr<formation::LeaderEstimator> estimator;
-  std::unique_ptr<formation::Controller> controller;
+  std::unique_ptr<nav::SimulatedRobot> iface;
+  std::unique_ptr<follower::FollowerComponent> component;
   Rng link_rng;
   ErrorStats stats;
   double min_clearance = std::numeric_limits<double>::infinity();
@@ -67,9 +72,14 @@ struct Simulation::Impl {
   std::unique_ptr<physics::Backend> backend;
   std::unique_ptr<world::OccupancyWorld> world;
   std::vector<sensors::WheelOdometry> odometry;  ///< one per robot
+  double t_s = 0.0;  ///< the sim clock the robot adapters read
+  // The leader's reactive navigator (driver = reactive_nav).
+  std::unique_ptr<nav::SimulatedRobot> leader_iface;
+  std::unique_ptr<nav::ReactiveLeader> leader_nav;
   std::unique_ptr<sensors::LaserSimulator> laser;
-  std::vector<std::size_t> laser_carriers;  ///< backend indices
-  std::vector<Rng> laser_rng;               ///< one per carrier
+  std::vector<std::size_t> laser_carriers;    ///< backend indices
+  std::vector<Rng> laser_rng;                 ///< one per carrier
+  std::vector<sensors::LaserScan> last_scan;  ///< per carrier, the newest
   /// Odometry is integrated only if something reads it (a follower
   /// controlling on it, or an observer): a 10 000-robot swarm on ground
   /// truth skips it.
@@ -153,6 +163,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
       std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m);
   const auto seed = static_cast<std::uint64_t>(sc.scenario.seed);
   m.backend->addRobot(sc.leader.start);
+  m.odometry.reserve(1 + sc.followers.size());
   m.odometry.emplace_back(
       sc.odometry, sc.leader.start,
       Rng::stream(seed, std::string("odometry/") + kLeaderName));
@@ -166,14 +177,29 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     m.odometry.emplace_back(sc.odometry, f.start,
                             Rng::stream(seed, "odometry/" + lower(f.name)));
     robot_of[lower(f.name)] = fo.robot;
-    fo.estimator = formation::makeEstimator(f.estimator, sc.estimators);
-    fo.controller = formation::makeController(f.controller, sc.controllers);
+    fo.own_odometry = f.pose_source == "odometry";
+    // The odometry vector is complete before the adapters keep pointers
+    // into it (reserved below).
     fo.link_rng = Rng::stream(seed, "link/" + lower(f.name));
     fo.stats.threshold = sc.metrics.settle_threshold_m;
     fo.p_L = f.slot.p_L();
-    fo.own_odometry = f.pose_source == "odometry";
     m.need_odometry = m.need_odometry || fo.own_odometry;
     m.followers.push_back(std::move(fo));
+  }
+  for (std::size_t i = 0; i < sc.followers.size(); ++i) {
+    Follower& fo = m.followers[i];
+    const FollowerParams& f = sc.followers[i];
+    fo.iface = std::make_unique<nav::SimulatedRobot>(
+        *m.backend, fo.robot, &m.odometry[fo.robot],
+        fo.own_odometry ? nav::SimulatedRobot::Localization::odometry
+                        : nav::SimulatedRobot::Localization::ground_truth,
+        &m.t_s);
+    follower::FollowerConfig cfg;
+    cfg.slot = f.slot;
+    cfg.saturation = sc.saturation;
+    fo.component = std::make_unique<follower::FollowerComponent>(
+        *fo.iface, cfg, formation::makeEstimator(f.estimator, sc.estimators),
+        formation::makeController(f.controller, sc.controllers));
   }
   for (std::size_t i = 0; i < sc.followers.size(); ++i)
     m.followers[i].leader_robot = robot_of.at(lower(sc.followers[i].leader));
@@ -192,6 +218,22 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   if (!m.laser_carriers.empty())
     m.laser =
         std::make_unique<sensors::LaserSimulator>(sc.laser, m.world.get());
+  m.last_scan.resize(m.laser_carriers.size());
+
+  // The leader's navigator: MRPT's reactive navigation on the leader's
+  // odometry and laser (the loader checked that it carries one, carrier 0).
+  if (sc.leader.trajectory.driver == nav::kReactiveNavDriver) {
+    m.need_odometry = true;
+    m.leader_iface = std::make_unique<nav::SimulatedRobot>(
+        *m.backend, 0, &m.odometry[0],
+        nav::SimulatedRobot::Localization::odometry, &m.t_s);
+    nav::NavFootprint shape;
+    shape.length_m = sc.burger.length_m;
+    shape.width_m = sc.burger.width_m;
+    shape.centre_x_m = sc.burger.chassis_x_m;
+    m.leader_nav = std::make_unique<nav::ReactiveLeader>(
+        *m.leader_iface, sc.leader.nav, sc.nav_config_path, shape);
+  }
 
   // Leaders before their followers: repeated passes over the config order
   // keep the order stable and deterministic (the loader rejected cycles).
@@ -257,10 +299,16 @@ Result Simulation::run() {
   std::size_t next_progress = 0;
   const auto wall0 = std::chrono::steady_clock::now();
 
+  const bool navigating = m.leader_nav != nullptr;
+  const bool need_scans = m.laser && (observed || navigating);
+  double leader_path = 0.0;
+  Pose2 leader_prev = backend.pose(0);
+
   for (std::size_t k = 0; k <= n_ticks; ++k) {
     // k / rate (not k * dt) so that tick times print as the decimals they
     // are (37.41, not 37.410000000000004).
     const double t = static_cast<double>(k) / sc.scenario.control_rate_hz;
+    m.t_s = t;
     // A broadcast is due when its instant j * broadcast_dt has been reached
     // (up to rounding); with a broadcast rate above the control rate only
     // the newest is kept, as a receiver polling its socket would.
@@ -274,10 +322,41 @@ Result Simulation::run() {
       }
     }
 
-    backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
+    // Lasers: scans at multiples of the laser period (on the control
+    // clock), taken only if something reads them.
+    scans.clear();
+    if (need_scans && scan_due.due(t)) {
+      for (std::size_t i = 0; i < n_robots; ++i) poses[i] = backend.pose(i);
+      const double hl = 0.5 * sc.burger.length_m, hw = 0.5 * sc.burger.width_m;
+      for (std::size_t c = 0; c < m.laser_carriers.size(); ++c) {
+        const std::size_t r = m.laser_carriers[c];
+        footprints.clear();
+        for (std::size_t j = 0; j < n_robots; ++j) {
+          if (j == r) continue;
+          const Pose2& p = poses[j];
+          footprints.push_back(
+              {compose(p, {sc.burger.chassis_x_m, 0.0, 0.0}), hl, hw});
+        }
+        sensors::LaserScan& s = m.last_scan[c];
+        s.robot = r;
+        s.t_s = t;
+        m.laser->scan(poses[r], footprints, m.laser_rng[c], s);
+        if (observed) scans.push_back(s);
+      }
+      if (navigating) m.leader_iface->setScan(&m.last_scan[0], &sc.laser);
+    }
+
+    // The leader's driver.
+    if (navigating)
+      m.leader_nav->tick(t);
+    else
+      backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
     poses[0] = backend.pose(0);
     twists[0] = backend.twist(0);
     backend.headingCosSin(0, cos_th[0], sin_th[0]);
+    leader_path +=
+        std::hypot(poses[0].x - leader_prev.x, poses[0].y - leader_prev.y);
+    leader_prev = poses[0];
 
     for (std::size_t oi : m.order) {
       Follower& fo = m.followers[oi];
@@ -285,8 +364,6 @@ Result Simulation::run() {
       const formation::Slot& slot = fp.slot;
       const Pose2 X_WF = backend.pose(fo.robot);
       backend.headingCosSin(fo.robot, cos_th[fo.robot], sin_th[fo.robot]);
-      const bool own_odo = fo.own_odometry;
-      const Pose2 X_WF_control = own_odo ? odo_poses[fo.robot] : X_WF;
       formation::LeaderMeasurement msg;
       if (broadcast) {
         msg.stamp_s = t;
@@ -299,20 +376,10 @@ Result Simulation::run() {
         msg.state.twist = {fo.link_rng.normal(ul.v, link.v_noise_mps),
                            fo.link_rng.normal(ul.w, link.w_noise_radps)};
       }
-      fo.estimator->step(t, broadcast ? &msg : nullptr);
-      Twist2 cmd{0.0, 0.0};
-      if (fo.estimator->initialized()) {
-        const formation::LeaderState& est = fo.estimator->state();
-        const formation::TrackingError e = formation::trackingError(
-            est.pose, fo.estimator->cosHeading(), fo.estimator->sinHeading(),
-            est.twist, X_WF_control,
-            own_odo ? std::cos(X_WF_control.theta) : cos_th[fo.robot],
-            own_odo ? std::sin(X_WF_control.theta) : sin_th[fo.robot], fo.p_L,
-            slot.offset_m);
-        cmd = formation::saturate(fo.controller->command(e), sc.saturation);
-        if (!std::isfinite(cmd.v) || !std::isfinite(cmd.w)) cmd = {0.0, 0.0};
-      }
-      backend.setCommand(fo.robot, cmd);
+      // Estimator, control law and command, through the robot's
+      // CRobot2NavInterface.
+      const follower::FollowerStep st =
+          fo.component->step(t, broadcast ? &msg : nullptr);
       poses[fo.robot] = X_WF;
       twists[fo.robot] = backend.twist(fo.robot);
 
@@ -333,33 +400,13 @@ Result Simulation::run() {
             formation::measureSlot(poses[fo.leader_robot], X_WF, slot.offset_m);
         s.separation_m = sm.separation_m;
         s.bearing_rad = sm.bearing_rad;
-        s.command = cmd;
-        s.estimate_valid = fo.estimator->initialized();
-        s.estimate = fo.estimator->state();
+        s.command = st.command;
+        s.estimate_valid = st.estimate_valid;
+        s.estimate = fo.component->estimator().state();
       }
     }
 
     if (k % clearance_every == 0) m.updateClearance(poses);
-
-    scans.clear();
-    if (m.laser && observed && scan_due.due(t)) {
-      const double hl = 0.5 * sc.burger.length_m, hw = 0.5 * sc.burger.width_m;
-      for (std::size_t c = 0; c < m.laser_carriers.size(); ++c) {
-        const std::size_t r = m.laser_carriers[c];
-        footprints.clear();
-        for (std::size_t j = 0; j < n_robots; ++j) {
-          if (j == r) continue;
-          const Pose2& p = poses[j];
-          footprints.push_back(
-              {compose(p, {sc.burger.chassis_x_m, 0.0, 0.0}), hl, hw});
-        }
-        sensors::LaserScan s;
-        s.robot = r;
-        s.t_s = t;
-        m.laser->scan(poses[r], footprints, m.laser_rng[c], s);
-        scans.push_back(std::move(s));
-      }
-    }
 
     if (observed) {
       TickView view{t, &poses, &twists, &odo_poses, &samples};
@@ -385,6 +432,15 @@ Result Simulation::run() {
                                   : std::numeric_limits<double>::infinity();
   r.collisions = backend.collisions();
   r.collisions_modelled = backend.modelsContacts();
+  r.leader.driver = sc.leader.trajectory.driver;
+  r.leader.path_length_m = leader_path;
+  if (m.leader_nav) {
+    r.leader.waypoints_total = m.leader_nav->waypointsTotal();
+    r.leader.waypoints_reached = m.leader_nav->waypointsReached();
+    r.leader.navigation_finished = m.leader_nav->finished();
+    r.leader.navigation_failed = m.leader_nav->failed();
+    r.leader.events = m.leader_iface->events();
+  }
   for (std::size_t i = 0; i < m.followers.size(); ++i) {
     const ErrorStats& st = m.followers[i].stats;
     const FollowerParams& fp = sc.followers[i];

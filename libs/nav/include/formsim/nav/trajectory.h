@@ -23,7 +23,7 @@
 namespace formsim::nav {
 
 struct TrajectoryParams {
-  std::string driver = "rounded";   ///< constant | rounded | s_shape
+  std::string driver = "rounded";   ///< constant|rounded|s_shape|reactive_nav
   double v_mps = 0.12;              ///< cruise speed [m/s]
   double w_radps = 0.0;             ///< yaw rate of `constant` [rad/s]
   double turn_radius_m = 2.5;       ///< half-circle radius of `rounded` [m]
@@ -34,8 +34,12 @@ struct TrajectoryParams {
   void visit(params::Visitor& v);
 };
 
-/// Names accepted in TrajectoryParams::driver.
+/// The open-loop trajectory names.
 const std::vector<std::string>& trajectoryNames();
+/// Every leader driver: the trajectories and "reactive_nav" (MRPT's
+/// reactive navigator through waypoints, see reactive_leader.h).
+const std::vector<std::string>& leaderDriverNames();
+inline constexpr const char* kReactiveNavDriver = "reactive_nav";
 
 /// The leader's twist at time t_s [s] for trajectory `p` (pure function).
 Twist2 trajectoryTwist(const TrajectoryParams& p, double t_s);

@@ -23,6 +23,7 @@
 #include "formsim/formation/controller.h"
 #include "formsim/formation/estimator.h"
 #include "formsim/formation/slot.h"
+#include "formsim/nav/reactive_leader.h"
 #include "formsim/nav/trajectory.h"
 #include "formsim/physics/burger.h"
 #include "formsim/physics/ode_backend.h"
@@ -53,6 +54,7 @@ struct ScenarioParams {
 struct LeaderParams {
   Pose2 start{0.0, 0.0, 0.0};
   nav::TrajectoryParams trajectory;
+  nav::ReactiveNavParams nav;  ///< driver = reactive_nav
   void visit(params::Visitor& v);
 };
 
@@ -87,6 +89,9 @@ struct MetricsParams {
 struct Scenario {
   std::string source;      ///< the config path it came from
   std::string world_path;  ///< scenario.world resolved against source
+  /// The reactive navigator's MRPT config (driver = reactive_nav): leader
+  /// nav_config resolved against source, or the shipped one.
+  std::string nav_config_path;
   ScenarioParams scenario;
   LeaderParams leader;
   std::vector<FollowerParams> followers;

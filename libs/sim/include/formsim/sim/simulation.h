@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "formsim/formation/estimator.h"
+#include "formsim/nav/simulated_robot.h"
 #include "formsim/sensors/laser.h"
 #include "formsim/sensors/odometry.h"
 #include "formsim/sim/scenario.h"
@@ -74,6 +75,17 @@ struct FollowerResult {
   double min_clearance_m = 0.0;
 };
 
+/// What the leader did.
+struct LeaderResult {
+  std::string driver;                 ///< [leader] driver
+  double path_length_m = 0.0;         ///< ground-truth distance driven [m]
+  std::size_t waypoints_total = 0;    ///< reactive_nav: waypoints given
+  std::size_t waypoints_reached = 0;  ///< reactive_nav: physically reached
+  bool navigation_finished = false;   ///< reactive_nav: sequence done
+  bool navigation_failed = false;     ///< reactive_nav: ended in error
+  std::vector<nav::NavEvent> events;  ///< reactive_nav: MRPT's events
+};
+
 struct Result {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -82,6 +94,7 @@ struct Result {
   std::size_t collisions = 0;
   bool collisions_modelled = false;
   std::vector<FollowerResult> followers;
+  LeaderResult leader;
 };
 
 class Observer {

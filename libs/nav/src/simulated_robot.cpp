@@ -1,0 +1,175 @@
+#include "formsim/nav/simulated_robot.h"
+
+#include <mrpt/kinematics/CVehicleVelCmd_DiffDriven.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "formsim/nav/sim_clock.h"
+#include "formsim/physics/backend.h"
+#include "formsim/sensors/laser.h"
+#include "formsim/sensors/odometry.h"
+
+namespace formsim::nav {
+
+const char* toString(NavEvent::Type t) {
+  switch (t) {
+    case NavEvent::Type::navigation_start:
+      return "navigation_start";
+    case NavEvent::Type::navigation_end:
+      return "navigation_end";
+    case NavEvent::Type::new_waypoint_target:
+      return "new_waypoint_target";
+    case NavEvent::Type::waypoint_reached:
+      return "waypoint_reached";
+    case NavEvent::Type::waypoint_skipped:
+      return "waypoint_skipped";
+    case NavEvent::Type::way_seems_blocked:
+      return "way_seems_blocked";
+    case NavEvent::Type::apparent_collision:
+      return "apparent_collision";
+    case NavEvent::Type::cannot_get_closer_to_blocked_target:
+      return "cannot_get_closer_to_blocked_target";
+    case NavEvent::Type::navigation_error:
+      return "navigation_error";
+  }
+  return "unknown";
+}
+
+SimulatedRobot::SimulatedRobot(physics::Backend& backend, std::size_t robot,
+                               const sensors::WheelOdometry* odometry,
+                               Localization localization, const double* t_s)
+    : backend_(&backend),
+      robot_(robot),
+      odometry_(odometry),
+      localization_(localization),
+      t_s_(t_s) {
+  // MRPT's navigators log through this object; formsim reports events
+  // itself, so only warnings and errors get through.
+  setMinLoggingLevel(mrpt::system::LVL_WARN);
+}
+
+SimulatedRobot::~SimulatedRobot() = default;
+
+void SimulatedRobot::setScan(const sensors::LaserScan* scan,
+                             const sensors::LaserParams* params) {
+  scan_ = scan;
+  laser_ = params;
+}
+
+std::size_t SimulatedRobot::count(NavEvent::Type t) const {
+  return static_cast<std::size_t>(
+      std::count_if(events_.begin(), events_.end(),
+                    [t](const NavEvent& e) { return e.type == t; }));
+}
+
+bool SimulatedRobot::getCurrentPoseAndSpeeds(
+    mrpt::math::TPose2D& curPose, mrpt::math::TTwist2D& curVelGlobal,
+    mrpt::system::TTimeStamp& timestamp, mrpt::math::TPose2D& curOdometry,
+    std::string& frame_id) {
+  (void)frame_id;  // "map", the caller's default
+  const Pose2 truth = backend_->pose(robot_);
+  const Pose2 odo = odometry_ ? odometry_->pose() : truth;
+  const bool on_odometry =
+      localization_ == Localization::odometry && odometry_ != nullptr;
+  const Pose2& p = on_odometry ? odo : truth;
+  const Twist2 u = on_odometry ? odometry_->twist() : backend_->twist(robot_);
+  curPose = {p.x, p.y, p.theta};
+  curOdometry = {odo.x, odo.y, odo.theta};
+  curVelGlobal = {u.v * std::cos(p.theta), u.v * std::sin(p.theta), u.w};
+  timestamp = simStamp(*t_s_);
+  return true;
+}
+
+bool SimulatedRobot::changeSpeeds(
+    const mrpt::kinematics::CVehicleVelCmd& vel_cmd) {
+  Twist2 u;
+  if (const auto* dd =
+          dynamic_cast<const mrpt::kinematics::CVehicleVelCmd_DiffDriven*>(
+              &vel_cmd)) {
+    u = {dd->lin_vel, dd->ang_vel};
+  } else if (vel_cmd.getVelCmdLength() == 2) {
+    u = {vel_cmd.getVelCmdElement(0), vel_cmd.getVelCmdElement(1)};
+  } else {
+    return false;  // a holonomic or other command: not a Burger's
+  }
+  if (!std::isfinite(u.v) || !std::isfinite(u.w)) return false;
+  command_ = u;
+  backend_->setCommand(robot_, u);
+  return true;
+}
+
+bool SimulatedRobot::stop(bool isEmergencyStop) {
+  (void)isEmergencyStop;
+  command_ = {0.0, 0.0};
+  backend_->setCommand(robot_, command_);
+  return true;
+}
+
+mrpt::kinematics::CVehicleVelCmd::Ptr SimulatedRobot::getEmergencyStopCmd() {
+  return getStopCmd();
+}
+
+mrpt::kinematics::CVehicleVelCmd::Ptr SimulatedRobot::getStopCmd() {
+  return std::make_shared<mrpt::kinematics::CVehicleVelCmd_DiffDriven>();
+}
+
+bool SimulatedRobot::senseObstacles(mrpt::maps::CSimplePointsMap& obstacles,
+                                    mrpt::system::TTimeStamp& timestamp) {
+  obstacles.clear();
+  if (!scan_ || !laser_) return false;
+  const std::size_t n = scan_->ranges.size();
+  const double fov = laser_->fov_rad;
+  const double step = n > 1 ? fov / static_cast<double>(n - 1) : 0.0;
+  obstacles.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!scan_->valid[k]) continue;
+    const double a = -0.5 * fov + step * static_cast<double>(k);
+    const double r = scan_->ranges[k];
+    obstacles.insertPointFast(
+        static_cast<float>(laser_->mount_x_m + r * std::cos(a)),
+        static_cast<float>(laser_->mount_y_m + r * std::sin(a)), 0.0f);
+  }
+  timestamp = simStamp(scan_->t_s);
+  return true;
+}
+
+void SimulatedRobot::record(NavEvent::Type t, int waypoint) {
+  events_.push_back({*t_s_, t, waypoint});
+}
+
+void SimulatedRobot::sendNavigationStartEvent() {
+  record(NavEvent::Type::navigation_start);
+}
+void SimulatedRobot::sendNavigationEndEvent() {
+  record(NavEvent::Type::navigation_end);
+}
+void SimulatedRobot::sendWaypointReachedEvent(int waypoint_index,
+                                              bool reached_nSkipped) {
+  record(reached_nSkipped ? NavEvent::Type::waypoint_reached
+                          : NavEvent::Type::waypoint_skipped,
+         waypoint_index);
+}
+void SimulatedRobot::sendNewWaypointTargetEvent(int waypoint_index) {
+  record(NavEvent::Type::new_waypoint_target, waypoint_index);
+}
+void SimulatedRobot::sendNavigationEndDueToErrorEvent() {
+  record(NavEvent::Type::navigation_error);
+}
+void SimulatedRobot::sendWaySeemsBlockedEvent() {
+  record(NavEvent::Type::way_seems_blocked);
+}
+void SimulatedRobot::sendApparentCollisionEvent() {
+  record(NavEvent::Type::apparent_collision);
+}
+void SimulatedRobot::sendCannotGetCloserToBlockedTargetEvent() {
+  record(NavEvent::Type::cannot_get_closer_to_blocked_target);
+}
+
+double SimulatedRobot::getNavigationTime() {
+  return *t_s_ - nav_timer_start_s_;
+}
+void SimulatedRobot::resetNavigationTimer() { nav_timer_start_s_ = *t_s_; }
+
+}  // namespace formsim::nav
