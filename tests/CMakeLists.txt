@@ -17,6 +17,14 @@ endfunction()
 formsim_test(test_core SOURCES test_core.cpp LIBS formsim::core LABELS unit)
 formsim_test(test_formation SOURCES test_formation.cpp test_estimator.cpp
              LIBS formsim::formation LABELS unit)
+find_package(mrpt-kinematics REQUIRED)
+find_package(mrpt-maps REQUIRED)
+formsim_test(test_follower SOURCES test_follower.cpp
+             LIBS formsim::follower LABELS unit)
+formsim_test(test_nav SOURCES test_nav.cpp
+             LIBS formsim::nav formsim::sim formsim::physics formsim::sensors
+                  mrpt::kinematics mrpt::maps
+             LABELS unit)
 formsim_test(test_config SOURCES test_config.cpp
              LIBS formsim::config formsim::sim formsim::io LABELS unit)
 formsim_test(test_sim SOURCES test_sim.cpp

@@ -208,6 +208,43 @@ TEST(App, SameConfigAndSeedGiveIdenticalMetricsBytes) {
   EXPECT_EQ(summaryOf(a)["seed"], 3);
 }
 
+// The leader on MRPT's reactive navigator through the office: every
+// waypoint reached, no collision, every follower settled on its slot at
+// the end (the figures are in the README).
+TEST(App, OfficeNavReachesEveryWaypointWithoutCollision) {
+  const fs::path out = scratch("office_nav");
+  const AppRun r =
+      runApp(kSrc + "/config/office_nav.ini --out " + out.string() +
+                 " --set output.rawlog=false --set output.plots=false"
+                 " --set output.simplemap=false --set output.gridmap=false"
+                 " --set output.octomap=false",
+             "office_nav");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  const json& lead = s["leader"];
+  EXPECT_EQ(lead["driver"], "reactive_nav");
+  EXPECT_EQ(lead["waypoints_total"], 12);
+  EXPECT_EQ(lead["waypoints_reached"], 12);
+  EXPECT_EQ(lead["navigation_finished"], true);
+  EXPECT_EQ(lead["navigation_failed"], false);
+  EXPECT_EQ(lead["events"]["apparent_collision"], 0);
+  EXPECT_EQ(lead["events"]["way_seems_blocked"], 0);
+  EXPECT_GT(lead["path_length_m"].get<double>(), 28.0);
+  EXPECT_EQ(s["collisions_modelled"], true);
+  EXPECT_EQ(s["collisions"], 0);
+  ASSERT_EQ(s["followers"].size(), 3u);
+  for (const auto& f : s["followers"]) {
+    EXPECT_FALSE(f["settle_time_s"].is_null()) << f["name"];
+    EXPECT_LT(f["final_error_m"].get<double>(), 0.05) << f["name"];
+    EXPECT_GT(f["min_clearance_m"].get<double>(), 0.0) << f["name"];
+  }
+  // The events are logged, in time order, and on stderr.
+  const std::string ev = slurp(out / "nav_events.csv");
+  EXPECT_EQ(ev.rfind("t_s,event,waypoint\n", 0), 0u);
+  EXPECT_NE(ev.find(",waypoint_reached,11\n"), std::string::npos);
+  EXPECT_NE(r.err.find("leader: waypoint_reached #11"), std::string::npos);
+}
+
 // ---------------------------------------------------------- bad input ----
 
 struct BadInput {
@@ -310,6 +347,41 @@ INSTANTIATE_TEST_SUITE_P(
                  "[scenario]\nfollowers = f\n[f]\n[laser]\ncarriers = g\n",
                  "",
                  {"[laser]", "carriers", "'g'"}},
+        BadInput{"nav_odd_waypoints",
+                 "[scenario]\nfollowers = f\n[f]\n[leader]\ndriver = "
+                 "reactive_nav\nnav_waypoints_m = 1 2 3\n",
+                 "",
+                 {"[leader]", "nav_waypoints_m", "x y pairs"}},
+        BadInput{
+            "nav_no_waypoints",
+            "[scenario]\nfollowers = f\n[f]\n[leader]\ndriver = reactive_nav\n",
+            "",
+            {"[leader]", "nav_waypoints_m", "at least one"}},
+        BadInput{"nav_rate_above_control",
+                 "[scenario]\nfollowers = f\n[f]\n[leader]\ndriver = "
+                 "reactive_nav\nnav_waypoints_m = 1 0\nnav_rate_hz = 500\n",
+                 "",
+                 {"[leader]", "nav_rate_hz", "control_rate_hz"}},
+        BadInput{"nav_without_laser",
+                 "[scenario]\nfollowers = f\n[f]\n[leader]\ndriver = "
+                 "reactive_nav\nnav_waypoints_m = 1 0\n[laser]\ncarriers = f\n",
+                 "",
+                 {"[laser]", "carriers", "leader"}},
+        BadInput{"nav_missing_config",
+                 "[scenario]\nfollowers = f\n[f]\n[leader]\ndriver = "
+                 "reactive_nav\nnav_waypoints_m = 1 0\nnav_config = nope.ini\n",
+                 "",
+                 {"[leader]", "nav_config", "nope.ini"}},
+        BadInput{"nav_bad_mrpt_config",
+                 "[scenario]\nfollowers = f\n[f]\n[leader]\ndriver = "
+                 "reactive_nav\nnav_waypoints_m = 1 0\nnav_config "
+                 "= " FORMSIM_SOURCE_DIR "/tests/data/bad_nav.ini\n",
+                 "",
+                 {"bad_nav.ini", "MRPT"}},
+        BadInput{"unfinished_continuation",
+                 "[scenario]\nfollowers = f \\\n",
+                 "",
+                 {"continued", "file ends"}},
         BadInput{"burger_mass",
                  "[scenario]\nfollowers = f\n[f]\n[burger]\nmass_kg = 0.05\n",
                  "",

@@ -141,6 +141,25 @@ TEST(Config, UnknownSectionAndKeyAreErrors) {
   EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
 }
 
+TEST(Config, ValuesContinueOverBackslashedLines) {
+  // As in MRPT's own configs; line numbers after the value stay right.
+  const std::string text = std::string(kMinimal) +
+                           "[leader]\n"
+                           "driver = reactive_nav\n"
+                           "nav_waypoints_m = 1 2, \\\n"
+                           "                  3 4, \\\n"
+                           "   5 6\n"
+                           "nav_rate_hz = 10\n";
+  const auto sc = load(text);
+  EXPECT_EQ(sc.leader.nav.waypoints_m, (std::vector<double>{1, 2, 3, 4, 5, 6}));
+  EXPECT_DOUBLE_EQ(sc.leader.nav.rate_hz, 10.0);
+  const std::string msg = errorOf(text + "not ini\n");
+  EXPECT_NE(msg.find("test.ini:12"), std::string::npos) << msg;
+  EXPECT_NE(errorOf(std::string(kMinimal) + "[leader]\nx_m = 1 \\\n")
+                .find("file ends"),
+            std::string::npos);
+}
+
 TEST(Config, GarbageLinesAreErrors) {
   const std::string msg = errorOf(std::string(kMinimal) + "this is not ini\n");
   EXPECT_NE(msg.find("test.ini:6"), std::string::npos) << msg;

@@ -61,11 +61,26 @@ class Navigator final : public mrpt::nav::CReactiveNavigationSystem {
   }
 };
 
-std::string firstLine(const std::string& s) {
-  std::istringstream in(s);
-  std::string line;
-  std::getline(in, line);
-  return line;
+/// The messages of an MRPT exception without its banner, source locations
+/// and backtrace: MRPT's what() holds one "Message: ..." line per level.
+std::string mrptMessage(const std::string& what) {
+  std::istringstream in(what);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    const auto m = line.find("Message:");
+    if (m == std::string::npos) continue;
+    std::string msg = line.substr(m + 8);
+    msg.erase(0, msg.find_first_not_of(' '));
+    while (!msg.empty() && (msg.back() == ' ' || msg.back() == '\r'))
+      msg.pop_back();
+    if (msg.empty() || out.find(msg) != std::string::npos) continue;
+    out += (out.empty() ? "" : "; ") + msg;
+  }
+  if (out.empty()) {  // not MRPT's format: its first line
+    std::istringstream again(what);
+    std::getline(again, out);
+  }
+  return out;
 }
 
 }  // namespace
@@ -99,7 +114,7 @@ ReactiveLeader::ReactiveLeader(SimulatedRobot& robot,
   } catch (const std::exception& e) {
     throw InputError(config_path, "", "", "",
                      "a valid MRPT reactive-navigation config (MRPT: " +
-                         firstLine(e.what()) + ")");
+                         mrptMessage(e.what()) + ")");
   }
   // Never read or write PTG cache files: MRPT fails to open a file in a
   // directory that cannot exist and computes the grids instead.
@@ -119,7 +134,7 @@ ReactiveLeader::ReactiveLeader(SimulatedRobot& robot,
     throw InputError(config_path, "", "", "",
                      "a reactive-navigation config MRPT can initialise "
                      "(MRPT: " +
-                         firstLine(e.what()) + ")");
+                         mrptMessage(e.what()) + ")");
   }
   mrpt::nav::TWaypointSequence seq;
   for (std::size_t i = 0; i + 1 < p.waypoints_m.size(); i += 2)
