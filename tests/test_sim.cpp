@@ -19,7 +19,7 @@ sim::Scenario baseScenario() {
   return sc;
 }
 
-sim::FollowerParams follower(const std::string& name, const std::string& leader,
+sim::FollowerParams makeFollower(const std::string& name, const std::string& leader,
                              double x, double y, double bearing) {
   sim::FollowerParams f;
   f.name = name;
@@ -52,9 +52,9 @@ class Recorder final : public sim::Observer {
 TEST(Simulation, ChainOfFollowersConverges) {
   // leader <- a <- b <- c: each follows the one before, 1 m behind.
   sim::Scenario sc = baseScenario();
-  sc.followers = {follower("a", "leader", -1.5, 0.3, kPi),
-                  follower("c", "b", -4.0, -0.5, kPi),
-                  follower("b", "a", -2.5, 0.2, kPi)};
+  sc.followers = {makeFollower("a", "leader", -1.5, 0.3, kPi),
+                  makeFollower("c", "b", -4.0, -0.5, kPi),
+                  makeFollower("b", "a", -2.5, 0.2, kPi)};
   for (auto& f : sc.followers) sc.scenario.followers.push_back(f.name);
   sim::Simulation s(sc);
   Recorder rec;
@@ -73,7 +73,7 @@ TEST(Simulation, ChainOfFollowersConverges) {
 
 TEST(Simulation, SettleTimeIsFirstTimeErrorStaysBelowThreshold) {
   sim::Scenario sc = baseScenario();
-  sc.followers = {follower("a", "leader", -3.0, 1.0, kPi)};
+  sc.followers = {makeFollower("a", "leader", -3.0, 1.0, kPi)};
   sc.scenario.followers = {"a"};
   sim::Simulation s(sc);
   Recorder rec;
@@ -101,7 +101,7 @@ TEST(Simulation, SettleTimeIsFirstTimeErrorStaysBelowThreshold) {
 TEST(Simulation, NeverSettledIsReportedAsNone) {
   sim::Scenario sc = baseScenario();
   sc.scenario.duration_s = 2.0;
-  sc.followers = {follower("a", "leader", -30.0, 10.0, kPi)};
+  sc.followers = {makeFollower("a", "leader", -30.0, 10.0, kPi)};
   sc.scenario.followers = {"a"};
   const sim::Result r = sim::Simulation(sc).run();
   EXPECT_FALSE(r.followers[0].settle_time_s.has_value());
@@ -112,8 +112,8 @@ TEST(Simulation, SameSeedSameNumbersOtherSeedOtherNumbers) {
   sim::Scenario sc = baseScenario();
   sc.scenario.duration_s = 20.0;
   sc.link.position_noise_m = 0.05;
-  sc.followers = {follower("a", "leader", -1.0, 0.5, kPi),
-                  follower("b", "leader", -1.0, -1.5, 5 * kPi / 4)};
+  sc.followers = {makeFollower("a", "leader", -1.0, 0.5, kPi),
+                  makeFollower("b", "leader", -1.0, -1.5, 5 * kPi / 4)};
   sc.scenario.followers = {"a", "b"};
   const auto run = [&](std::int64_t seed) {
     sim::Scenario s2 = sc;
@@ -133,10 +133,10 @@ TEST(Simulation, AddingAFollowerDoesNotChangeAnotherFollowersNoise) {
   sim::Scenario sc = baseScenario();
   sc.scenario.duration_s = 10.0;
   sc.link.position_noise_m = 0.05;
-  sc.followers = {follower("a", "leader", -1.0, 0.5, kPi)};
+  sc.followers = {makeFollower("a", "leader", -1.0, 0.5, kPi)};
   sc.scenario.followers = {"a"};
   const auto r1 = sim::Simulation(sc).run();
-  sc.followers.push_back(follower("z", "leader", -1.0, -2.5, 3 * kPi / 2));
+  sc.followers.push_back(makeFollower("z", "leader", -1.0, -2.5, 3 * kPi / 2));
   sc.scenario.followers.push_back("z");
   const auto r2 = sim::Simulation(sc).run();
   EXPECT_EQ(r1.followers[0].rms_error_m, r2.followers[0].rms_error_m);
@@ -145,7 +145,7 @@ TEST(Simulation, AddingAFollowerDoesNotChangeAnotherFollowersNoise) {
 TEST(Simulation, SaturatedCommandsRespectBurgerLimits) {
   sim::Scenario sc = baseScenario();
   sc.scenario.duration_s = 20.0;
-  sc.followers = {follower("a", "leader", -8.0, 6.0, kPi)};
+  sc.followers = {makeFollower("a", "leader", -8.0, 6.0, kPi)};
   sc.scenario.followers = {"a"};
   sim::Simulation s(sc);
   struct Limits final : sim::Observer {

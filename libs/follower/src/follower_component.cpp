@@ -20,7 +20,9 @@ FollowerComponent::FollowerComponent(
       config_(config),
       p_L_(config.slot.p_L()),
       estimator_(std::move(estimator)),
-      controller_(std::move(controller)) {
+      controller_(std::move(controller)),
+      vel_cmd_(std::make_unique<mrpt::kinematics::CVehicleVelCmd_DiffDriven>()),
+      hint_(dynamic_cast<const HeadingHint*>(&robot)) {
   if (!estimator_ || !controller_)
     throw std::invalid_argument(
         "FollowerComponent needs an estimator and a controller");
@@ -53,7 +55,12 @@ FollowerStep FollowerComponent::step(double t_s,
   if (!out.estimate_valid) return out;  // nothing to follow yet
 
   const formation::LeaderState& est = estimator_->state();
-  const double cf = std::cos(own.phi), sf = std::sin(own.phi);
+  double cf, sf;
+  if (config_.pose_input != PoseInput::localization || !hint_ ||
+      !hint_->localizationHeadingCosSin(cf, sf)) {
+    cf = std::cos(own.phi);
+    sf = std::sin(own.phi);
+  }
   out.error = formation::trackingError(
       est.pose, estimator_->cosHeading(), estimator_->sinHeading(), est.twist,
       out.pose, cf, sf, p_L_, config_.slot.offset_m);
@@ -61,12 +68,11 @@ FollowerStep FollowerComponent::step(double t_s,
       formation::saturate(controller_->command(out.error), config_.saturation);
   if (!std::isfinite(cmd.v) || !std::isfinite(cmd.w)) cmd = {0.0, 0.0};
 
-  mrpt::kinematics::CVehicleVelCmd_DiffDriven vel_cmd;
-  vel_cmd.lin_vel = cmd.v;
-  vel_cmd.ang_vel = cmd.w;
+  vel_cmd_->lin_vel = cmd.v;
+  vel_cmd_->ang_vel = cmd.w;
   out.command = cmd;
   out.command_sent = true;
-  if (!robot_->changeSpeeds(vel_cmd)) {
+  if (!robot_->changeSpeeds(*vel_cmd_)) {
     ++failures_;
     out.robot_ok = false;
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <typeinfo>
 
 #include "formsim/nav/sim_clock.h"
 #include "formsim/physics/backend.h"
@@ -64,30 +65,42 @@ std::size_t SimulatedRobot::count(NavEvent::Type t) const {
                     [t](const NavEvent& e) { return e.type == t; }));
 }
 
-bool SimulatedRobot::getCurrentPoseAndSpeeds(
-    mrpt::math::TPose2D& curPose, mrpt::math::TTwist2D& curVelGlobal,
-    mrpt::system::TTimeStamp& timestamp, mrpt::math::TPose2D& curOdometry,
-    std::string& frame_id) {
+bool SimulatedRobot::getCurrentPoseAndSpeeds(mrpt::math::TPose2D& curPose,
+                                             mrpt::math::TTwist2D& curVelGlobal,
+                                             mrpt::system::TTimeStamp& timestamp,
+                                             mrpt::math::TPose2D& curOdometry,
+                                             std::string& frame_id) {
   (void)frame_id;  // "map", the caller's default
-  const Pose2 truth = backend_->pose(robot_);
-  const Pose2 odo = odometry_ ? odometry_->pose() : truth;
-  const bool on_odometry =
-      localization_ == Localization::odometry && odometry_ != nullptr;
-  const Pose2& p = on_odometry ? odo : truth;
-  const Twist2 u = on_odometry ? odometry_->twist() : backend_->twist(robot_);
+  Pose2 p;
+  Twist2 u;
+  if (localization_ == Localization::odometry && odometry_) {
+    p = odometry_->pose();
+    u = odometry_->twist();
+    c_ = std::cos(p.theta);
+    s_ = std::sin(p.theta);
+  } else {
+    p = backend_->pose(robot_);
+    u = backend_->twist(robot_);
+    backend_->headingCosSin(robot_, c_, s_);
+  }
+  const Pose2& odo = odometry_ ? odometry_->pose() : p;
   curPose = {p.x, p.y, p.theta};
   curOdometry = {odo.x, odo.y, odo.theta};
-  curVelGlobal = {u.v * std::cos(p.theta), u.v * std::sin(p.theta), u.w};
+  curVelGlobal = {u.v * c_, u.v * s_, u.w};
   timestamp = simStamp(*t_s_);
   return true;
 }
 
 bool SimulatedRobot::changeSpeeds(
     const mrpt::kinematics::CVehicleVelCmd& vel_cmd) {
+  using DiffDriven = mrpt::kinematics::CVehicleVelCmd_DiffDriven;
   Twist2 u;
-  if (const auto* dd =
-          dynamic_cast<const mrpt::kinematics::CVehicleVelCmd_DiffDriven*>(
-              &vel_cmd)) {
+  // The exact type first: a type_info compare, not a dynamic_cast walk
+  // (this is on every follower's every tick).
+  if (typeid(vel_cmd) == typeid(DiffDriven)) {
+    const auto& dd = static_cast<const DiffDriven&>(vel_cmd);
+    u = {dd.lin_vel, dd.ang_vel};
+  } else if (const auto* dd = dynamic_cast<const DiffDriven*>(&vel_cmd)) {
     u = {dd->lin_vel, dd->ang_vel};
   } else if (vel_cmd.getVelCmdLength() == 2) {
     u = {vel_cmd.getVelCmdElement(0), vel_cmd.getVelCmdElement(1)};
@@ -165,6 +178,12 @@ void SimulatedRobot::sendApparentCollisionEvent() {
 }
 void SimulatedRobot::sendCannotGetCloserToBlockedTargetEvent() {
   record(NavEvent::Type::cannot_get_closer_to_blocked_target);
+}
+
+bool SimulatedRobot::localizationHeadingCosSin(double& c, double& s) const {
+  c = c_;  // of the pose the last getCurrentPoseAndSpeeds() reported
+  s = s_;
+  return true;
 }
 
 double SimulatedRobot::getNavigationTime() {

@@ -36,6 +36,9 @@
 namespace mrpt::nav {
 class CRobot2NavInterface;
 }
+namespace mrpt::kinematics {
+class CVehicleVelCmd_DiffDriven;
+}
 
 namespace formsim::follower {
 
@@ -49,6 +52,18 @@ struct FollowerConfig {
   formation::Slot slot;
   formation::SaturationParams saturation;
   PoseInput pose_input = PoseInput::localization;
+};
+
+/// Optional, for robots that already know cos/sin of their heading (a
+/// simulator keeping its rotation): a CRobot2NavInterface that also derives
+/// from HeadingHint saves the component two trig calls per step. It must
+/// describe the same pose getCurrentPoseAndSpeeds() reported as
+/// curPose in that step.
+class HeadingHint {
+ public:
+  virtual ~HeadingHint() = default;
+  /// cos and sin of curPose.phi; false if not known (then computed).
+  virtual bool localizationHeadingCosSin(double& c, double& s) const = 0;
 };
 
 /// What one step did.
@@ -91,6 +106,9 @@ class FollowerComponent {
   Point2 p_L_;  ///< the slot's desired point in the leader frame
   std::unique_ptr<formation::LeaderEstimator> estimator_;
   std::unique_ptr<formation::Controller> controller_;
+  /// The command object sent each step (reused: MRPT's allocates).
+  std::unique_ptr<mrpt::kinematics::CVehicleVelCmd_DiffDriven> vel_cmd_;
+  const HeadingHint* hint_ = nullptr;  ///< the robot's, if it offers one
   std::size_t failures_ = 0;
 };
 

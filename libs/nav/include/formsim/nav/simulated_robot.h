@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "formsim/core/pose.h"
+#include "formsim/follower/follower_component.h"
 
 namespace formsim::physics {
 class Backend;
@@ -56,7 +57,8 @@ struct NavEvent {
 /// snake_case name of an event type ("waypoint_reached", ...).
 const char* toString(NavEvent::Type t);
 
-class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface {
+class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface,
+                             public follower::HeadingHint {
  public:
   enum class Localization { ground_truth, odometry };
 
@@ -102,6 +104,9 @@ class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface {
   double getNavigationTime() override;
   void resetNavigationTimer() override;
 
+  // --- follower::HeadingHint: cos/sin of the last reported curPose ---
+  bool localizationHeadingCosSin(double& c, double& s) const override;
+
  private:
   void record(NavEvent::Type t, int waypoint = -1);
 
@@ -113,6 +118,7 @@ class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface {
   const sensors::LaserScan* scan_ = nullptr;
   const sensors::LaserParams* laser_ = nullptr;
   Twist2 command_{0.0, 0.0};
+  double c_ = 1.0, s_ = 0.0;  ///< cos/sin of the last reported curPose
   double nav_timer_start_s_ = 0.0;
   std::vector<NavEvent> events_;
 };
