@@ -15,6 +15,23 @@ option(FORMSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FORMSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FORMSIM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(FORMSIM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# formsim-sweep under mpirun: ON needs MPI, OFF builds the local runner only;
+# unset, it is ON when find_package(MPI) finds a C++ MPI (OpenMPI on Debian).
+if(NOT DEFINED FORMSIM_WITH_MPI)
+  find_package(MPI QUIET COMPONENTS CXX)
+  set(_formsim_mpi_default OFF)
+  if(MPI_CXX_FOUND)
+    set(_formsim_mpi_default ON)
+  endif()
+  option(FORMSIM_WITH_MPI "Build formsim-sweep with MPI (auto-detected)"
+         ${_formsim_mpi_default})
+endif()
+if(FORMSIM_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  message(STATUS "formsim-sweep: MPI ${MPI_CXX_VERSION} (mpiexec: ${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "formsim-sweep: without MPI (local runner only)")
+endif()
 
 if(FORMSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
@@ -42,7 +59,9 @@ add_subdirectory(libs/sensors)
 add_subdirectory(libs/nav)
 add_subdirectory(libs/sim)
 add_subdirectory(libs/io)
+add_subdirectory(libs/sweep)
 add_subdirectory(apps/formsim)
+add_subdirectory(apps/formsim-sweep)
 
 if(FORMSIM_BUILD_TESTS)
   enable_testing()

@@ -91,6 +91,8 @@ struct IniDocument::Impl {
   std::set<std::pair<std::string, std::string>> consumed;  // lower-cased
   std::set<std::pair<std::string, std::string>> overridden;
   std::set<std::string> known;
+  /// (section, key), lower-cased, in the order they first appear in the text.
+  std::vector<std::pair<std::string, std::string>> order;
 };
 
 IniDocument::IniDocument() : impl_(std::make_unique<Impl>()) {}
@@ -122,7 +124,7 @@ IniDocument IniDocument::fromString(const std::string& text,
   // Whole-line comments are blanked before MRPT sees the text (MRPT would
   // read a '//' line containing '=' as a key); line numbers are kept.
   std::istringstream is(text);
-  std::string raw, cleaned;
+  std::string raw, cleaned, section;
   int lineno = 0;
   while (std::getline(is, raw)) {
     ++lineno;
@@ -136,11 +138,14 @@ IniDocument IniDocument::fromString(const std::string& text,
       if (l.find(']') == std::string::npos)
         throw InputError(source + ":" + std::to_string(lineno), "", "", l,
                          "a section header '[name]'");
+      section = lower(trim(l.substr(1, l.find(']') - 1)));
       continue;
     }
     if (l.find('=') == std::string::npos)
       throw InputError(source + ":" + std::to_string(lineno), "", "", l,
                        "'key = value', a '[section]' or a comment");
+    doc.impl_->order.emplace_back(section,
+                                  lower(trim(l.substr(0, l.find('=')))));
   }
   try {
     doc.impl_->cfg.setContent(cleaned);
@@ -172,6 +177,23 @@ std::vector<std::string> IniDocument::sections() const {
   std::vector<std::string> s;
   impl_->cfg.getAllSections(s);
   return s;
+}
+
+std::vector<std::string> IniDocument::keys(const std::string& section) const {
+  std::vector<std::string> mrpt_keys;
+  impl_->cfg.getAllKeys(section, mrpt_keys);
+  const std::string sec = lower(section);
+  const auto rank = [&](const std::string& k) {
+    const auto& o = impl_->order;
+    const auto it =
+        std::find(o.begin(), o.end(), std::make_pair(sec, lower(k)));
+    return static_cast<std::size_t>(it - o.begin());
+  };
+  std::stable_sort(mrpt_keys.begin(), mrpt_keys.end(),
+                   [&](const std::string& a, const std::string& b) {
+                     return rank(a) < rank(b);
+                   });
+  return mrpt_keys;
 }
 
 std::optional<std::string> IniDocument::take(const std::string& section,

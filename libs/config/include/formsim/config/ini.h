@@ -42,6 +42,10 @@ class IniDocument {
   bool hasSection(const std::string& section) const;
   /// Section names present in the document (lower-cased by MRPT).
   std::vector<std::string> sections() const;
+  /// Keys of `section`, in the order they first appear in the text (keys
+  /// only added by overrides come last). For sections whose keys are free
+  /// (e.g. a sweep's grid); does not mark them consumed.
+  std::vector<std::string> keys(const std::string& section) const;
 
   /// The raw value, or nullopt if absent. Marks the key consumed.
   std::optional<std::string> take(const std::string& section,

@@ -1,0 +1,10 @@
+add_executable(formsim-sweep main.cpp)
+target_link_libraries(formsim-sweep PRIVATE formsim::sweep formsim::core
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(formsim-sweep PRIVATE FORMSIM_VERSION="${PROJECT_VERSION}")
+if(FORMSIM_WITH_MPI)
+  target_link_libraries(formsim-sweep PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(formsim-sweep PRIVATE FORMSIM_WITH_MPI=1)
+endif()
+formsim_warnings(formsim-sweep)
+install(TARGETS formsim-sweep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

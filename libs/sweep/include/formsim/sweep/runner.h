@@ -1,0 +1,96 @@
+// formsim sweep: executing a study's runs, resumably.
+//
+// Each run writes into OUT/runs/<id>/: summary.json (io::runScenario, with
+// the per-run outputs the study leaves on) and, last, result.json: the
+// run's key and figures, written to a temporary name and renamed, so its
+// presence means the run finished. On restart a run whose result.json
+// exists and holds the same key is skipped.
+//
+// Runs execute in child processes (fork), never in threads of one process:
+// the simulation reseeds and draws from MRPT's process-global
+// CRandomGenerator for odometry noise (libs/sensors/src/odometry.cpp), so two
+// simulations in threads would race on it and their numbers would depend on
+// scheduling. A process per run also isolates crashes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "formsim/sweep/study.h"
+
+namespace formsim::sweep {
+
+struct FollowerFigures {
+  std::string name;
+  std::optional<double> settle_time_s;  ///< none: never settled
+  double rms_error_m = 0.0;
+  double steady_rms_error_m = 0.0;  ///< NaN if never settled
+  double max_error_m = 0.0;
+  double final_error_m = 0.0;
+  double min_clearance_m = 0.0;  ///< +inf: nothing within reach
+};
+
+/// What one finished run leaves in result.json.
+struct RunRecord {
+  std::string id, key;
+  std::int64_t seed = 0;
+  std::uint64_t collisions = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;  ///< not in the CSV: it differs run to run
+  std::vector<FollowerFigures> followers;
+};
+
+std::string recordToJson(const RunRecord& r);
+/// Throws std::runtime_error naming `source` if `text` is not a record.
+RunRecord recordFromJson(const std::string& text, const std::string& source);
+
+/// OUT/runs/<id>
+std::string runDir(const std::string& out_dir, const Run& run);
+
+/// The record of a finished run, or nullopt if it has not finished (no
+/// result.json, or one for another key: then it is run again).
+std::optional<RunRecord> loadFinished(const std::string& out_dir,
+                                      const Run& run);
+
+/// Writes OUT/runs/<id>/result.json atomically (temporary file + rename).
+void saveRecord(const std::string& out_dir, const RunRecord& r);
+
+/// Runs one run in this process and saves its record.
+RunRecord executeRun(const Study& st, const Run& run,
+                     const std::string& out_dir);
+
+struct ExecOptions {
+  std::size_t jobs = 1;
+  bool fork = true;  ///< false: run in this process, one after the other
+  /// Progress lines (one per finished run); none if empty.
+  std::function<void(const std::string&)> log;
+};
+
+struct ExecStats {
+  std::size_t skipped = 0;  ///< already finished before
+  std::size_t ran = 0;
+  std::size_t failed = 0;
+  bool input_error = false;  ///< a run failed on bad input: stopped early
+};
+
+/// Thrown when SIGINT/SIGTERM/SIGHUP stopped the runs (children killed;
+/// finished runs are kept).
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
+/// Executes the runs `which` (indices into st.runs) that have not finished,
+/// up to opt.jobs at a time; records[i] is set for every finished one
+/// (records has st.runs.size() entries).
+ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
+                      const std::string& out_dir, const ExecOptions& opt,
+                      std::vector<std::optional<RunRecord>>& records);
+
+/// "key=value key=value seed=N" for messages.
+std::string describeRun(const Study& st, const Run& run);
+
+}  // namespace formsim::sweep

@@ -1,0 +1,458 @@
+#include "formsim/sweep/report.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "formsim/config/ini.h"
+
+namespace fs = std::filesystem;
+
+namespace formsim::sweep {
+
+namespace {
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return config::formatReal(v);
+}
+std::string num(const std::optional<double>& v) {
+  return v ? num(*v) : std::string();
+}
+
+/// RFC 4180: quote a field holding a comma, a quote or a line break.
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+const char* metricLabel(const std::string& m) {
+  if (m == "rms_error_m") return "RMS formation error [m]";
+  if (m == "steady_rms_error_m") return "steady RMS error [m]";
+  if (m == "max_error_m") return "max error [m]";
+  if (m == "final_error_m") return "final error [m]";
+  if (m == "settle_time_s") return "settle time [s]";
+  if (m == "min_clearance_m") return "min clearance [m]";
+  return "collisions";
+}
+
+std::string fmtG(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+/// "mean ± half" with the count of defined runs when some are missing.
+std::string fmtStat(const CellStat& s) {
+  const bool settle = s.metric == "settle_time_s";
+  std::string t;
+  if (s.ci.n == 0) return settle ? "never" : "–";
+  if (s.ci.n == 1)
+    t = fmtG(s.ci.mean, 4) + " (n = 1)";
+  else
+    t = fmtG(s.ci.mean, 4) + " ± " + fmtG(s.ci.half, 2);
+  if (s.ci.n < s.runs)
+    t += " (" + std::to_string(s.ci.n) + "/" + std::to_string(s.runs) +
+         (settle ? " settled)" : ")");
+  return t;
+}
+
+std::string gpQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                          "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+
+}  // namespace
+
+std::optional<double> formationMetric(const RunRecord& r,
+                                      const std::string& m) {
+  const auto& fs = r.followers;
+  if (m == "collisions") return static_cast<double>(r.collisions);
+  if (fs.empty()) return std::nullopt;
+  if (m == "rms_error_m" || m == "steady_rms_error_m") {
+    double sum2 = 0.0;
+    for (const auto& f : fs) {
+      const double v =
+          m == "rms_error_m" ? f.rms_error_m : f.steady_rms_error_m;
+      if (m == "steady_rms_error_m" && !f.settle_time_s) return std::nullopt;
+      sum2 += v * v;
+    }
+    return std::sqrt(sum2 / double(fs.size()));
+  }
+  if (m == "max_error_m" || m == "final_error_m") {
+    double mx = -std::numeric_limits<double>::infinity();
+    for (const auto& f : fs) {
+      const double v = m == "max_error_m" ? f.max_error_m : f.final_error_m;
+      mx = std::isnan(v) ? v : std::max(mx, v);
+      if (std::isnan(mx)) break;
+    }
+    return mx;
+  }
+  if (m == "settle_time_s") {
+    double mx = 0.0;
+    for (const auto& f : fs) {
+      if (!f.settle_time_s) return std::nullopt;
+      mx = std::max(mx, *f.settle_time_s);
+    }
+    return mx;
+  }
+  if (m == "min_clearance_m") {
+    double mn = std::numeric_limits<double>::infinity();
+    for (const auto& f : fs) mn = std::min(mn, f.min_clearance_m);
+    if (std::isinf(mn)) return std::nullopt;
+    return mn;
+  }
+  return std::nullopt;
+}
+
+std::string resultsCsv(const Study& st, const std::vector<RunRecord>& recs) {
+  static const char* kFormation[] = {"rms_error_m",     "steady_rms_error_m",
+                                     "max_error_m",     "final_error_m",
+                                     "settle_time_s",   "settled",
+                                     "min_clearance_m", "collisions"};
+  std::vector<std::string> names;  // followers, in order of first appearance
+  for (const auto& r : recs)
+    for (const auto& f : r.followers)
+      if (std::find(names.begin(), names.end(), f.name) == names.end())
+        names.push_back(f.name);
+  std::vector<std::string> head{"run", "id"};
+  for (const auto& a : st.grid) head.push_back(a.key);
+  head.push_back("seed");
+  for (const char* c : kFormation) head.push_back(c);
+  static const char* kPer[] = {"settle_time_s",      "rms_error_m",
+                               "steady_rms_error_m", "max_error_m",
+                               "final_error_m",      "min_clearance_m"};
+  for (const auto& n : names)
+    for (const char* c : kPer) head.push_back(n + "." + c);
+  std::string out;
+  for (std::size_t i = 0; i < head.size(); ++i)
+    out += (i ? "," : "") + csvField(head[i]);
+  out += "\n";
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    const RunRecord& r = recs[i];
+    const Run& run = st.runs[i];
+    std::vector<std::string> row{std::to_string(run.index), run.id};
+    for (std::size_t a = 0; a < st.grid.size(); ++a)
+      row.push_back(st.grid[a].values[st.cells[run.cell].level[a]]);
+    row.push_back(std::to_string(run.seed));
+    for (const char* c : kFormation) {
+      if (std::string(c) == "settled")
+        row.push_back(formationMetric(r, "settle_time_s") ? "1" : "0");
+      else if (std::string(c) == "collisions")
+        row.push_back(std::to_string(r.collisions));
+      else
+        row.push_back(num(formationMetric(r, c)));
+    }
+    for (const auto& n : names) {
+      const auto it =
+          std::find_if(r.followers.begin(), r.followers.end(),
+                       [&](const FollowerFigures& f) { return f.name == n; });
+      if (it == r.followers.end()) {
+        for (std::size_t k = 0; k < std::size(kPer); ++k) row.emplace_back();
+        continue;
+      }
+      const FollowerFigures& f = *it;
+      row.push_back(num(f.settle_time_s));
+      row.push_back(num(f.rms_error_m));
+      row.push_back(f.settle_time_s ? num(f.steady_rms_error_m) : "");
+      row.push_back(num(f.max_error_m));
+      row.push_back(num(f.final_error_m));
+      row.push_back(std::isinf(f.min_clearance_m) ? ""
+                                                  : num(f.min_clearance_m));
+    }
+    for (std::size_t k = 0; k < row.size(); ++k)
+      out += (k ? "," : "") + csvField(row[k]);
+    out += "\n";
+  }
+  return out;
+}
+
+std::vector<CellStat> cellStats(const Study& st,
+                                const std::vector<RunRecord>& recs) {
+  std::vector<CellStat> out;
+  for (std::size_t c = 0; c < st.cells.size(); ++c)
+    for (const auto& m : st.report.metrics) {
+      CellStat s;
+      s.cell = c;
+      s.metric = m;
+      std::vector<double> xs;
+      for (std::size_t i = 0; i < recs.size(); ++i) {
+        if (st.runs[i].cell != c) continue;
+        ++s.runs;
+        if (const auto v = formationMetric(recs[i], m)) xs.push_back(*v);
+      }
+      s.ci = meanCI(xs);
+      out.push_back(s);
+    }
+  return out;
+}
+
+void writeFileAtomic(const std::string& path, const std::string& text) {
+  std::string tmp = path + ".part." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.flush();
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
+                 const std::string& out_dir) {
+  const auto stats = cellStats(st, recs);
+  const std::size_t nm = st.report.metrics.size();
+  const auto stat = [&](std::size_t cell, std::size_t m) -> const CellStat& {
+    return stats[cell * nm + m];
+  };
+  const auto value = [&](std::size_t cell, std::size_t axis) {
+    return st.grid[axis].values[st.cells[cell].level[axis]];
+  };
+
+  // report.csv: the statistics, machine-readable.
+  {
+    std::vector<std::string> head{"cell"};
+    for (const auto& a : st.grid) head.push_back(a.key);
+    for (const char* h : {"metric", "runs", "n", "mean", "sd", "ci95_half"})
+      head.push_back(h);
+    std::string csv;
+    for (std::size_t i = 0; i < head.size(); ++i)
+      csv += (i ? "," : "") + csvField(head[i]);
+    csv += "\n";
+    for (const auto& s : stats) {
+      std::vector<std::string> row{std::to_string(s.cell)};
+      for (std::size_t a = 0; a < st.grid.size(); ++a)
+        row.push_back(value(s.cell, a));
+      row.push_back(s.metric);
+      row.push_back(std::to_string(s.runs));
+      row.push_back(std::to_string(s.ci.n));
+      row.push_back(s.ci.n ? num(s.ci.mean) : "");
+      row.push_back(s.ci.n > 1 ? num(s.ci.sd) : "");
+      row.push_back(s.ci.n > 1 ? num(s.ci.half) : "");
+      for (std::size_t k = 0; k < row.size(); ++k)
+        csv += (k ? "," : "") + csvField(row[k]);
+      csv += "\n";
+    }
+    writeFileAtomic((fs::path(out_dir) / "report.csv").string(), csv);
+  }
+
+  // Panels: the combinations of the grid keys other than x and line.
+  std::vector<std::size_t> other;
+  for (std::size_t a = 0; a < st.grid.size(); ++a)
+    if (a != st.x_axis && a != st.line_axis) other.push_back(a);
+  std::vector<std::vector<std::size_t>> panel_levels;
+  std::vector<std::size_t> cell_panel(st.cells.size());
+  for (std::size_t c = 0; c < st.cells.size(); ++c) {
+    std::vector<std::size_t> lv;
+    for (const auto a : other) lv.push_back(st.cells[c].level[a]);
+    auto it = std::find(panel_levels.begin(), panel_levels.end(), lv);
+    cell_panel[c] = static_cast<std::size_t>(it - panel_levels.begin());
+    if (it == panel_levels.end()) panel_levels.push_back(lv);
+  }
+  const auto panelTitle = [&](std::size_t p) {
+    std::vector<std::string> parts;
+    for (std::size_t k = 0; k < other.size(); ++k)
+      parts.push_back(st.grid[other[k]].key + " = " +
+                      st.grid[other[k]].values[panel_levels[p][k]]);
+    return join(parts, ", ");
+  };
+  const auto pngName = [&](std::size_t m, std::size_t p) {
+    return st.report.metrics[m] +
+           (panel_levels.size() > 1 ? "_" + std::to_string(p + 1) : "") +
+           ".png";
+  };
+  const std::size_t n_lines =
+      st.line_axis == Study::npos ? 1 : st.grid[st.line_axis].values.size();
+  const std::size_t n_x =
+      st.x_axis == Study::npos ? 1 : st.grid[st.x_axis].values.size();
+  // The cell of (panel, x level, line level).
+  std::map<std::vector<std::size_t>, std::size_t> cell_at;
+  for (std::size_t c = 0; c < st.cells.size(); ++c)
+    cell_at[{
+        cell_panel[c],
+        st.x_axis == Study::npos ? 0 : st.cells[c].level[st.x_axis],
+        st.line_axis == Study::npos ? 0 : st.cells[c].level[st.line_axis]}] = c;
+
+  // report.md
+  std::ostringstream md;
+  md << "# Study `" << st.study.name << "`\n\n";
+  md << "Study `" << st.source << "` on base scenario `" << st.base_path
+     << "`: " << st.cells.size() << " cell" << (st.cells.size() == 1 ? "" : "s")
+     << " × " << st.seeds.size() << " seed" << (st.seeds.size() == 1 ? "" : "s")
+     << " = " << st.runs.size() << " runs.";
+  if (!st.fixed.empty()) {
+    std::vector<std::string> f;
+    for (const auto& kv : st.fixed)
+      f.push_back("`" + kv.first + " = " + kv.second + "`");
+    md << " Fixed: " << join(f, ", ") << ".";
+  }
+  md << "\n\nEach entry is the mean ± the half-width of its 95 % confidence "
+        "interval (Student t, n − 1 degrees of freedom) over the seeds of a "
+        "cell. Formation figures per run: RMS error = RMS over every "
+        "follower's samples (sqrt of the mean of the followers' squared RMS "
+        "errors); settle time = when the last follower settled, averaged "
+        "over the runs where every follower settled, their count shown as "
+        "(k/n settled) when some did not (\"never\": none did); max and final "
+        "error = the worst follower's.\n";
+
+  md << "\n## Every cell\n\n|";
+  for (const auto& a : st.grid) md << " " << a.key << " |";
+  md << " runs |";
+  for (const auto& m : st.report.metrics) md << " " << metricLabel(m) << " |";
+  md << "\n|";
+  for (std::size_t i = 0; i < st.grid.size() + 1 + nm; ++i) md << "---|";
+  md << "\n";
+  for (std::size_t c = 0; c < st.cells.size(); ++c) {
+    md << "|";
+    for (std::size_t a = 0; a < st.grid.size(); ++a)
+      md << " " << value(c, a) << " |";
+    md << " " << stat(c, 0).runs << " |";
+    for (std::size_t m = 0; m < nm; ++m)
+      md << " " << fmtStat(stat(c, m)) << " |";
+    md << "\n";
+  }
+
+  const bool pivot = st.x_axis != Study::npos && st.line_axis != Study::npos;
+  for (std::size_t m = 0; m < nm; ++m) {
+    if (!pivot && !st.report.plots) break;
+    md << "\n## " << metricLabel(st.report.metrics[m]) << "\n";
+    for (std::size_t p = 0; p < panel_levels.size(); ++p) {
+      if (!other.empty()) md << "\n### " << panelTitle(p) << "\n";
+      if (pivot) {
+        md << "\n| " << st.grid[st.x_axis].key << " \\ "
+           << st.grid[st.line_axis].key << " |";
+        for (const auto& v : st.grid[st.line_axis].values)
+          md << " " << v << " |";
+        md << "\n|---|";
+        for (std::size_t l = 0; l < n_lines; ++l) md << "---|";
+        md << "\n";
+        for (std::size_t x = 0; x < n_x; ++x) {
+          md << "| " << st.grid[st.x_axis].values[x] << " |";
+          for (std::size_t l = 0; l < n_lines; ++l) {
+            const auto it = cell_at.find({p, x, l});
+            md << " "
+               << (it == cell_at.end() ? "" : fmtStat(stat(it->second, m)))
+               << " |";
+          }
+          md << "\n";
+        }
+      }
+      if (st.report.plots && st.x_axis != Study::npos)
+        md << "\n![" << metricLabel(st.report.metrics[m]) << "]("
+           << pngName(m, p) << ")\n";
+    }
+  }
+  writeFileAtomic((fs::path(out_dir) / "report.md").string(), md.str());
+
+  if (!st.report.plots || st.x_axis == Study::npos) return true;
+
+  // report.gp: the data inlined, one PNG per metric and panel.
+  const Axis& xa = st.grid[st.x_axis];
+  bool numeric = true;
+  std::vector<double> xv(n_x);
+  for (std::size_t x = 0; x < n_x; ++x)
+    numeric = numeric && config::parseReal(xa.values[x], xv[x]);
+  if (!numeric)
+    for (std::size_t x = 0; x < n_x; ++x) xv[x] = double(x);
+  std::vector<std::size_t> x_order(n_x);
+  for (std::size_t x = 0; x < n_x; ++x) x_order[x] = x;
+  std::stable_sort(x_order.begin(), x_order.end(),
+                   [&](std::size_t a, std::size_t b) { return xv[a] < xv[b]; });
+  std::ostringstream gp;
+  gp << "# formsim-sweep report plots; run: gnuplot report.gp (in this "
+        "directory)\n"
+        "set terminal pngcairo size 900,600 enhanced font 'Sans,11' "
+        "linewidth 1.5\nset grid\nset key outside right top box noenhanced\n"
+        "set style fill transparent solid 0.2 noborder\n";
+  gp << "set xlabel " << gpQuote(xa.key) << " noenhanced\n";
+  if (numeric) {
+    gp << "set offsets graph 0.03, graph 0.03, 0, 0\n";
+  } else {
+    gp << "set xrange [-0.5:" << n_x - 0.5 << "]\nset xtics (";
+    for (std::size_t x = 0; x < n_x; ++x)
+      gp << (x ? ", " : "") << gpQuote(xa.values[x]) << " " << x;
+    gp << ") noenhanced\n";
+  }
+  for (std::size_t m = 0; m < nm; ++m)
+    for (std::size_t p = 0; p < panel_levels.size(); ++p) {
+      std::vector<std::string> blocks;
+      for (std::size_t l = 0; l < n_lines; ++l) {
+        const std::string name = "$m" + std::to_string(m) + "p" +
+                                 std::to_string(p) + "l" + std::to_string(l);
+        gp << name << " << EOD\n";
+        for (const auto x : x_order) {
+          const auto it = cell_at.find({p, x, l});
+          if (it == cell_at.end()) continue;
+          const CellStat& s = stat(it->second, m);
+          if (s.ci.n == 0 || !std::isfinite(s.ci.mean)) continue;
+          const double h =
+              s.ci.n > 1 && std::isfinite(s.ci.half) ? s.ci.half : 0.0;
+          gp << num(xv[x]) << " " << num(s.ci.mean) << " " << num(s.ci.mean - h)
+             << " " << num(s.ci.mean + h) << "\n";
+        }
+        gp << "EOD\n";
+        blocks.push_back(name);
+      }
+      std::string title = metricLabel(st.report.metrics[m]);
+      title += ": mean and 95 % CI over " + std::to_string(st.seeds.size()) +
+               " seeds";
+      if (!other.empty()) title += "\\n" + panelTitle(p);
+      gp << "set output " << gpQuote(pngName(m, p)) << "\n"
+         << "set title \"" << title << "\" noenhanced\n"
+         << "set ylabel " << gpQuote(metricLabel(st.report.metrics[m]))
+         << " noenhanced\nplot ";
+      for (std::size_t l = 0; l < n_lines; ++l) {
+        const char* col = kColours[l % std::size(kColours)];
+        const std::string t = st.line_axis == Study::npos
+                                  ? std::string("mean")
+                                  : st.grid[st.line_axis].key + " = " +
+                                        st.grid[st.line_axis].values[l];
+        gp << (l ? ", \\\n     " : "") << blocks[l]
+           << " using 1:3:4 with filledcurves lc rgb '" << col << "' notitle, "
+           << blocks[l] << " using 1:2 with linespoints lw 2 pt 7 lc rgb '"
+           << col << "' title " << gpQuote(t);
+      }
+      gp << "\n";
+    }
+  gp << "unset output\n";
+  const fs::path script = fs::path(out_dir) / "report.gp";
+  writeFileAtomic(script.string(), gp.str());
+  const std::string cmd =
+      "cd '" + out_dir + "' && gnuplot report.gp > report_gnuplot.log 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::cerr << "formsim-sweep: warning: gnuplot failed (exit " << rc
+              << "), see "
+              << (fs::path(out_dir) / "report_gnuplot.log").string()
+              << "; the plots are not made (install gnuplot-nox, then: cd "
+              << out_dir << " && gnuplot report.gp)\n";
+    return false;
+  }
+  std::error_code ec;
+  fs::remove(fs::path(out_dir) / "report_gnuplot.log", ec);
+  return true;
+}
+
+}  // namespace formsim::sweep

@@ -1,0 +1,341 @@
+#include "formsim/sweep/runner.h"
+
+#include <signal.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "formsim/core/error.h"
+#include "formsim/io/run.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace formsim::sweep {
+
+namespace {
+
+/// JSON has no NaN or infinity: store them as strings.
+nlohmann::ordered_json number(double v) {
+  if (std::isfinite(v)) return v;
+  if (std::isnan(v)) return "nan";
+  return v > 0 ? "inf" : "-inf";
+}
+
+double toNumber(const json& j, const std::string& source, const char* what) {
+  if (j.is_number()) return j.get<double>();
+  if (j.is_string()) {
+    const auto s = j.get<std::string>();
+    if (s == "nan") return std::nan("");
+    if (s == "inf") return HUGE_VAL;
+    if (s == "-inf") return -HUGE_VAL;
+  }
+  throw std::runtime_error(source + ": " + what + " is not a number");
+}
+
+}  // namespace
+
+std::string recordToJson(const RunRecord& r) {
+  nlohmann::ordered_json j;
+  j["id"] = r.id;
+  j["seed"] = r.seed;
+  j["collisions"] = r.collisions;
+  j["sim_time_s"] = number(r.sim_time_s);
+  j["wall_time_s"] = number(r.wall_time_s);
+  nlohmann::ordered_json fol = nlohmann::ordered_json::array();
+  for (const auto& f : r.followers) {
+    nlohmann::ordered_json o;
+    o["name"] = f.name;
+    o["settle_time_s"] =
+        f.settle_time_s ? number(*f.settle_time_s) : nlohmann::ordered_json();
+    o["rms_error_m"] = number(f.rms_error_m);
+    o["steady_rms_error_m"] = number(f.steady_rms_error_m);
+    o["max_error_m"] = number(f.max_error_m);
+    o["final_error_m"] = number(f.final_error_m);
+    o["min_clearance_m"] = number(f.min_clearance_m);
+    fol.push_back(o);
+  }
+  j["followers"] = fol;
+  j["key"] = r.key;
+  return j.dump(1) + "\n";
+}
+
+RunRecord recordFromJson(const std::string& text, const std::string& source) {
+  RunRecord r;
+  try {
+    const json j = json::parse(text);
+    r.id = j.at("id").get<std::string>();
+    r.key = j.at("key").get<std::string>();
+    r.seed = j.at("seed").get<std::int64_t>();
+    r.collisions = j.at("collisions").get<std::uint64_t>();
+    r.sim_time_s = toNumber(j.at("sim_time_s"), source, "sim_time_s");
+    r.wall_time_s = toNumber(j.at("wall_time_s"), source, "wall_time_s");
+    for (const auto& o : j.at("followers")) {
+      FollowerFigures f;
+      f.name = o.at("name").get<std::string>();
+      if (!o.at("settle_time_s").is_null())
+        f.settle_time_s = toNumber(o.at("settle_time_s"), source, "settle");
+      f.rms_error_m = toNumber(o.at("rms_error_m"), source, "rms_error_m");
+      f.steady_rms_error_m =
+          toNumber(o.at("steady_rms_error_m"), source, "steady_rms_error_m");
+      f.max_error_m = toNumber(o.at("max_error_m"), source, "max_error_m");
+      f.final_error_m = toNumber(o.at("final_error_m"), source, "final");
+      f.min_clearance_m =
+          toNumber(o.at("min_clearance_m"), source, "min_clearance_m");
+      r.followers.push_back(std::move(f));
+    }
+  } catch (const json::exception& e) {
+    throw std::runtime_error(source + ": not a run record (" + e.what() + ")");
+  }
+  return r;
+}
+
+std::string runDir(const std::string& out_dir, const Run& run) {
+  return (fs::path(out_dir) / "runs" / run.id).string();
+}
+
+std::optional<RunRecord> loadFinished(const std::string& out_dir,
+                                      const Run& run) {
+  const fs::path p = fs::path(runDir(out_dir, run)) / "result.json";
+  std::ifstream f(p, std::ios::binary);
+  if (!f) return std::nullopt;
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  try {
+    RunRecord r = recordFromJson(ss.str(), p.string());
+    if (r.key != run.key || r.id != run.id) return std::nullopt;
+    return r;
+  } catch (const std::exception& e) {
+    std::cerr << "formsim-sweep: warning: " << e.what()
+              << "; running it again\n";
+    return std::nullopt;
+  }
+}
+
+void saveRecord(const std::string& out_dir, const RunRecord& r) {
+  const fs::path dir = fs::path(out_dir) / "runs" / r.id;
+  fs::create_directories(dir);
+  const fs::path final_path = dir / "result.json";
+  // A name of our own: another process (an MPI rank) may save the same run.
+  fs::path tmp = final_path;
+  tmp += ".part." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << recordToJson(r);
+    f.flush();
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, final_path);
+}
+
+RunRecord executeRun(const Study& st, const Run& run,
+                     const std::string& out_dir) {
+  const auto cfg =
+      io::loadRunConfig(st.base_path, st.cells[run.cell].overrides, &run.seed);
+  io::RunOptions opt;
+  opt.out_dir = runDir(out_dir, run);
+  opt.quiet = true;
+  opt.progress = false;
+  const sim::Result res = io::runScenario(cfg, opt);
+  RunRecord r;
+  r.id = run.id;
+  r.key = run.key;
+  r.seed = run.seed;
+  r.collisions = res.collisions;
+  r.sim_time_s = res.sim_time_s;
+  r.wall_time_s = res.wall_time_s;
+  for (const auto& f : res.followers) {
+    FollowerFigures o;
+    o.name = f.name;
+    o.settle_time_s = f.settle_time_s;
+    o.rms_error_m = f.rms_error_m;
+    o.steady_rms_error_m = f.steady_rms_error_m;
+    o.max_error_m = f.max_error_m;
+    o.final_error_m = f.final_error_m;
+    o.min_clearance_m = f.min_clearance_m;
+    r.followers.push_back(o);
+  }
+  saveRecord(out_dir, r);
+  return r;
+}
+
+std::string describeRun(const Study& st, const Run& run) {
+  std::string s;
+  const Cell& c = st.cells[run.cell];
+  for (std::size_t a = 0; a < st.grid.size(); ++a)
+    s += st.grid[a].key + "=" + st.grid[a].values[c.level[a]] + " ";
+  return s + "seed=" + std::to_string(run.seed);
+}
+
+namespace {
+
+volatile sig_atomic_t g_stop = 0;
+extern "C" void onStopSignal(int) { g_stop = 1; }
+
+/// Installs the stop handlers for the scope (no SA_RESTART: waitpid must
+/// return on a signal) and restores the old ones.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop = 0;
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &sa, &old_[i]);
+  }
+  ~StopSignals() {
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &old_[i], nullptr);
+  }
+  static void resetInChild() {
+    for (int s : kSignals) signal(s, SIG_DFL);
+  }
+
+ private:
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction old_[3];
+};
+
+std::string progressLine(const Study& st, const Run& run, const RunRecord& r,
+                         std::size_t done, std::size_t total) {
+  double sum2 = 0.0;
+  for (const auto& f : r.followers) sum2 += f.rms_error_m * f.rms_error_m;
+  const double rms =
+      r.followers.empty() ? 0.0 : std::sqrt(sum2 / double(r.followers.size()));
+  char buf[128];
+  std::snprintf(buf, sizeof buf, ": rms %.4g m, %.2f s", rms, r.wall_time_s);
+  return "[" + std::to_string(done) + "/" + std::to_string(total) + "] " +
+         run.id + " " + describeRun(st, run) + buf;
+}
+
+}  // namespace
+
+ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
+                      const std::string& out_dir, const ExecOptions& opt,
+                      std::vector<std::optional<RunRecord>>& records) {
+  ExecStats stats;
+  std::vector<std::size_t> pending;
+  for (const auto i : which) {
+    if (auto r = loadFinished(out_dir, st.runs[i])) {
+      records[i] = std::move(r);
+      ++stats.skipped;
+    } else {
+      pending.push_back(i);
+    }
+  }
+  const std::size_t total = pending.size();
+  const auto finished = [&](std::size_t i, RunRecord r) {
+    ++stats.ran;
+    if (opt.log)
+      opt.log(progressLine(st, st.runs[i], r, stats.ran + stats.failed, total));
+    records[i] = std::move(r);
+  };
+  const auto failed = [&](std::size_t i, const std::string& why) {
+    ++stats.failed;
+    std::cerr << "formsim-sweep: run " << st.runs[i].id << " ("
+              << describeRun(st, st.runs[i]) << ") failed: " << why << "\n";
+  };
+
+  if (!opt.fork) {
+    StopSignals guard;
+    for (const auto i : pending) {
+      if (g_stop) throw Interrupted();
+      try {
+        finished(i, executeRun(st, st.runs[i], out_dir));
+      } catch (const InputError& e) {
+        failed(i, e.what());
+        stats.input_error = true;
+        break;
+      } catch (const std::exception& e) {
+        failed(i, e.what());
+      }
+    }
+    if (g_stop) throw Interrupted();
+    return stats;
+  }
+
+  StopSignals guard;
+  std::map<pid_t, std::size_t> children;
+  std::size_t next = 0;
+  const std::size_t jobs = std::max<std::size_t>(1, opt.jobs);
+  const auto stopAll = [&] {
+    for (const auto& c : children) kill(c.first, SIGTERM);
+    for (const auto& c : children) {
+      int status;
+      while (waitpid(c.first, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
+    children.clear();
+  };
+  while (next < pending.size() || !children.empty()) {
+    while (!g_stop && !stats.input_error && next < pending.size() &&
+           children.size() < jobs) {
+      const std::size_t i = pending[next++];
+      std::fflush(nullptr);
+      const pid_t pid = fork();
+      if (pid < 0) {
+        stopAll();
+        throw std::runtime_error("fork failed");
+      }
+      if (pid == 0) {
+        StopSignals::resetInChild();
+        int code = 0;
+        try {
+          executeRun(st, st.runs[i], out_dir);
+        } catch (const InputError& e) {
+          std::cerr << "formsim-sweep: run " << st.runs[i].id
+                    << ": error: " << e.what() << "\n";
+          code = 2;
+        } catch (const std::exception& e) {
+          std::cerr << "formsim-sweep: run " << st.runs[i].id
+                    << ": failure: " << e.what() << "\n";
+          code = 1;
+        }
+        std::fflush(nullptr);
+        _exit(code);
+      }
+      children[pid] = i;
+    }
+    if (g_stop) {
+      stopAll();
+      throw Interrupted();
+    }
+    if (children.empty()) break;  // stopped early on an input error
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      stopAll();
+      throw std::runtime_error("waitpid failed");
+    }
+    const auto it = children.find(pid);
+    if (it == children.end()) continue;
+    const std::size_t i = it->second;
+    children.erase(it);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      if (auto r = loadFinished(out_dir, st.runs[i]))
+        finished(i, std::move(*r));
+      else
+        failed(i, "no result.json after the run");
+    } else if (WIFEXITED(status)) {
+      failed(i, "exit code " + std::to_string(WEXITSTATUS(status)));
+      if (WEXITSTATUS(status) == 2) stats.input_error = true;
+    } else if (WIFSIGNALED(status)) {
+      failed(i, std::string("killed by signal ") + strsignal(WTERMSIG(status)));
+    }
+  }
+  return stats;
+}
+
+}  // namespace formsim::sweep
