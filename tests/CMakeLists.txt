@@ -50,3 +50,19 @@ formsim_test(test_maps SOURCES test_maps.cpp
              LABELS e2e)
 target_include_directories(test_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 add_dependencies(test_maps formsim)
+
+# formsim-sweep: the library (study, stats, CSV) and the app end to end.
+formsim_test(test_sweep SOURCES test_sweep.cpp
+             LIBS formsim::sweep formsim::config LABELS robustness)
+set(_sweep_mpiexec "")
+if(FORMSIM_WITH_MPI)
+  set(_sweep_mpiexec "${MPIEXEC_EXECUTABLE}")
+endif()
+foreach(mode cli resume mpi)
+  add_test(NAME sweep_${mode}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_e2e.sh ${mode}
+                   $<TARGET_FILE:formsim-sweep> ${PROJECT_SOURCE_DIR}
+                   "${_sweep_mpiexec}")
+  set_tests_properties(sweep_${mode} PROPERTIES LABELS robustness TIMEOUT 300
+                       SKIP_RETURN_CODE 77)
+endforeach()

@@ -322,13 +322,14 @@ Study loadStudy(const std::string& path) {
     const auto spec = [](const Override& o) {
       return o.section + "." + o.name + "=" + o.value;
     };
-    const auto rethrow = [&](const InputError& err) -> void {
+    const auto rethrow = [&](const InputError& err,
+                             const std::vector<Override>& list) -> void {
       // Name the study entry that caused it: the last one that set this
       // section (and key), as later overrides win.
       const std::string sec = config::lower(err.section());
       const std::string key = config::lower(err.key());
-      for (std::size_t i = ovs.size(); i-- > 0;) {
-        const Override& o = ovs[i];
+      for (std::size_t i = list.size(); i-- > 0;) {
+        const Override& o = list[i];
         if (o.entry == Study::npos || config::lower(o.section) != sec ||
             (!key.empty() && config::lower(o.name) != key))
           continue;
@@ -350,7 +351,7 @@ Study loadStudy(const std::string& path) {
       const auto cfg = io::loadRunConfig(st.base_path, plain, nullptr);
       for (const auto& f : cfg.scenario.followers) names.push_back(f.name);
     } catch (const InputError& err) {
-      rethrow(err);
+      rethrow(err, ovs);
     }
     std::vector<Override> expanded;
     for (const auto& o : ovs) {
@@ -387,7 +388,7 @@ Study loadStudy(const std::string& path) {
       const std::int64_t seed0 = st.seeds.front();
       (void)io::loadRunConfig(st.base_path, cell.overrides, &seed0);
     } catch (const InputError& err) {
-      rethrow(err);
+      rethrow(err, expanded);
     }
     st.cells.push_back(std::move(cell));
     for (std::size_t a = st.grid.size(); a-- > 0;) {

@@ -1,0 +1,402 @@
+// formsim-sweep's library: study parsing and its errors, grid expansion
+// order, run ids, the statistics, results.csv and the run records.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "formsim/config/ini.h"
+#include "formsim/core/error.h"
+#include "formsim/sweep/report.h"
+#include "formsim/sweep/runner.h"
+#include "formsim/sweep/stats.h"
+#include "formsim/sweep/study.h"
+
+namespace fs = std::filesystem;
+using formsim::InputError;
+using namespace formsim::sweep;
+
+namespace {
+
+/// A scratch directory with a base scenario (two followers) in it.
+class StudyFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("formsim_sweep_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "scen");
+    write("scen/base.ini", R"([scenario]
+duration_s = 5
+followers = fa fb
+[fa]
+x_m = -1
+[fb]
+x_m = -2
+)");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    return (dir_ / name).string();
+  }
+  /// A study on ../scen/base.ini from dir/studies/.
+  std::string study(const std::string& body) {
+    fs::create_directories(dir_ / "studies");
+    return write("studies/s.ini", "[study]\nbase = ../scen/base.ini\n" + body);
+  }
+  /// loadStudy's InputError; fails the test if it loads.
+  InputError errorOf(const std::string& path) {
+    try {
+      loadStudy(path);
+    } catch (const InputError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "expected an InputError for " << path;
+    return InputError("none");
+  }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST(SweepIni, KeysInFileOrder) {
+  auto doc = formsim::config::IniDocument::fromString(
+      "[grid]\nz.b = 1\na.c = 2\nm.a = 3\n[other]\nk = 1\n", "t.ini");
+  EXPECT_EQ(doc.keys("grid"), (std::vector<std::string>{"z.b", "a.c", "m.a"}));
+  EXPECT_EQ(doc.keys("other"), (std::vector<std::string>{"k"}));
+  EXPECT_TRUE(doc.keys("absent").empty());
+}
+
+TEST(SweepSeeds, RangesAndLists) {
+  EXPECT_EQ(parseSeeds("1..4", "s"), (std::vector<std::int64_t>{1, 2, 3, 4}));
+  EXPECT_EQ(parseSeeds(" 7, 0..1 ,20", "s"),
+            (std::vector<std::int64_t>{7, 0, 1, 20}));
+  EXPECT_EQ(parseSeeds("5..5", "s"), (std::vector<std::int64_t>{5}));
+}
+
+TEST(SweepSeeds, BadSpecsNameTheKey) {
+  for (const char* bad : {"", "3..1", "-1", "a", "1,,2", "1, 1", "1..3, 2",
+                          "1..", "1.5", "0..2000000"}) {
+    try {
+      parseSeeds(bad, "study.ini");
+      ADD_FAILURE() << "accepted seeds '" << bad << "'";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where(), "study.ini");
+      EXPECT_EQ(e.section(), "study");
+      EXPECT_EQ(e.key(), "seeds");
+      EXPECT_EQ(e.value(), bad);
+    }
+  }
+}
+
+TEST(SweepValues, CommasOrPipes) {
+  EXPECT_EQ(splitValues("0, 0.02 ,0.05"),
+            (std::vector<std::string>{"0", "0.02", "0.05"}));
+  EXPECT_EQ(splitValues("10:2, 30:1 | 5:5 |"),
+            (std::vector<std::string>{"10:2, 30:1", "5:5", ""}));
+  EXPECT_EQ(splitValues("svsf"), (std::vector<std::string>{"svsf"}));
+}
+
+TEST(SweepHash, Fnv1a64) {
+  // Published FNV-1a 64 test vectors.
+  EXPECT_EQ(hashHex(""), "cbf29ce484222325");
+  EXPECT_EQ(hashHex("a"), "af63dc4c8601ec8c");
+  EXPECT_EQ(hashHex("foobar"), "85944171f73967e8");
+}
+
+TEST_F(StudyFiles, GridExpandsInOdometerOrderWithSeedsInnermost) {
+  const auto st = loadStudy(study(R"(seeds = 3, 1
+[fixed]
+scenario.backend = kinematic
+[grid]
+link.position_noise_m = 0, 0.05
+fa.estimator = svsf, ekf, raw
+)"));
+  ASSERT_EQ(st.grid.size(), 2u);
+  EXPECT_EQ(st.grid[0].key, "link.position_noise_m");
+  EXPECT_EQ(st.grid[1].key, "fa.estimator");
+  ASSERT_EQ(st.cells.size(), 6u);
+  ASSERT_EQ(st.runs.size(), 12u);
+  const std::vector<std::vector<std::size_t>> levels{{0, 0}, {0, 1}, {0, 2},
+                                                     {1, 0}, {1, 1}, {1, 2}};
+  for (std::size_t c = 0; c < 6; ++c) EXPECT_EQ(st.cells[c].level, levels[c]);
+  for (std::size_t i = 0; i < 12; ++i) {
+    EXPECT_EQ(st.runs[i].index, i);
+    EXPECT_EQ(st.runs[i].cell, i / 2);
+    EXPECT_EQ(st.runs[i].seed, i % 2 ? 1 : 3);
+  }
+  // Output defaults, then [fixed], then the grid in order.
+  const auto& ov = st.cells[4].overrides;
+  const std::size_t nd = outputDefaults().size();
+  ASSERT_EQ(ov.size(), nd + 3);
+  EXPECT_EQ(ov[0], "output.metrics_csv=false");
+  EXPECT_EQ(ov[nd], "scenario.backend=kinematic");
+  EXPECT_EQ(ov[nd + 1], "link.position_noise_m=0.05");
+  EXPECT_EQ(ov[nd + 2], "fa.estimator=ekf");
+  EXPECT_EQ(st.x_axis, 0u);
+  EXPECT_EQ(st.line_axis, 1u);
+  EXPECT_EQ(st.study.name, "s");
+}
+
+TEST_F(StudyFiles, FollowersKeyReachesEveryFollower) {
+  const auto st = loadStudy(study(R"(seed_count = 2
+first_seed = 10
+[grid]
+followers.estimator = ekf, raw
+[report]
+line = none
+)"));
+  ASSERT_EQ(st.cells.size(), 2u);
+  const auto& ov = st.cells[1].overrides;
+  const std::size_t nd = outputDefaults().size();
+  ASSERT_EQ(ov.size(), nd + 2);
+  EXPECT_EQ(ov[nd], "fa.estimator=raw");
+  EXPECT_EQ(ov[nd + 1], "fb.estimator=raw");
+  EXPECT_EQ(st.seeds, (std::vector<std::int64_t>{10, 11}));
+  EXPECT_EQ(st.line_axis, Study::npos);
+}
+
+TEST_F(StudyFiles, RunIdsAreStableDistinctAndFollowTheBase) {
+  const std::string body =
+      "seeds = 1..3\n[grid]\nlink.position_noise_m = 0, 0.1\n";
+  const auto a = loadStudy(study(body));
+  const auto b = loadStudy(study(body));
+  ASSERT_EQ(a.runs.size(), 6u);
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    EXPECT_EQ(a.runs[i].id, b.runs[i].id);
+    EXPECT_EQ(a.runs[i].id.size(), 16u);
+    EXPECT_EQ(a.runs[i].id, hashHex(a.runs[i].key));
+    ids.insert(a.runs[i].id);
+  }
+  EXPECT_EQ(ids.size(), 6u);
+  // Reordering the grid values keeps each run's id (it is not an index).
+  const auto r = loadStudy(
+      study("seeds = 1..3\n[grid]\nlink.position_noise_m = 0.1, 0\n"));
+  EXPECT_EQ(r.runs[0].id, a.runs[3].id);
+  // Editing the base scenario changes every id.
+  write("scen/base.ini",
+        "// edited\n[scenario]\nduration_s = 5\nfollowers "
+        "= fa fb\n[fa]\nx_m = -1\n[fb]\nx_m = -2\n");
+  const auto c = loadStudy(study(body));
+  for (std::size_t i = 0; i < a.runs.size(); ++i)
+    EXPECT_NE(a.runs[i].id, c.runs[i].id);
+}
+
+TEST_F(StudyFiles, TypoInGridKeyFailsNamingTheStudy) {
+  const auto path =
+      study("seeds = 1\n[grid]\nlink.position_noise_mm = 0, 0.1\n");
+  const auto e = errorOf(path);
+  EXPECT_EQ(e.where(), path);
+  EXPECT_EQ(e.section(), "grid");
+  EXPECT_EQ(e.key(), "link.position_noise_mm");
+  EXPECT_NE(std::string(e.what()).find("position_noise_mm"), std::string::npos);
+}
+
+TEST_F(StudyFiles, BadGridValueFailsNamingTheStudyKeyAndValue) {
+  const auto path =
+      study("seeds = 1\n[grid]\nlink.position_noise_m = 0, -0.1\n");
+  const auto e = errorOf(path);
+  EXPECT_EQ(e.where(), path);
+  EXPECT_EQ(e.section(), "grid");
+  EXPECT_EQ(e.key(), "link.position_noise_m");
+  EXPECT_EQ(e.value(), "-0.1");
+  // Through followers.KEY too.
+  const auto p2 =
+      study("seeds = 1\n[grid]\nfollowers.estimator = svsf, kalman\n");
+  const auto e2 = errorOf(p2);
+  EXPECT_EQ(e2.section(), "grid");
+  EXPECT_EQ(e2.key(), "followers.estimator");
+  EXPECT_EQ(e2.value(), "kalman");
+  // An unknown section in [fixed].
+  const auto p3 = study("seeds = 1\n[fixed]\nlnk.rate_hz = 10\n");
+  const auto e3 = errorOf(p3);
+  EXPECT_EQ(e3.section(), "fixed");
+  EXPECT_EQ(e3.key(), "lnk.rate_hz");
+}
+
+TEST_F(StudyFiles, StudyFileErrors) {
+  struct Case {
+    std::string body, section, key;
+  };
+  const std::vector<Case> cases{
+      {"seeds = 1\nsed = 2\n", "study", "sed"},      // unknown key
+      {"seeds = 1\n[grdi]\na.b = 1\n", "grdi", ""},  // unknown section
+      {"", "study", "seeds"},                        // no seeds
+      {"seeds = 1..\n", "study", "seeds"},           // bad seeds
+      {"seeds = 1\nseed_count = 3\n", "study", "seed_count"},  // both
+      {"seeds = 1\n[grid]\nnodot = 1, 2\n", "grid", "nodot"},  // not S.K
+      {"seeds = 1\n[grid]\nlink.rate_hz = 10, 10\n", "grid", "link.rate_hz"},
+      {"seeds = 1\n[grid]\nlink.rate_hz = 10,\n", "grid", "link.rate_hz"},
+      {"seeds = 1\n[grid]\nlink.rate_hz = 10, 20\n[report]\nx = fa.x_m\n",
+       "report", "x"},
+      {"seeds = 1\n[grid]\nlink.rate_hz = 10, 20\n[report]\nline = "
+       "link.rate_hz\n",
+       "report", "line"},
+      {"seeds = 1\n[report]\nmetrics = rms, settle_time_s\n", "report",
+       "metrics"},
+      {"seeds = 1\n[grid]\nfollowers.estimator = raw, ekf\nfa.estimator = "
+       "svsf, raw\n",
+       "grid", "fa.estimator"},  // two axes on one key
+  };
+  for (const auto& c : cases) {
+    const auto path = study(c.body);
+    const auto e = errorOf(path);
+    EXPECT_EQ(e.where(), path) << c.body;
+    EXPECT_EQ(e.section(), c.section) << c.body << "\n" << e.what();
+    EXPECT_EQ(e.key(), c.key) << c.body << "\n" << e.what();
+  }
+}
+
+TEST_F(StudyFiles, MissingOrBrokenBase) {
+  fs::create_directories(dir_ / "studies");
+  const auto p1 = write("studies/nobase.ini", "[study]\nseeds = 1\n");
+  EXPECT_EQ(errorOf(p1).key(), "base");
+  const auto p2 = write("studies/gone.ini",
+                        "[study]\nbase = ../scen/absent.ini\nseeds = 1\n");
+  const auto e2 = errorOf(p2);
+  EXPECT_EQ(e2.where(), p2);
+  EXPECT_EQ(e2.key(), "base");
+  EXPECT_EQ(e2.value(), "../scen/absent.ini");
+  write("scen/bad.ini", "[scenario]\nduration_s = -1\n");
+  const auto p3 =
+      write("studies/bad.ini", "[study]\nbase = ../scen/bad.ini\nseeds = 1\n");
+  const auto e3 = errorOf(p3);
+  EXPECT_EQ(e3.where(), p3);
+  EXPECT_EQ(e3.key(), "base");
+  EXPECT_NE(std::string(e3.what()).find("duration_s"), std::string::npos);
+  // A study file that is not there.
+  EXPECT_THROW(loadStudy((dir_ / "none.ini").string()), InputError);
+}
+
+TEST(SweepStats, StudentTQuantilesMatchTables) {
+  // Two-sided 95 % critical values (e.g. NIST/SEMATECH handbook table).
+  const std::vector<std::pair<double, double>> t975{
+      {1, 12.7062047},  {2, 4.30265273},   {3, 3.18244631},
+      {4, 2.77644511},  {9, 2.26215716},   {19, 2.09302405},
+      {29, 2.04522964}, {100, 1.98397152}, {1e6, 1.95996635}};
+  for (const auto& [df, t] : t975)
+    EXPECT_NEAR(studentTQuantile(0.975, df), t, 1e-7 * t) << "df " << df;
+  EXPECT_NEAR(studentTQuantile(0.995, 10), 3.16927267, 1e-7);
+  EXPECT_NEAR(studentTQuantile(0.025, 5), -2.57058184, 1e-7);
+  EXPECT_DOUBLE_EQ(studentTQuantile(0.5, 3), 0.0);
+  // The CDF: Cauchy at df = 1, and symmetry.
+  EXPECT_NEAR(studentTCdf(1.0, 1), 0.75, 1e-14);
+  EXPECT_NEAR(studentTCdf(-2.0, 7) + studentTCdf(2.0, 7), 1.0, 1e-14);
+  EXPECT_NEAR(incompleteBeta(2, 3, 0.4), 0.5248, 1e-12);  // closed form
+}
+
+TEST(SweepStats, MeanAndConfidenceInterval) {
+  const auto ci = meanCI({1, 2, 3, 4, 5});
+  EXPECT_EQ(ci.n, 5u);
+  EXPECT_DOUBLE_EQ(ci.mean, 3.0);
+  EXPECT_NEAR(ci.sd, std::sqrt(2.5), 1e-15);
+  EXPECT_NEAR(ci.half, 2.77644511 * std::sqrt(2.5) / std::sqrt(5.0), 1e-7);
+  const auto one = meanCI({4.5});
+  EXPECT_EQ(one.n, 1u);
+  EXPECT_DOUBLE_EQ(one.mean, 4.5);
+  EXPECT_TRUE(std::isnan(one.half));
+  EXPECT_EQ(meanCI({}).n, 0u);
+  EXPECT_DOUBLE_EQ(meanCI({2, 2, 2}).half, 0.0);
+}
+
+namespace {
+RunRecord record(std::optional<double> s1, std::optional<double> s2) {
+  RunRecord r;
+  r.id = "0123456789abcdef";
+  r.key = "k";
+  r.seed = 4;
+  r.collisions = 1;
+  r.sim_time_s = 10;
+  r.wall_time_s = 0.25;
+  r.followers.push_back({"a", s1, 0.3, 0.01, 2.0, 0.02, 1.5});
+  r.followers.push_back(
+      {"b", s2, 0.4, 0.02, 3.0, 0.01, std::numeric_limits<double>::infinity()});
+  if (!s1) r.followers[0].steady_rms_error_m = std::nan("");
+  return r;
+}
+}  // namespace
+
+TEST(SweepReport, FormationFiguresAndNeverSettled) {
+  const auto r = record(5.0, 7.5);
+  EXPECT_NEAR(*formationMetric(r, "rms_error_m"), std::sqrt(0.125), 1e-15);
+  EXPECT_DOUBLE_EQ(*formationMetric(r, "settle_time_s"), 7.5);
+  EXPECT_DOUBLE_EQ(*formationMetric(r, "max_error_m"), 3.0);
+  EXPECT_DOUBLE_EQ(*formationMetric(r, "final_error_m"), 0.02);
+  EXPECT_DOUBLE_EQ(*formationMetric(r, "min_clearance_m"), 1.5);
+  EXPECT_DOUBLE_EQ(*formationMetric(r, "collisions"), 1.0);
+  const auto n = record(std::nullopt, 7.5);
+  EXPECT_FALSE(formationMetric(n, "settle_time_s"));
+  EXPECT_FALSE(formationMetric(n, "steady_rms_error_m"));
+}
+
+TEST(SweepReport, RecordsRoundTripExactly) {
+  auto r = record(std::nullopt, 1.0 / 3.0);
+  r.followers[1].rms_error_m = 0.1 + 0.2;  // not a short decimal
+  const auto back = recordFromJson(recordToJson(r), "t");
+  EXPECT_EQ(recordToJson(back), recordToJson(r));
+  EXPECT_FALSE(back.followers[0].settle_time_s);
+  EXPECT_TRUE(std::isnan(back.followers[0].steady_rms_error_m));
+  EXPECT_TRUE(std::isinf(back.followers[1].min_clearance_m));
+  EXPECT_EQ(*back.followers[1].settle_time_s, 1.0 / 3.0);
+  EXPECT_EQ(back.followers[1].rms_error_m, 0.1 + 0.2);
+  EXPECT_THROW(recordFromJson("{\"id\": 1}", "t"), std::runtime_error);
+}
+
+TEST_F(StudyFiles, ResultsCsvRowsAndQuoting) {
+  const auto st =
+      loadStudy(study("seeds = 1, 2\n[grid]\nscenario.name = "
+                      "a|b,c\n[report]\nplots = false\n"));
+  ASSERT_EQ(st.runs.size(), 4u);
+  std::vector<RunRecord> recs{record(5.0, 7.5), record(std::nullopt, 1.0),
+                              record(1.0, 2.0), record(1.0, 2.0)};
+  const auto csv = resultsCsv(st, recs);
+  std::istringstream is(csv);
+  std::string head, row0, row1, row3;
+  std::getline(is, head);
+  std::getline(is, row0);
+  std::getline(is, row1);
+  std::getline(is, row3);
+  std::getline(is, row3);
+  EXPECT_EQ(head.rfind("run,id,scenario.name,seed,rms_error_m,", 0), 0u)
+      << head;
+  EXPECT_NE(head.find(",a.settle_time_s,a.rms_error_m,"), std::string::npos);
+  EXPECT_EQ(row0.rfind("0," + st.runs[0].id + ",a,1,", 0), 0u) << row0;
+  EXPECT_NE(row0.find(",7.5,1,1.5,1,"), std::string::npos) << row0;
+  // Never settled: empty settle time, settled = 0, empty steady RMS.
+  EXPECT_NE(row1.find(",,0,1.5,1,,0.3,,"), std::string::npos) << row1;
+  EXPECT_EQ(row3.rfind("3," + st.runs[3].id + ",\"b,c\",2,", 0), 0u) << row3;
+}
+
+TEST(SweepReference, ShippedReferenceIsCurrentAndParses) {
+  const std::string path =
+      std::string(FORMSIM_SOURCE_DIR) + "/config/studies/reference_study.ini";
+  std::ifstream f(path, std::ios::binary);
+  ASSERT_TRUE(f) << path;
+  std::ostringstream shipped, now;
+  shipped << f.rdbuf();
+  writeStudyReference(now);
+  EXPECT_EQ(shipped.str(), now.str())
+      << "regenerate: formsim-sweep --write-reference "
+         "config/studies/reference_study.ini";
+  const auto st = loadStudy(path);
+  EXPECT_EQ(st.runs.size(), 12u);
+  EXPECT_EQ(st.grid.size(), 2u);
+}
+
+TEST(SweepReference, ShippedStudiesParse) {
+  // Studies whose keys exist in this build; the link-fault studies (loss,
+  // latency, blackout) need the link keys and are checked only once those
+  // exist.
+  const std::string dir = std::string(FORMSIM_SOURCE_DIR) + "/config/studies/";
+  for (const char* s : {"estimator_noise.ini"}) {
+    const auto st = loadStudy(dir + s);
+    EXPECT_GT(st.runs.size(), 0u) << s;
+  }
+}
