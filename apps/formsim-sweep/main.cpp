@@ -266,13 +266,13 @@ int sweepMain(int argc, char** argv, Comm& comm) {
       std::vector<sweep::RunRecord> recs;
       for (const auto& r : records)
         if (r) recs.push_back(*r);
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-              .count();
       if (recs.size() == st.runs.size()) {
         sweep::writeFileAtomic((fs::path(out) / "results.csv").string(),
                                sweep::resultsCsv(st, recs));
         sweep::writeReport(st, recs, out);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                .count();
         if (!quiet.getValue())
           std::printf(
               "formsim-sweep: %s: %zu runs (%zu already done, %zu run) in "
