@@ -7,10 +7,11 @@
 // exists and holds the same key is skipped.
 //
 // Runs execute in child processes (fork), never in threads of one process:
-// the simulation reseeds and draws from MRPT's process-global
-// CRandomGenerator for odometry noise (libs/sensors/src/odometry.cpp), so two
-// simulations in threads would race on it and their numbers would depend on
-// scheduling. A process per run also isolates crashes.
+// Debian's ODE is built with fake threading primitives (two ODE simulations
+// in two threads abort in WaitWakeup(), tried), and the odometry noise
+// reseeds and draws from MRPT's global CRandomGenerator, documented for
+// single-thread use (thread_local in MRPT 2.5.8, but not by contract). A
+// process per run also isolates crashes.
 #pragma once
 
 #include <cstdint>
