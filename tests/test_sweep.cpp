@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -391,12 +392,26 @@ TEST(SweepReference, ShippedReferenceIsCurrentAndParses) {
 }
 
 TEST(SweepReference, ShippedStudiesParse) {
-  // Studies whose keys exist in this build; the link-fault studies (loss,
-  // latency, blackout) need the link keys and are checked only once those
-  // exist.
   const std::string dir = std::string(FORMSIM_SOURCE_DIR) + "/config/studies/";
-  for (const char* s : {"estimator_noise.ini"}) {
-    const auto st = loadStudy(dir + s);
-    EXPECT_GT(st.runs.size(), 0u) << s;
+  EXPECT_EQ(loadStudy(dir + "estimator_noise.ini").runs.size(), 120u);
+  // The link-fault studies use keys of the leader-link work: until the
+  // build has them, the only error allowed is that key, in [grid] or
+  // [fixed] (so a typo elsewhere in these files still fails here).
+  const std::vector<std::pair<const char*, std::vector<std::string>>> link{
+      {"packet_loss.ini", {"link.drop_probability"}},
+      {"latency.ini", {"link.latency_s", "link.jitter_s"}},
+      {"blackout.ini", {"link.blackouts"}}};
+  for (const auto& [file, keys] : link) {
+    try {
+      const auto st = loadStudy(dir + file);
+      EXPECT_GT(st.runs.size(), 0u) << file;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where(), dir + file);
+      EXPECT_TRUE(e.section() == "grid" || e.section() == "fixed") << e.what();
+      EXPECT_NE(std::find(keys.begin(), keys.end(), e.key()), keys.end())
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos)
+          << e.what();
+    }
   }
 }
