@@ -384,7 +384,8 @@ bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
   gp << "# formsim-sweep report plots; run: gnuplot report.gp (in this "
         "directory)\n"
         "set terminal pngcairo size 900,600 enhanced font 'Sans,11' "
-        "linewidth 1.5\nset grid\nset key top left inside box opaque noenhanced\n"
+        "linewidth 1.5\nset grid\nset key top left inside box opaque "
+        "noenhanced\n"
         "set style fill transparent solid 0.2 noborder\n";
   gp << "set xlabel " << gpQuote(xa.key) << " noenhanced\n";
   if (numeric) {
