@@ -418,10 +418,34 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
           "set output 'formation.gif'\nset size ratio -1\nset key off\n"
           "set xlabel 'x [m]'\nset ylabel 'y [m]'\n"
        << ranges;
+    // Walls as filled rectangles (the world's merged boxes in view) rather
+    // than the map image: gnuplot redraws an image in every frame, which
+    // made the GIF cost 3-4 s of a 300 s office run. Maps with more boxes
+    // in view than kMaxRects keep the image.
+    std::string frame_map = map_layer;
+    if (world) {
+      std::vector<world::Box> in_view;
+      for (const world::Box& b : world->wallBoxes())
+        if (b.x_max >= x0 - margin && b.x_min <= x1 + margin &&
+            b.y_max >= y0 - margin && b.y_min <= y1 + margin)
+          in_view.push_back(b);
+      constexpr std::size_t kMaxRects = 3000;
+      if (in_view.size() <= kMaxRects) {
+        for (std::size_t i = 0; i < in_view.size(); ++i) {
+          const world::Box& b = in_view[i];
+          std::snprintf(buf, sizeof buf,
+                        "set object %zu rect from %.6g,%.6g to %.6g,%.6g "
+                        "fc rgb 'black' fs solid noborder behind\n",
+                        i + 1, b.x_min, b.y_min, b.x_max, b.y_max);
+          gp << buf;
+        }
+        frame_map.clear();
+      }
+    }
     for (std::size_t f = 1; f <= frames; ++f) {
       const std::size_t k = (n - 1) * f / frames;
       std::snprintf(buf, sizeof buf, "set title 't = %.1f s'\nplot %s",
-                    series[0].t[k], map_layer.c_str());
+                    series[0].t[k], frame_map.c_str());
       gp << buf;
       for (std::size_t i = 0; i < names.size(); ++i) {
         if (i) gp << ", ";
