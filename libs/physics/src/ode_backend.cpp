@@ -55,6 +55,8 @@ struct Robot {
   dGeomID box = nullptr;
   double angle[2] = {0.0, 0.0};       // unwrapped wheel angles
   double last_hinge[2] = {0.0, 0.0};  // last raw hinge angles
+  double wheel_mu = 0.0;              // wheel-ground friction (slip faults)
+  double traction_cap = 0.0;          // lean model [N], from wheel_mu
   bool contact = false;
 };
 
@@ -87,7 +89,6 @@ struct OdeBackend::Impl {
   // Last contact time per pair (robot, other robot or kWall).
   std::map<std::pair<std::intptr_t, std::intptr_t>, double> last_touch;
   std::vector<std::pair<std::intptr_t, std::intptr_t>> touching;
-  double traction_cap = 0.0;  // lean model [N]
 
   // Chassis centre of mass in frame B, and the caster ball centre.
   double com_x() const { return b.chassis_x_m; }
@@ -98,13 +99,12 @@ struct OdeBackend::Impl {
   /// Traction limit of one lean-model wheel [N]: the motor torque over the
   /// wheel radius, or friction times the static load on the wheel (the
   /// centre of mass sits between the axle and the caster), the lower one.
-  double leanTractionCap() const {
+  double leanTractionCap(double wheel_mu) const {
     const double span = -b.caster_x_m;
     double share = span > 0.0 ? (b.chassis_x_m - b.caster_x_m) / span : 1.0;
     share = std::clamp(share, 0.0, 1.0);
     const double load = 0.5 * b.mass_kg * 9.81 * share;
-    return std::min(b.max_wheel_torque_Nm / b.wheel_radius_m,
-                    b.wheel_friction * load);
+    return std::min(b.max_wheel_torque_Nm / b.wheel_radius_m, wheel_mu * load);
   }
 
   void groundContact(dBodyID body, const dVector3 p, double radius, double mu,
@@ -122,8 +122,8 @@ struct OdeBackend::Impl {
       const double hx = R[0], hy = R[4], n = std::hypot(hx, hy);
       c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactMu2 |
                        dContactFDir1 | dContactMotion1 | dContactApprox1_2;
-      c.surface.mu = traction_cap;
-      c.surface.mu2 = b.wheel_friction;
+      c.surface.mu = servo->traction_cap;
+      c.surface.mu2 = servo->wheel_mu;
       c.surface.motion1 = wheel_radps * b.wheel_radius_m;
       c.fdir1[0] = hx / n;
       c.fdir1[1] = hy / n;
@@ -244,8 +244,7 @@ struct OdeBackend::Impl {
         }
       } else {
         for (dBodyID w : rb.wheel)
-          groundContact(w, dBodyGetPosition(w), b.wheel_radius_m,
-                        b.wheel_friction);
+          groundContact(w, dBodyGetPosition(w), b.wheel_radius_m, rb.wheel_mu);
       }
       dVector3 cp;
       dBodyGetRelPointPos(rb.chassis, caster_rel[0], caster_rel[1],
@@ -312,7 +311,6 @@ OdeBackend::OdeBackend(const BurgerParams& burger, const OdeParams& ode)
   dWorldSetContactSurfaceLayer(m.world, 0.0);
   m.robot_radius = std::hypot(0.5 * burger.length_m, 0.5 * burger.width_m);
   m.contacts = dJointGroupCreate(0);
-  m.traction_cap = m.leanTractionCap();
 }
 
 OdeBackend::~OdeBackend() {
@@ -338,6 +336,8 @@ std::size_t OdeBackend::addRobot(const Pose2& X_W0) {
   dRFromAxisAndAngle(R, 0.0, 0.0, 1.0, X_W0.theta);
 
   Robot rb;
+  rb.wheel_mu = b.wheel_friction;
+  rb.traction_cap = m.leanTractionCap(rb.wheel_mu);
   const double chassis_mass =
       m.lean() ? b.mass_kg : b.mass_kg - 2.0 * b.wheel_mass_kg;
   FORMSIM_CHECK(chassis_mass > 0.0, "wheels heavier than the robot");
@@ -456,6 +456,15 @@ Twist2 OdeBackend::twist(std::size_t i) const {
 
 WheelAngles OdeBackend::wheelAngles(std::size_t i) const {
   return {impl_->r[i].angle[0], impl_->r[i].angle[1]};
+}
+
+bool OdeBackend::setWheelFriction(std::size_t i, double mu) {
+  Impl& m = *impl_;
+  FORMSIM_CHECK(i < m.r.size(), "robot index out of range");
+  FORMSIM_CHECK(mu >= 0.0 && std::isfinite(mu), "friction must be >= 0");
+  m.r[i].wheel_mu = mu;
+  m.r[i].traction_cap = m.leanTractionCap(mu);
+  return true;
 }
 
 std::size_t OdeBackend::collisions() const { return impl_->collisions; }

@@ -106,4 +106,12 @@ void WheelOdometry::update(const physics::WheelAngles& wheels, double dt_s) {
   if (dt_s > 0.0) twist_ = {ds / dt_s, dth / dt_s};
 }
 
+Twist2 WheelOdometry::twistSince(const Counts& earlier, double dt_s) const {
+  if (!(dt_s > 0.0)) return {0.0, 0.0};
+  const double k = p_.wheel_radius_m * kTwoPi / p_.ticks_per_rev;
+  const double sl = static_cast<double>(ticks_l_ - earlier.left) * k;
+  const double sr = static_cast<double>(ticks_r_ - earlier.right) * k;
+  return {0.5 * (sl + sr) / dt_s, (sr - sl) / (p_.wheel_separation_m * dt_s)};
+}
+
 }  // namespace formsim::sensors

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
@@ -55,26 +56,9 @@ void FollowerParams::visit(params::Visitor& v) {
            "control law");
   v.choice("estimator", estimator, formation::estimatorNames(),
            "leader-state estimator");
-  v.choice("pose_source", pose_source, {"ground_truth", "odometry"},
-           "the follower's own pose for control: ground truth or its "
-           "odometry");
-}
-
-void LinkParams::visit(params::Visitor& v) {
-  v.real("rate_hz", rate_hz, "Hz", "leader-state broadcast rate",
-         params::Range::positive());
-  v.real("position_noise_m", position_noise_m, "m",
-         "std dev of the noise added to the broadcast x and y",
-         params::Range::nonNegative());
-  v.real("heading_noise_rad", heading_noise_rad, "rad",
-         "std dev of the noise added to the broadcast heading",
-         params::Range::nonNegative());
-  v.real("v_noise_mps", v_noise_mps, "m/s",
-         "std dev of the noise added to the broadcast v",
-         params::Range::nonNegative());
-  v.real("w_noise_radps", w_noise_radps, "rad/s",
-         "std dev of the noise added to the broadcast w",
-         params::Range::nonNegative());
+  v.choice("pose_source", pose_source, {"odometry", "ground_truth"},
+           "the follower's own pose for control: its wheel odometry (as on "
+           "the robots) or ground truth (metrics always use ground truth)");
 }
 
 void MetricsParams::visit(params::Visitor& v) {
@@ -88,9 +72,11 @@ void MetricsParams::visit(params::Visitor& v) {
 }
 
 std::vector<std::string> scenarioSections() {
-  return {"scenario",   "leader",  "link", "lyapunov", "feedback_linearization",
-          "saturation", "svsf",    "ekf",  "metrics",  "burger",
-          "ode",        "odometry"};
+  return {"scenario",   "leader",   "link",
+          "faults",     "lyapunov", "feedback_linearization",
+          "saturation", "svsf",     "ekf",
+          "metrics",    "burger",   "ode",
+          "odometry"};
 }
 
 using config::lower;
@@ -101,6 +87,7 @@ Scenario loadScenario(config::IniDocument& doc) {
   config::load(doc, "scenario", sc.scenario);
   config::load(doc, "leader", sc.leader);
   config::load(doc, "link", sc.link);
+  config::load(doc, "faults", sc.faults);
   config::load(doc, "lyapunov", sc.controllers.lyapunov);
   config::load(doc, "feedback_linearization",
                sc.controllers.feedback_linearization);
@@ -201,6 +188,35 @@ Scenario loadScenario(config::IniDocument& doc) {
       cur = parent[cur];
     }
   }
+
+  // The link: blackout syntax.
+  try {
+    sensors::parseBlackouts(sc.link.blackouts);
+  } catch (const std::invalid_argument& e) {
+    fail("link", "blackouts", sc.link.blackouts, e.what());
+  }
+  // Faults: robot lists name robots; slip needs friction.
+  const auto checkRobots = [&](const char* key,
+                               const std::vector<std::string>& list) {
+    for (const auto& c : list) {
+      const std::string l = lower(c);
+      if (l != kLeaderName && l != "all" && !names.count(l))
+        fail("faults", key, c,
+             "'leader', 'all' or names listed in [scenario] followers");
+    }
+  };
+  checkRobots("mismatch_robots", sc.faults.mismatch_robots);
+  checkRobots("slip_robots", sc.faults.slip_robots);
+  checkRobots("stall_robots", sc.faults.stall_robots);
+  if (!sc.faults.slip_robots.empty() && sc.scenario.backend != "ode") {
+    std::string list;
+    for (const auto& c : sc.faults.slip_robots)
+      list += (list.empty() ? "" : " ") + c;
+    fail("faults", "slip_robots", list,
+         "no robots on the " + sc.scenario.backend +
+             " backend: wheel slip needs friction, i.e. [scenario] backend "
+             "= ode");
+  }
   return sc;
 }
 
@@ -217,9 +233,20 @@ void writeScenarioReference(config::IniWriter& w) {
             "leader, its slot, control law and estimator.");
   f.visit(w);
   w.section("link",
-            "The leader-state broadcast each follower receives from its "
-            "leader.");
+            "The leader-state broadcast each follower receives from its\n"
+            "leader (a follower that others follow broadcasts too): its\n"
+            "state at rate_hz, through a link per follower with noise,\n"
+            "latency + uniform jitter, independent drops, Gilbert-Elliott\n"
+            "burst losses and scheduled blackouts; delivered at the first\n"
+            "control tick at or after arrival, in stamp order.");
   sc.link.visit(w);
+  w.section("faults",
+            "Plant faults: wheel model mismatch (the robot's drive and\n"
+            "odometry believe r (1 + e_r), b (1 + e_b)), wheel slip (friction\n"
+            "slip_mu in a window, backend = ode) and stalled robots (held in\n"
+            "place, commands ignored, in a window). Robot lists: names,\n"
+            "'leader', 'all'.");
+  sc.faults.visit(w);
   w.section("lyapunov",
             "Lyapunov direct-method law (thesis eq. 3-18, corrected).");
   sc.controllers.lyapunov.visit(w);

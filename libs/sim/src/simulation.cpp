@@ -13,7 +13,9 @@
 #include "formsim/core/sort.h"
 #include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
+#include "formsim/sensors/link.h"
 #include "formsim/sensors/odometry.h"
+#include "formsim/sim/faults.h"
 #include "formsim/world/world.h"
 
 namespace formsim::sim {
@@ -53,7 +55,7 @@ struct Follower {
   std::size_t leader_robot = 0;  ///< backend index of its leader
   std::unique_ptr<formation::LeaderEstimator> estimator;
   std::unique_ptr<formation::Controller> controller;
-  Rng link_rng;
+  std::unique_ptr<sensors::LeaderLink> link;  ///< from its leader
   ErrorStats stats;
   double min_clearance = std::numeric_limits<double>::infinity();
   Point2 p_L;  ///< the slot's constant desired point in the leader frame
@@ -65,16 +67,17 @@ struct Follower {
 struct Simulation::Impl {
   Scenario sc;
   std::unique_ptr<physics::Backend> backend;
+  FaultyBackend* faulty = nullptr;  ///< backend, if any fault is configured
   std::unique_ptr<world::OccupancyWorld> world;
   std::vector<sensors::WheelOdometry> odometry;  ///< one per robot
   std::unique_ptr<sensors::LaserSimulator> laser;
   std::vector<std::size_t> laser_carriers;  ///< backend indices
   std::vector<Rng> laser_rng;               ///< one per carrier
-  /// Odometry is integrated only if something reads it (a follower
-  /// controlling on it, or an observer): a 10 000-robot swarm on ground
-  /// truth skips it.
-  bool need_odometry = false;
-  double footprint_radius = 0.0;  ///< circumscribed circle [m]
+  /// Odometry is integrated only for robots whose odometry something reads
+  /// (the robot controlling on it, its followers' link, or an observer): a
+  /// 10 000-robot swarm on ground truth skips it.
+  std::vector<char> need_odometry;  ///< per robot
+  double footprint_radius = 0.0;    ///< circumscribed circle [m]
   std::vector<Follower> followers;
   std::vector<std::size_t> order;  ///< follower indices, leaders first
   std::vector<Observer*> observers;
@@ -152,31 +155,79 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   m.footprint_radius =
       std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m);
   const auto seed = static_cast<std::uint64_t>(sc.scenario.seed);
+  using config::lower;
+  // The odometry of a robot with a wheel-model mismatch integrates with the
+  // wrong wheels too.
+  const auto odometryOf = [&sc](const std::string& lname) {
+    sensors::OdometryParams p = sc.odometry;
+    if (sc.faults.mismatch() &&
+        FaultParams::names(sc.faults.mismatch_robots, lname)) {
+      p.wheel_radius_m *= 1.0 + sc.faults.wheel_radius_error;
+      p.wheel_separation_m *= 1.0 + sc.faults.wheel_separation_error;
+    }
+    return p;
+  };
   m.backend->addRobot(sc.leader.start);
   m.odometry.emplace_back(
-      sc.odometry, sc.leader.start,
+      odometryOf(kLeaderName), sc.leader.start,
       Rng::stream(seed, std::string("odometry/") + kLeaderName));
 
   std::map<std::string, std::size_t> robot_of;  // lower-cased name -> index
   robot_of[kLeaderName] = 0;
-  using config::lower;
+  const double control_dt = 1.0 / sc.scenario.control_rate_hz;
   for (const auto& f : sc.followers) {
     Follower fo;
     fo.robot = m.backend->addRobot(f.start);
-    m.odometry.emplace_back(sc.odometry, f.start,
+    m.odometry.emplace_back(odometryOf(lower(f.name)), f.start,
                             Rng::stream(seed, "odometry/" + lower(f.name)));
     robot_of[lower(f.name)] = fo.robot;
     fo.estimator = formation::makeEstimator(f.estimator, sc.estimators);
     fo.controller = formation::makeController(f.controller, sc.controllers);
-    fo.link_rng = Rng::stream(seed, "link/" + lower(f.name));
+    // The noise keeps the stream it had before the link model; loss and
+    // jitter draw from a stream of their own.
+    fo.link = std::make_unique<sensors::LeaderLink>(
+        sc.link, Rng::stream(seed, "link/" + lower(f.name)),
+        Rng::stream(seed, "link/" + lower(f.name) + "/channel"),
+        1e-9 * control_dt);
     fo.stats.threshold = sc.metrics.settle_threshold_m;
     fo.p_L = f.slot.p_L();
     fo.own_odometry = f.pose_source == "odometry";
-    m.need_odometry = m.need_odometry || fo.own_odometry;
     m.followers.push_back(std::move(fo));
   }
-  for (std::size_t i = 0; i < sc.followers.size(); ++i)
-    m.followers[i].leader_robot = robot_of.at(lower(sc.followers[i].leader));
+  m.need_odometry.assign(m.backend->robotCount(), 0);
+  const bool broadcast_odometry = sc.link.state_source == "odometry";
+  for (std::size_t i = 0; i < sc.followers.size(); ++i) {
+    Follower& fo = m.followers[i];
+    fo.leader_robot = robot_of.at(lower(sc.followers[i].leader));
+    if (fo.own_odometry) m.need_odometry[fo.robot] = 1;
+    if (broadcast_odometry) m.need_odometry[fo.leader_robot] = 1;
+  }
+
+  // Faults: the plant behind a wrapper, only if one is configured (the
+  // common case keeps the direct calls).
+  if (sc.faults.slip() &&
+      !m.backend->setWheelFriction(0, sc.burger.wheel_friction))
+    throw InputError(sc.source, "faults", "slip_robots", "",
+                     "no slip on the " + sc.scenario.backend +
+                         " backend (wheel slip needs backend = ode)");
+  if (sc.faults.any()) {
+    std::vector<RobotFaults> rf(m.backend->robotCount());
+    for (std::size_t r = 0; r < rf.size(); ++r) {
+      const std::string name =
+          r == 0 ? std::string(kLeaderName) : lower(sc.followers[r - 1].name);
+      rf[r].mismatch = sc.faults.mismatch() &&
+                       FaultParams::names(sc.faults.mismatch_robots, name);
+      rf[r].slip =
+          sc.faults.slip() && FaultParams::names(sc.faults.slip_robots, name);
+      rf[r].stall =
+          sc.faults.stall() && FaultParams::names(sc.faults.stall_robots, name);
+    }
+    auto wrapped = std::make_unique<FaultyBackend>(std::move(m.backend),
+                                                   sc.faults, std::move(rf),
+                                                   sc.burger.wheel_friction);
+    m.faulty = wrapped.get();
+    m.backend = std::move(wrapped);
+  }
 
   // Lasers.
   for (std::size_t r = 0; r < m.backend->robotCount(); ++r) {
@@ -235,7 +286,7 @@ Result Simulation::run() {
   const auto n_ticks = static_cast<std::size_t>(
       std::llround(sc.scenario.duration_s * sc.scenario.control_rate_hz));
   const double broadcast_dt = 1.0 / sc.link.rate_hz;
-  const LinkParams& link = sc.link;
+  const bool broadcast_odometry = sc.link.state_source == "odometry";
 
   std::vector<Pose2> poses(n_robots), odo_poses(n_robots);
   std::vector<Twist2> twists(n_robots);
@@ -251,7 +302,20 @@ Result Simulation::run() {
                                           sc.metrics.clearance_rate_hz)));
   std::vector<FollowerSample> samples(m.followers.size());
   const bool observed = !m.observers.empty();
-  const bool need_odometry = m.need_odometry || observed;
+  std::vector<char> need_odometry = m.need_odometry;
+  if (observed) need_odometry.assign(n_robots, 1);
+  const bool any_odometry =
+      std::find(need_odometry.begin(), need_odometry.end(), 1) !=
+      need_odometry.end();
+  std::vector<sensors::LinkMessage> inbox;
+  // Robots that others follow, and the state each broadcasts this tick:
+  // with state_source = odometry its odometry pose and its mean wheel speeds
+  // since its previous broadcast (a robot publishing its odometry).
+  std::vector<char> broadcaster(n_robots, 0);
+  for (const Follower& fo : m.followers) broadcaster[fo.leader_robot] = 1;
+  std::vector<sensors::LinkMessage> broadcast_state(n_robots);
+  std::vector<sensors::WheelOdometry::Counts> last_counts(n_robots);
+  double last_broadcast_t = 0.0;
 
   PeriodicSchedule broadcast_due(broadcast_dt, 1e-9 * control_dt);
   std::size_t next_progress = 0;
@@ -266,12 +330,26 @@ Result Simulation::run() {
     // the newest is kept, as a receiver polling its socket would.
     const bool broadcast = broadcast_due.due(t);
 
+    // Fault windows switch at the tick, before any command.
+    if (m.faulty) m.faulty->setTime(t);
     // Sensors first: odometry integrates the wheel rotation since t_k-1.
-    if (need_odometry) {
+    if (any_odometry) {
       for (std::size_t i = 0; i < n_robots; ++i) {
+        if (!need_odometry[i]) continue;
         if (k > 0) m.odometry[i].update(backend.wheelAngles(i), control_dt);
         odo_poses[i] = m.odometry[i].pose();
       }
+    }
+    if (broadcast && broadcast_odometry) {
+      for (std::size_t i = 0; i < n_robots; ++i) {
+        if (!broadcaster[i]) continue;
+        const sensors::WheelOdometry& od = m.odometry[i];
+        broadcast_state[i].pose = odo_poses[i];
+        broadcast_state[i].twist =
+            od.twistSince(last_counts[i], t - last_broadcast_t);
+        last_counts[i] = od.counts();
+      }
+      last_broadcast_t = t;
     }
 
     backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
@@ -287,19 +365,33 @@ Result Simulation::run() {
       backend.headingCosSin(fo.robot, cos_th[fo.robot], sin_th[fo.robot]);
       const bool own_odo = fo.own_odometry;
       const Pose2 X_WF_control = own_odo ? odo_poses[fo.robot] : X_WF;
-      formation::LeaderMeasurement msg;
+      // Its leader's broadcast, if one is due, into its link; then every
+      // message that has arrived, oldest stamp first.
       if (broadcast) {
-        msg.stamp_s = t;
-        const Pose2& pl = poses[fo.leader_robot];
-        const Twist2& ul = twists[fo.leader_robot];
-        msg.state.pose = {
-            fo.link_rng.normal(pl.x, link.position_noise_m),
-            fo.link_rng.normal(pl.y, link.position_noise_m),
-            wrapToPi(fo.link_rng.normal(pl.theta, link.heading_noise_rad))};
-        msg.state.twist = {fo.link_rng.normal(ul.v, link.v_noise_mps),
-                           fo.link_rng.normal(ul.w, link.w_noise_radps)};
+        sensors::LinkMessage sent;
+        sent.stamp_s = t;
+        const std::size_t lr = fo.leader_robot;
+        if (broadcast_odometry) {
+          sent.pose = broadcast_state[lr].pose;
+          sent.twist = broadcast_state[lr].twist;
+        } else {
+          sent.pose = poses[lr];
+          sent.twist = twists[lr];
+        }
+        fo.link->send(sent);
       }
-      fo.estimator->step(t, broadcast ? &msg : nullptr);
+      inbox.clear();
+      if (fo.link->receive(t, inbox) == 0) {
+        fo.estimator->step(t, nullptr);
+      } else {
+        for (const sensors::LinkMessage& z : inbox) {
+          formation::LeaderMeasurement msg;
+          msg.stamp_s = z.stamp_s;
+          msg.state.pose = z.pose;
+          msg.state.twist = z.twist;
+          fo.estimator->step(t, &msg);
+        }
+      }
       Twist2 cmd{0.0, 0.0};
       if (fo.estimator->initialized()) {
         const formation::LeaderState& est = fo.estimator->state();

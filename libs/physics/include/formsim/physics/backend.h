@@ -53,6 +53,15 @@ class Backend {
   /// Wheel rotation of robot i, what its encoders measure.
   virtual WheelAngles wheelAngles(std::size_t i) const = 0;
 
+  /// Sets robot i's wheel-ground friction coefficient mu from now on (a
+  /// wet or slippery patch: wheel slip). Returns false, changing nothing,
+  /// on a backend without friction (the kinematic one).
+  virtual bool setWheelFriction(std::size_t i, double mu) {
+    (void)i;
+    (void)mu;
+    return false;
+  }
+
   /// Whether contacts are simulated at all (false: collisions() is 0).
   virtual bool modelsContacts() const = 0;
   /// Number of contact onsets so far (robot-robot and robot-wall).

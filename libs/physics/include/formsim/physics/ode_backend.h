@@ -64,6 +64,9 @@ class OdeBackend final : public Backend {
   Pose2 pose(std::size_t i) const override;
   Twist2 twist(std::size_t i) const override;
   WheelAngles wheelAngles(std::size_t i) const override;
+  /// Both models: the wheels' Coulomb mu (hinged) or the lateral grip and
+  /// the friction part of the traction cap (lean) of robot i.
+  bool setWheelFriction(std::size_t i, double mu) override;
   bool modelsContacts() const override { return true; }
   std::size_t collisions() const override;
   bool inContact(std::size_t i) const override;

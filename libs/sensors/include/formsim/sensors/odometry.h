@@ -64,6 +64,17 @@ class WheelOdometry {
   /// Encoder counts since start.
   std::int64_t ticksLeft() const { return ticks_l_; }
   std::int64_t ticksRight() const { return ticks_r_; }
+  /// Encoder counts of both wheels, to difference later.
+  struct Counts {
+    std::int64_t left = 0, right = 0;
+  };
+  Counts counts() const { return {ticks_l_, ticks_r_}; }
+  /// Mean speeds since the counts `earlier` were read, dt_s ago, from the
+  /// encoder counts with the odometry's wheel model (noise-free, like
+  /// twist()). Over a window of several ticks the encoder quantisation
+  /// shrinks accordingly: one tick in 10 ms is 5 mm/s and 0.03 rad/s on a
+  /// Burger, over 50 ms a fifth of that. {0, 0} for dt_s <= 0.
+  Twist2 twistSince(const Counts& earlier, double dt_s) const;
   /// Last pose increment before and after noise, in the robot frame.
   const Pose2& lastIncrement() const { return inc_; }
   const Pose2& lastNoisyIncrement() const { return noisy_inc_; }

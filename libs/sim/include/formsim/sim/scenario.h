@@ -6,7 +6,8 @@
 //   [<name>]    one per follower listed in [scenario] followers: start pose,
 //               its leader (the leader or another follower: chains and
 //               trees), slot, controller and estimator by name
-//   [link]      the leader-state broadcast: rate and measurement noise
+//   [link]      the leader-state broadcast: rate, noise, latency, loss
+//   [faults]    wheel-model mismatch, wheel slip, stalled robots
 //   [lyapunov] [feedback_linearization] [saturation] [svsf] [ekf]
 //   [metrics]   settle threshold
 //   [burger] [ode]  the robot model and the ODE solver (backend = ode)
@@ -27,7 +28,9 @@
 #include "formsim/physics/burger.h"
 #include "formsim/physics/ode_backend.h"
 #include "formsim/sensors/laser.h"
+#include "formsim/sensors/link.h"
 #include "formsim/sensors/odometry.h"
+#include "formsim/sim/faults.h"
 
 namespace formsim::config {
 class IniDocument;
@@ -63,20 +66,15 @@ struct FollowerParams {
   formation::Slot slot;
   std::string controller = "lyapunov";
   std::string estimator = "svsf";
-  /// Where the follower's own pose comes from: ground_truth | odometry.
-  std::string pose_source = "ground_truth";
+  /// Where the follower's own pose for control comes from: odometry (its
+  /// wheel odometry, as on the robots) | ground_truth.
+  std::string pose_source = "odometry";
   void visit(params::Visitor& v);
 };
 
-/// The leader-state broadcast each follower receives from its leader.
-struct LinkParams {
-  double rate_hz = 20.0;           ///< broadcast rate [Hz]
-  double position_noise_m = 0.0;   ///< std dev added to x and y [m]
-  double heading_noise_rad = 0.0;  ///< std dev added to theta [rad]
-  double v_noise_mps = 0.0;        ///< std dev added to v [m/s]
-  double w_noise_radps = 0.0;      ///< std dev added to w [rad/s]
-  void visit(params::Visitor& v);
-};
+/// The leader-state broadcast each follower receives from its leader
+/// (formsim/sensors/link.h).
+using LinkParams = sensors::LinkParams;
 
 struct MetricsParams {
   double settle_threshold_m = 0.05;
@@ -94,6 +92,7 @@ struct Scenario {
   formation::SaturationParams saturation;
   formation::EstimatorParams estimators;
   LinkParams link;
+  FaultParams faults;
   MetricsParams metrics;
   physics::BurgerParams burger;
   physics::OdeParams ode;  ///< step_s is taken from scenario.physics_dt_s
