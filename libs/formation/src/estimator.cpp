@@ -9,7 +9,17 @@
 
 namespace formsim::formation {
 
+namespace {
+bool finite(const LeaderMeasurement& z) {
+  const LeaderState& s = z.state;
+  return std::isfinite(z.stamp_s) && std::isfinite(s.pose.x) &&
+         std::isfinite(s.pose.y) && std::isfinite(s.pose.theta) &&
+         std::isfinite(s.twist.v) && std::isfinite(s.twist.w);
+}
+}  // namespace
+
 void LeaderEstimator::step(double t_s, const LeaderMeasurement* z) {
+  if (z && !finite(*z)) z = nullptr;  // a corrupt message is no message
   if (!initialized_) {
     if (!z) return;
     x_ = predictUnicycle(z->state, std::max(0.0, t_s - z->stamp_s));

@@ -43,6 +43,8 @@ class LeaderEstimator {
   /// - A late message (stamp < t_s) is brought to t_s with the unicycle
   ///   model from its own pose and twist before fusing; a message older than
   ///   the newest one already fused is ignored (out of order).
+  /// - A message with a non-finite field is ignored (predict only), so one
+  ///   corrupt broadcast cannot poison the estimate.
   void step(double t_s, const LeaderMeasurement* z);
 
   bool initialized() const { return initialized_; }
