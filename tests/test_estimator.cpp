@@ -120,9 +120,9 @@ TEST(Svsf, UpdateMatchesTheGainFormulaStepByStep) {
   // A leader at rest (prediction is the identity) and hand-computed updates
   // of the x component with gamma = 0.1, psi_x = 0.1:
   //   K = (gamma |e_{k|k}| + |e_{k+1|k}|) sat(e_{k+1|k} / psi).
-  const SvsfParams p;
+  SvsfParams p;
   ASSERT_EQ(p.gamma, 0.1);
-  ASSERT_EQ(p.psi_x_m, 0.1);
+  p.psi_x_m = 0.1;
   SvsfEstimator est(p);
   LeaderState s{{0.0, 0.0, 0.0}, {0.0, 0.0}};
   LeaderMeasurement z = exact(s, 0.0);
@@ -219,7 +219,7 @@ TEST(Svsf, SignGainChattersFarMoreThanSaturatedGain) {
 // ----
 
 struct Rmse {
-  double svsf = 0.0, svsf_wide = 0.0, ekf = 0.0, raw = 0.0;
+  double svsf = 0.0, svsf_narrow = 0.0, ekf = 0.0, raw = 0.0;
   double ekf_theta = 0.0, raw_theta = 0.0;
 };
 
@@ -227,13 +227,13 @@ struct Rmse {
 /// Position RMSE over t >= 10 s (after the filters' transients).
 Rmse noisyRun(std::uint64_t seed) {
   EstimatorParams ep;  // defaults
-  SvsfParams wide = ep.svsf;
-  // "Pick it above the noise" (estimator.h): 0.2 m = 4 sigma of position.
-  wide.psi_x_m = wide.psi_y_m = 0.2;
-  SvsfEstimator svsf(ep.svsf), svsf_wide(wide);
+  SvsfParams narrow = ep.svsf;
+  // The layer at 2 sigma of position (the pre-issue-5 default).
+  narrow.psi_x_m = narrow.psi_y_m = 0.1;
+  SvsfEstimator svsf(ep.svsf), svsf_narrow(narrow);
   EkfEstimator ekf(ep.ekf);
   RawEstimator raw;
-  std::array<LeaderEstimator*, 4> all{&svsf, &svsf_wide, &ekf, &raw};
+  std::array<LeaderEstimator*, 4> all{&svsf, &svsf_narrow, &ekf, &raw};
   std::array<double, 4> sum_sq{}, sum_sq_theta{};
   Rng rng = Rng::stream(seed, "test/estimator/noise");
   LeaderState truth{{0.0, 0.0, 0.3}, {0.15, 0.1}};
@@ -255,7 +255,7 @@ Rmse noisyRun(std::uint64_t seed) {
   }
   Rmse r;
   r.svsf = std::sqrt(sum_sq[0] / n);
-  r.svsf_wide = std::sqrt(sum_sq[1] / n);
+  r.svsf_narrow = std::sqrt(sum_sq[1] / n);
   r.ekf = std::sqrt(sum_sq[2] / n);
   r.raw = std::sqrt(sum_sq[3] / n);
   r.ekf_theta = std::sqrt(sum_sq_theta[2] / n);
@@ -269,14 +269,16 @@ TEST(NoisyMeasurements, FiltersBeatTheRawBroadcast) {
     // The raw estimate's position RMSE is sqrt(2) * 5 cm = 7.07 cm; 20 %
     // either way is a sanity check on the harness itself.
     EXPECT_NEAR(r.raw, 0.0707, 0.014) << seed;
-    // EKF (told the true noise): measured 0.14-0.17 x raw. Assert < 0.3.
+    // EKF (told the true noise): measured 0.16-0.19 x raw. Assert < 0.3.
     EXPECT_LT(r.ekf, 0.3 * r.raw) << seed;
     EXPECT_LT(r.ekf_theta, 0.5 * r.raw_theta) << seed;
-    // SVSF with default layers (psi_xy = 0.10 m = 2 sigma): only a small
-    // gain, measured 0.91-0.92 x raw; assert < 0.95 x raw.
-    EXPECT_LT(r.svsf, 0.95 * r.raw) << seed;
-    // SVSF with the layer at 4 sigma: measured 0.62-0.63 x raw; < 0.7.
-    EXPECT_LT(r.svsf_wide, 0.7 * r.raw) << seed;
+    // SVSF with the default layers (psi_xy = 0.3 m = 6 sigma): measured
+    // 0.45-0.48 x raw; assert < 0.55 x raw.
+    EXPECT_LT(r.svsf, 0.55 * r.raw) << seed;
+    // The layer at 2 sigma (psi_xy = 0.1, the default before issue 5)
+    // filters weakly: measured 0.91-0.92 x raw; < 0.95.
+    EXPECT_LT(r.svsf_narrow, 0.95 * r.raw) << seed;
+    EXPECT_LT(r.svsf, 0.6 * r.svsf_narrow) << seed;
   }
 }
 

@@ -92,9 +92,14 @@ struct SvsfParams {
   /// Convergence-rate memory gamma in (0, 1) (thesis eq. 3-24).
   double gamma = 0.1;
   /// Smoothing boundary layer psi per state (thesis eq. 3-27): inside it the
-  /// gain is proportional, outside it switches. Pick it above the noise.
-  double psi_x_m = 0.10;
-  double psi_y_m = 0.10;
+  /// gain is proportional, outside it switches. Pick it well above the
+  /// noise: inside the layer a correction moves the estimate by |e| / psi
+  /// of the innovation, so a wide layer averages more. psi_xy = 0.3 m
+  /// (docs/robustness.md): at 5 cm position noise 0.45-0.48 x the raw RMSE
+  /// on a unicycle, 0.48 x the raw formation error in the simulator (0.1 m:
+  /// 0.91 x and 0.80 x), with no measurable cost in tracking or recovery.
+  double psi_x_m = 0.30;
+  double psi_y_m = 0.30;
   double psi_theta_rad = 0.10;
   double psi_v_mps = 0.05;
   double psi_w_radps = 0.10;
