@@ -52,3 +52,6 @@ formsim_test(test_maps SOURCES test_maps.cpp
              LABELS e2e)
 target_include_directories(test_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 add_dependencies(test_maps formsim)
+formsim_test(test_robustness SOURCES test_robustness.cpp
+             LIBS formsim::sim formsim::config formsim::physics
+             LABELS robustness)
