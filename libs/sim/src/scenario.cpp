@@ -213,9 +213,9 @@ Scenario loadScenario(config::IniDocument& doc) {
     for (const auto& c : sc.faults.slip_robots)
       list += (list.empty() ? "" : " ") + c;
     fail("faults", "slip_robots", list,
-         "no robots on the " + sc.scenario.backend +
-             " backend: wheel slip needs friction, i.e. [scenario] backend "
-             "= ode");
+         "an empty list: wheel slip needs friction, which the " +
+             sc.scenario.backend +
+             " backend does not model ([scenario] backend = ode has it)");
   }
   return sc;
 }
