@@ -7,7 +7,8 @@
 //                                svsf (default), ekf or raw)
 //
 // The scenario is built in code: kinematic backend, 100 Hz control, 10 ms
-// physics step, a noise-free link at 20 Hz (the default broadcast rate) or
+// physics step, a noise-free ground-truth link at 20 Hz (the default
+// broadcast rate; followers on ground truth too) or
 // the rate given, the leader on the "rounded"
 // stadium loop (scaled to the formation's width), every follower with the
 // SVSF estimator and the saturated Lyapunov law. The followers stand in a grid
@@ -63,6 +64,11 @@ sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
   sc.scenario.control_rate_hz = kControlRateHz;
   sc.scenario.physics_dt_s = 0.01;
   sc.link.rate_hz = link_hz;
+  // Ground truth on both sides of the link, as when these figures were
+  // first taken: the benchmark measures the formation pipeline, not the
+  // wheel odometry (the default since issue 5, which adds its update for
+  // every robot).
+  sc.link.state_source = "ground_truth";
   sc.leader.start = {0.0, 0.0, 0.0};
 
   const auto columns = static_cast<std::size_t>(
@@ -88,6 +94,7 @@ sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
     f.name = "f" + std::to_string(i);
     f.controller = "lyapunov";
     f.estimator = estimator;
+    f.pose_source = "ground_truth";
     f.slot.offset_m = 0.2;
     Pose2 X_WL;
     if (row == 0) {
