@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "formsim/core/unicycle.h"
 #include "formsim/physics/kinematic.h"
@@ -162,6 +163,41 @@ TEST(OdeBurgerModels, LeanAndHingedAgree) {
     p[k] = be.pose(0);
   }
   EXPECT_LT(std::hypot(p[0].x - p[1].x, p[0].y - p[1].y), 0.01);
+}
+
+TEST_P(OdeBurger, FrictionChangesAtRuntime) {
+  // Two robots side by side; robot 1 on ice (mu = 0) from the start. Told
+  // to drive at 0.2 m/s, robot 0 does; robot 1's wheels spin (its encoders
+  // count the commanded rotation) but nothing pushes it: it stays put.
+  // Back on mu = 1 it drives like robot 0 did.
+  auto be = make();
+  be->addRobot({0.0, 0.0, 0.0});
+  be->addRobot({0.0, 2.0, 0.0});
+  drive(*be, {0.0, 0.0}, 0.5);  // settle on the ground
+  ASSERT_TRUE(be->setWheelFriction(1, 0.0));
+  be->setCommand(1, {0.2, 0.0});
+  drive(*be, {0.2, 0.0}, 2.0);
+  EXPECT_NEAR(be->pose(0).x, 0.4, 0.02);
+  EXPECT_NEAR(be->pose(1).x, 0.0, 2e-3);
+  EXPECT_NEAR(be->pose(1).y, 2.0, 2e-3);
+  const double spun =
+      0.5 * (be->wheelAngles(1).left_rad + be->wheelAngles(1).right_rad) *
+      0.033;
+  if (std::string(GetParam()) == "lean") {
+    EXPECT_NEAR(spun, 0.4, 0.01);  // the servo turns the wheel regardless
+  } else {
+    EXPECT_GT(spun, 0.3);  // free wheels on ice spin up to speed
+  }
+  ASSERT_TRUE(be->setWheelFriction(1, 1.0));
+  const double x1 = be->pose(1).x;
+  for (int k = 0; k < 200; ++k) be->advance(0.01);
+  EXPECT_NEAR(be->pose(1).x - x1, 0.4, 0.02);
+}
+
+TEST(KinematicBackend, HasNoFrictionToChange) {
+  KinematicBackend be;
+  be.addRobot({0, 0, 0});
+  EXPECT_FALSE(be.setWheelFriction(0, 0.1));
 }
 
 TEST(KinematicBackend, EncodersIntegrateTheWheelSpeeds) {
