@@ -208,6 +208,31 @@ TEST(App, SameConfigAndSeedGiveIdenticalMetricsBytes) {
   EXPECT_EQ(summaryOf(a)["seed"], 3);
 }
 
+TEST(App, LossyLinkAndFaultsAreDeterministicToo) {
+  // Every channel and fault knob on: the same seed gives the same bytes,
+  // another seed other losses.
+  const std::string base =
+      kSrc +
+      "/config/seed_rounded_lyapunov.ini --quiet --set scenario.duration_s=20 "
+      "--set scenario.backend=kinematic --set output.plots=false "
+      "--set link.position_noise_m=0.05 --set link.latency_s=0.1 "
+      "--set link.jitter_s=0.2 --set link.drop_probability=0.3 "
+      "--set link.burst_probability=0.05 --set link.blackouts=5:1 "
+      "--set odometry.noise_model=gaussian --set fol1.pose_source=odometry "
+      "--set faults.wheel_radius_error=0.02 --set faults.stall_robots=fol2 "
+      "--set faults.stall_start_s=3 --set faults.stall_duration_s=2 ";
+  const fs::path a = scratch("lossy_a"), b = scratch("lossy_b"),
+                 c = scratch("lossy_c");
+  ASSERT_EQ(runApp(base + "--seed 5 --out " + a.string(), "lossy_a").code, 0);
+  ASSERT_EQ(runApp(base + "--seed 5 --out " + b.string(), "lossy_b").code, 0);
+  ASSERT_EQ(runApp(base + "--seed 6 --out " + c.string(), "lossy_c").code, 0);
+  const std::string ma = slurp(a / "metrics.csv");
+  EXPECT_GT(ma.size(), 10000u);
+  EXPECT_EQ(ma, slurp(b / "metrics.csv"));
+  EXPECT_EQ(slurp(a / "trajectories.csv"), slurp(b / "trajectories.csv"));
+  EXPECT_NE(ma, slurp(c / "metrics.csv"));
+}
+
 // ---------------------------------------------------------- bad input ----
 
 struct BadInput {

@@ -1,12 +1,19 @@
 // formsim sim: the fixed-step orchestrator.
 //
 // One control tick at t_k = k / control_rate_hz, in this fixed order:
+//  0. fault windows switch ([faults]); every robot's odometry integrates its
+//     wheels' rotation since t_k-1 (for the robots whose odometry is read);
+//     if a broadcast is due, each robot that others follow takes its state
+//     (odometry pose, mean wheel speeds since its last broadcast; or ground
+//     truth, [link] state_source);
 //  1. the leader's driver sets its twist command for [t_k, t_k+1);
 //  2. followers, leaders before their followers (chains and trees), each:
-//     receives its leader's broadcast if one is due (state at t_k, with the
-//     link's noise), steps its estimator, computes its tracking error from
-//     the estimate and its own pose, runs its control law, saturates and
-//     sets its command;
+//     its leader's broadcast, if due, enters its link (noise, loss, delay:
+//     formsim/sensors/link.h); every message arrived by t_k is fused in
+//     stamp order (or the estimator predicts); it computes its tracking
+//     error from the estimate and its own pose (odometry or ground truth,
+//     pose_source), runs its control law, saturates and sets its command
+//     (which a fault may scale or ignore on its way to the plant);
 //  3. metrics are taken on ground truth and observers are told;
 //  4. the backend advances one control period (sub-stepping at its physics
 //     step).
