@@ -12,6 +12,18 @@ function(formsim_test name)
   formsim_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "${A_LABELS}"
                        DISCOVERY_TIMEOUT 60)
+  # gtest_discover_tests's PROPERTIES cannot carry a list (the ';' is lost
+  # on the way to the discovery script): with several labels, set them from
+  # a CTest include file that runs after the discovered tests are added.
+  list(LENGTH A_LABELS n_labels)
+  if(n_labels GREATER 1)
+    set(f "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+    file(WRITE "${f}"
+         "if(${name}_TESTS)\n"
+         "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${A_LABELS}\")\n"
+         "endif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${f}")
+  endif()
 endfunction()
 
 formsim_test(test_core SOURCES test_core.cpp LIBS formsim::core LABELS unit)
