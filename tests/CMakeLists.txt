@@ -12,6 +12,18 @@ function(formsim_test name)
   formsim_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "${A_LABELS}"
                        DISCOVERY_TIMEOUT 60)
+  # gtest_discover_tests's PROPERTIES cannot carry a list (the ';' is lost
+  # on the way to the discovery script): with several labels, set them from
+  # a CTest include file that runs after the discovered tests are added.
+  list(LENGTH A_LABELS n_labels)
+  if(n_labels GREATER 1)
+    set(f "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+    file(WRITE "${f}"
+         "if(${name}_TESTS)\n"
+         "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${A_LABELS}\")\n"
+         "endif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${f}")
+  endif()
 endfunction()
 
 formsim_test(test_core SOURCES test_core.cpp LIBS formsim::core LABELS unit)
@@ -44,6 +56,8 @@ formsim_test(test_physics SOURCES test_physics.cpp LIBS formsim::physics
 find_package(mrpt-obs REQUIRED)
 formsim_test(test_odometry SOURCES test_odometry.cpp
              LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)
+formsim_test(test_link SOURCES test_link.cpp
+             LIBS formsim::sensors formsim::formation LABELS unit robustness)
 formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world LABELS unit)
 formsim_test(test_laser SOURCES test_laser.cpp
              LIBS formsim::sensors formsim::world LABELS unit)
@@ -74,3 +88,6 @@ foreach(mode cli resume mpi)
   set_tests_properties(sweep_${mode} PROPERTIES LABELS robustness TIMEOUT 300
                        SKIP_RETURN_CODE 77)
 endforeach()
+formsim_test(test_robustness SOURCES test_robustness.cpp
+             LIBS formsim::sim formsim::config formsim::physics
+             LABELS robustness)

@@ -245,6 +245,31 @@ TEST(App, OfficeNavReachesEveryWaypointWithoutCollision) {
   EXPECT_NE(r.err.find("leader: waypoint_reached #11"), std::string::npos);
 }
 
+TEST(App, LossyLinkAndFaultsAreDeterministicToo) {
+  // Every channel and fault knob on: the same seed gives the same bytes,
+  // another seed other losses.
+  const std::string base =
+      kSrc +
+      "/config/seed_rounded_lyapunov.ini --quiet --set scenario.duration_s=20 "
+      "--set scenario.backend=kinematic --set output.plots=false "
+      "--set link.position_noise_m=0.05 --set link.latency_s=0.1 "
+      "--set link.jitter_s=0.2 --set link.drop_probability=0.3 "
+      "--set link.burst_probability=0.05 --set link.blackouts=5:1 "
+      "--set odometry.noise_model=gaussian --set fol1.pose_source=odometry "
+      "--set faults.wheel_radius_error=0.02 --set faults.stall_robots=fol2 "
+      "--set faults.stall_start_s=3 --set faults.stall_duration_s=2 ";
+  const fs::path a = scratch("lossy_a"), b = scratch("lossy_b"),
+                 c = scratch("lossy_c");
+  ASSERT_EQ(runApp(base + "--seed 5 --out " + a.string(), "lossy_a").code, 0);
+  ASSERT_EQ(runApp(base + "--seed 5 --out " + b.string(), "lossy_b").code, 0);
+  ASSERT_EQ(runApp(base + "--seed 6 --out " + c.string(), "lossy_c").code, 0);
+  const std::string ma = slurp(a / "metrics.csv");
+  EXPECT_GT(ma.size(), 10000u);
+  EXPECT_EQ(ma, slurp(b / "metrics.csv"));
+  EXPECT_EQ(slurp(a / "trajectories.csv"), slurp(b / "trajectories.csv"));
+  EXPECT_NE(ma, slurp(c / "metrics.csv"));
+}
+
 // ---------------------------------------------------------- bad input ----
 
 struct BadInput {
@@ -385,7 +410,58 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"burger_mass",
                  "[scenario]\nfollowers = f\n[f]\n[burger]\nmass_kg = 0.05\n",
                  "",
-                 {"[burger]", "mass_kg"}}),
+                 {"[burger]", "mass_kg"}},
+        BadInput{"link_blackout_syntax",
+                 "[scenario]\nfollowers = f\n[f]\n[link]\n"
+                 "blackouts = 10:2, 30\n",
+                 "",
+                 {"[link]", "blackouts", "'10:2, 30'", "start_s:duration_s",
+                  "'30' is not"}},
+        BadInput{"link_blackout_negative",
+                 "[scenario]\nfollowers = f\n[f]\n",
+                 "--set link.blackouts=5:-1",
+                 {"--set", "[link]", "blackouts", "duration > 0"}},
+        BadInput{"link_drop_probability",
+                 "[scenario]\nfollowers = f\n[f]\n[link]\n"
+                 "drop_probability = 1.5\n",
+                 "",
+                 {"[link]", "drop_probability", "'1.5'", "[0, 1]"}},
+        BadInput{"link_burst_length",
+                 "[scenario]\nfollowers = f\n[f]\n",
+                 "--set link.burst_mean_length=0.5",
+                 {"[link]", "burst_mean_length", "'0.5'", ">= 1"}},
+        BadInput{"link_latency",
+                 "[scenario]\nfollowers = f\n[f]\n[link]\nlatency_s = -0.1\n",
+                 "",
+                 {"[link]", "latency_s", "'-0.1'", ">= 0"}},
+        BadInput{"link_state_source",
+                 "[scenario]\nfollowers = f\n[f]\n[link]\n"
+                 "state_source = gps\n",
+                 "",
+                 {"[link]", "state_source", "'gps'", "odometry"}},
+        BadInput{"pose_source",
+                 "[scenario]\nfollowers = f\n[f]\npose_source = gps\n",
+                 "",
+                 {"[f]", "pose_source", "'gps'", "ground_truth"}},
+        BadInput{"faults_stall_robot",
+                 "[scenario]\nfollowers = f\n[f]\n[faults]\n"
+                 "stall_robots = g\nstall_duration_s = 2\n",
+                 "",
+                 {"[faults]", "stall_robots", "'g'", "names listed"}},
+        BadInput{"faults_slip_on_kinematic",
+                 "[scenario]\nfollowers = f\n[f]\n[faults]\n"
+                 "slip_robots = f\n",
+                 "",
+                 {"[faults]", "slip_robots", "'f'", "backend = ode"}},
+        BadInput{"faults_radius_error",
+                 "[scenario]\nfollowers = f\n[f]\n",
+                 "--set faults.wheel_radius_error=0.9",
+                 {"[faults]", "wheel_radius_error", "'0.9'", "(-0.5, 0.5)"}},
+        BadInput{"faults_slip_mu",
+                 "[scenario]\nfollowers = f\nbackend = ode\n[f]\n[faults]\n"
+                 "slip_mu = -0.2\n",
+                 "",
+                 {"[faults]", "slip_mu", "'-0.2'", ">= 0"}}),
     [](const ::testing::TestParamInfo<BadInput>& i) {
       return std::string(i.param.name);
     });

@@ -34,9 +34,11 @@ FollowerComponent& FollowerComponent::operator=(FollowerComponent&&) noexcept =
     default;
 
 FollowerStep FollowerComponent::step(double t_s,
-                                     const formation::LeaderMeasurement* msg) {
+                                     const formation::LeaderMeasurement* msgs,
+                                     std::size_t count) {
   FollowerStep out;
-  estimator_->step(t_s, msg);
+  if (count == 0) estimator_->step(t_s, nullptr);
+  for (std::size_t i = 0; i < count; ++i) estimator_->step(t_s, &msgs[i]);
   out.estimate_valid = estimator_->initialized();
 
   mrpt::math::TPose2D pose, odom;

@@ -90,7 +90,14 @@ class FollowerComponent {
   /// One control period at time t_s [s] (monotonic; the same clock as the
   /// messages' stamps). `msg` is the newest leader message received since
   /// the last step, or null.
-  FollowerStep step(double t_s, const formation::LeaderMeasurement* msg);
+  FollowerStep step(double t_s, const formation::LeaderMeasurement* msg) {
+    return step(t_s, msg, msg ? 1 : 0);
+  }
+  /// The same with every message received since the last step (`count` of
+  /// them at `msgs`, oldest stamp first: a lossy, late link can deliver
+  /// several at once); each is fused in turn.
+  FollowerStep step(double t_s, const formation::LeaderMeasurement* msgs,
+                    std::size_t count);
 
   /// Stops the robot (normal stop, e.g. at the end of a mission).
   void stop();
