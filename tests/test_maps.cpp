@@ -117,10 +117,11 @@ TEST(Maps, OctomapLoadsAndItsOccupiedVoxelsLieOnWallsOrTheFollower) {
       << on_wall << " + " << on_robot << " of " << occ;
 }
 
-TEST(Maps, SimplemapHasOneKeyframePerScan) {
+TEST(Maps, SimplemapHasOneKeyframePerMapScan) {
   mrpt::maps::CSimpleMap sm;
   ASSERT_TRUE(sm.loadFromFile((runOffice() / "run.simplemap").string()));
-  EXPECT_EQ(sm.size(), 151u);  // 30 s of 5 Hz scans, both ends
+  // 30 s at [output] map_scan_rate_hz = 1 Hz (of the 5 Hz scans), both ends.
+  EXPECT_EQ(sm.size(), 31u);
 }
 
 TEST(Maps, Observations2mapReadsTheSimplemap) {

@@ -46,6 +46,10 @@ void OutputParams::visit(params::Visitor& v) {
   v.real("map_resolution_m", maps.resolution_m, "m",
          "cell size of the built grid map and OctoMap",
          params::Range::positive());
+  v.real("map_scan_rate_hz", maps.scan_rate_hz, "Hz",
+         "scans per second of each laser that go into run.simplemap, the "
+         "grid map and the OctoMap (the rawlog keeps every scan)",
+         params::Range::positive());
   v.integer("plot_width_px", plot_width_px, "px", "plot width",
             params::Range::closed(200, 8000));
   v.integer("plot_height_px", plot_height_px, "px", "plot height",

@@ -21,6 +21,9 @@ struct MapOutputs {
   bool gridmap = true;
   bool octomap = true;
   double resolution_m = 0.05;
+  /// Scans per second per carrier that go into the maps (at most the laser
+  /// rate; the rawlog keeps every scan) [Hz].
+  double scan_rate_hz = 1.0;
 };
 
 class MapBuilder final : public sim::Observer {
