@@ -75,7 +75,7 @@ add_dependencies(test_maps formsim)
 
 # formsim-sweep: the library (study, stats, CSV) and the app end to end.
 formsim_test(test_sweep SOURCES test_sweep.cpp
-             LIBS formsim::sweep formsim::config LABELS robustness)
+             LIBS formsim::sweep formsim::config LABELS unit robustness)
 set(_sweep_mpiexec "")
 if(FORMSIM_WITH_MPI)
   set(_sweep_mpiexec "${MPIEXEC_EXECUTABLE}")

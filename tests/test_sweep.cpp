@@ -394,24 +394,8 @@ TEST(SweepReference, ShippedReferenceIsCurrentAndParses) {
 TEST(SweepReference, ShippedStudiesParse) {
   const std::string dir = std::string(FORMSIM_SOURCE_DIR) + "/config/studies/";
   EXPECT_EQ(loadStudy(dir + "estimator_noise.ini").runs.size(), 120u);
-  // The link-fault studies use keys of the leader-link work: until the
-  // build has them, the only error allowed is that key, in [grid] or
-  // [fixed] (so a typo elsewhere in these files still fails here).
-  const std::vector<std::pair<const char*, std::vector<std::string>>> link{
-      {"packet_loss.ini", {"link.drop_probability"}},
-      {"latency.ini", {"link.latency_s", "link.jitter_s"}},
-      {"blackout.ini", {"link.blackouts"}}};
-  for (const auto& [file, keys] : link) {
-    try {
-      const auto st = loadStudy(dir + file);
-      EXPECT_GT(st.runs.size(), 0u) << file;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.where(), dir + file);
-      EXPECT_TRUE(e.section() == "grid" || e.section() == "fixed") << e.what();
-      EXPECT_NE(std::find(keys.begin(), keys.end(), e.key()), keys.end())
-          << e.what();
-      EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos)
-          << e.what();
-    }
-  }
+  // The link-fault studies: every cell validates against the scenario
+  // loader (loss, latency + jitter, blackout windows, an empty one too).
+  for (const char* file : {"packet_loss.ini", "latency.ini", "blackout.ini"})
+    EXPECT_GT(loadStudy(dir + file).runs.size(), 0u) << file;
 }
