@@ -71,6 +71,35 @@ TEST(Laser, SquareRoomMatchesTheGeometry) {
   EXPECT_EQ(checked, 360);
 }
 
+TEST(Laser, SeesWallsOutToTheFullRange) {
+  // A wall 3.23 m ahead with the LDS-01's 3.5 m range (MRPT's ray march
+  // alone would stop at 0.8 of the range it is given).
+  const world::OccupancyWorld room = squareRoom();
+  LaserParams p;
+  p.range_noise_m = 0.0;
+  LaserSimulator las(p, &room);
+  const Pose2 X_WB{-1.2, 0.0, 0.0};
+  Rng rng(1);
+  LaserScan s;
+  las.scan(X_WB, {}, rng, s);
+  const Pose2 S = las.sensorPose(X_WB);
+  const std::size_t ahead = 180;  // +0.5 deg
+  const double expect = roomRange(S.x, S.y, S.theta + las.beamAngle(ahead));
+  ASSERT_GT(expect, 3.2);
+  ASSERT_TRUE(s.valid[ahead]);
+  EXPECT_NEAR(s.ranges[ahead], expect, 0.075);
+  // And nothing is reported beyond the range: behind, the wall at 0.77 m;
+  // diagonally across the room, the corners farther than 3.5 m.
+  for (std::size_t i = 0; i < 360; ++i) {
+    if (!s.valid[i]) {
+      EXPECT_GT(roomRange(S.x, S.y, S.theta + las.beamAngle(i)), 3.5 - 0.075)
+          << i;
+    } else {
+      EXPECT_LE(s.ranges[i], 3.5f);
+    }
+  }
+}
+
 TEST(Laser, SeesAnotherRobot) {
   LaserParams p;
   p.range_noise_m = 0.0;

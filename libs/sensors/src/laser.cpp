@@ -90,7 +90,13 @@ void LaserSimulator::scan(const Pose2& X_WB,
     // over the aperture, the first at -aperture/2, counter-clockwise.
     mrpt::obs::CObservation2DRangeScan o;
     o.aperture = static_cast<float>(p_.fov_rad);
-    o.maxRange = static_cast<float>(p_.range_max_m);
+    // MRPT marches RAYTRACE_STEP_SIZE_IN_CELL_UNITS (0.8) cells a step but
+    // stops after max range / cell size steps: given range_max it would
+    // stop at 0.8 of it (walls 2.8-3.5 m away unseen). Ask for the range
+    // that makes its march cover range_max; farther hits are dropped below.
+    o.maxRange = static_cast<float>(
+        p_.range_max_m /
+        mrpt::maps::COccupancyGridMap2D::RAYTRACE_STEP_SIZE_IN_CELL_UNITS);
     o.rightToLeft = true;
     o.sensorPose = mrpt::poses::CPose3D();
     world_->grid().laserScanSimulator(
