@@ -19,8 +19,9 @@ sim::Scenario baseScenario() {
   return sc;
 }
 
-sim::FollowerParams makeFollower(const std::string& name, const std::string& leader,
-                             double x, double y, double bearing) {
+sim::FollowerParams makeFollower(const std::string& name,
+                                 const std::string& leader, double x, double y,
+                                 double bearing) {
   sim::FollowerParams f;
   f.name = name;
   f.leader = leader;

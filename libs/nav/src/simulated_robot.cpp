@@ -65,11 +65,10 @@ std::size_t SimulatedRobot::count(NavEvent::Type t) const {
                     [t](const NavEvent& e) { return e.type == t; }));
 }
 
-bool SimulatedRobot::getCurrentPoseAndSpeeds(mrpt::math::TPose2D& curPose,
-                                             mrpt::math::TTwist2D& curVelGlobal,
-                                             mrpt::system::TTimeStamp& timestamp,
-                                             mrpt::math::TPose2D& curOdometry,
-                                             std::string& frame_id) {
+bool SimulatedRobot::getCurrentPoseAndSpeeds(
+    mrpt::math::TPose2D& curPose, mrpt::math::TTwist2D& curVelGlobal,
+    mrpt::system::TTimeStamp& timestamp, mrpt::math::TPose2D& curOdometry,
+    std::string& frame_id) {
   (void)frame_id;  // "map", the caller's default
   Pose2 p;
   Twist2 u;
