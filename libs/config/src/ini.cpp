@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "formsim/core/error.h"
+#include "formsim/core/parse.h"
 
 namespace formsim::config {
 
@@ -61,15 +62,7 @@ std::string trim(const std::string& s) {
 }
 
 bool parseReal(const std::string& text, double& out) {
-  const std::string s = trim(text);
-  if (s.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v))
-    return false;
-  out = v;
-  return true;
+  return parseNumber(trim(text), out);
 }
 
 std::string lower(std::string s) {

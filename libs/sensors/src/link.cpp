@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "formsim/core/angles.h"
+#include "formsim/core/parse.h"
 
 namespace formsim::sensors {
 
@@ -14,18 +15,6 @@ namespace {
 constexpr const char* kBlackoutSyntax =
     "start_s:duration_s pairs separated by commas or blanks, e.g. "
     "'10:2, 30:5', with start >= 0 and duration > 0";
-
-/// The whole of `s` is one finite number.
-bool parseNumber(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v))
-    return false;
-  out = v;
-  return true;
-}
 
 }  // namespace
 
