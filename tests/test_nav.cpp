@@ -243,3 +243,26 @@ TEST(ReactiveLeader, RejectsAnMrptConfigItCannotUseNamingTheFile) {
   sc.nav_config_path = "/nonexistent/nav.ini";
   EXPECT_THROW(sim::Simulation{sc}, InputError);
 }
+
+TEST(ReactiveLeader, ReportsAnUnreachableWaypoint) {
+  // A waypoint inside the office's column (x -9.8..-8.8, y -3..-1.6): MRPT
+  // sees no way to it, says so, and ends in its error state; the run goes on.
+  sim::Scenario sc = navScenario();
+  sc.world_path = std::string(FORMSIM_SOURCE_DIR) + "/worlds/office.ini";
+  sc.leader.start = {-7.0, 0.0, 0.0};
+  sc.followers[0].start = {-7.7, 0.0, 0.0};
+  sc.leader.nav.waypoints_m = {-9.3, -2.3};
+  sc.scenario.duration_s = 80.0;
+  sim::Simulation s(sc);
+  const sim::Result r = s.run();
+  EXPECT_EQ(r.leader.waypoints_total, 1u);
+  EXPECT_EQ(r.leader.waypoints_reached, 0u);
+  EXPECT_TRUE(r.leader.navigation_failed);
+  std::size_t blocked = 0, errors = 0;
+  for (const auto& e : r.leader.events) {
+    blocked += e.type == nav::NavEvent::Type::way_seems_blocked;
+    errors += e.type == nav::NavEvent::Type::navigation_error;
+  }
+  EXPECT_GE(blocked, 1u);
+  EXPECT_EQ(errors, 1u);
+}
