@@ -39,6 +39,47 @@ TEST(Odometry, NoiseFreeTracksGroundTruthOver30s) {
   }
 }
 
+// A controller's worst case: full-speed steps in v and w every second. With
+// the servo's acceleration limit ([burger] max_wheel_accel_radps2) the
+// wheels keep their grip and odometry stays on the truth; without it each
+// step asks for an unbounded acceleration, the wheels slip, and the
+// encoders drift.
+TEST(Odometry, StepCommandsKeepGripWithTheServoAccelerationLimit) {
+  const auto worstDrift = [](const char* model, double accel) {
+    physics::BurgerParams b;
+    b.model = model;
+    b.max_wheel_accel_radps2 = accel;
+    physics::OdeBackend be(b, physics::OdeParams{});
+    const Pose2 start{0.0, 0.0, 0.0};
+    be.addRobot(start);
+    WheelOdometry odo(OdometryParams{}, start, Rng(1));
+    double worst = 0.0;
+    for (int k = 0; k < 2000; ++k) {
+      const int phase = (k / 100) % 4;  // 1 s each
+      const Twist2 u = phase == 0   ? Twist2{0.22, 0.0}
+                       : phase == 1 ? Twist2{0.0, 2.84}
+                       : phase == 2 ? Twist2{-0.22, 0.0}
+                                    : Twist2{0.1, -2.0};
+      be.setCommand(0, u);
+      be.advance(0.01);
+      odo.update(be.wheelAngles(0), 0.01);
+      const Pose2 p = be.pose(0);
+      worst =
+          std::max(worst, std::hypot(odo.pose().x - p.x, odo.pose().y - p.y));
+    }
+    return worst;
+  };
+  for (const char* model : {"lean", "hinged"}) {
+    const double limited =
+        worstDrift(model, physics::BurgerParams{}.max_wheel_accel_radps2);
+    const double unlimited = worstDrift(model, 0.0);
+    EXPECT_LT(limited, 0.005) << model;
+    std::printf("%s: worst odometry error %.4f m limited, %.4f m unlimited\n",
+                model, limited, unlimited);
+    EXPECT_GT(unlimited, 10.0 * limited) << model;
+  }
+}
+
 TEST(Odometry, TicksAreQuantised) {
   WheelOdometry odo(OdometryParams{}, {}, Rng(1));
   odo.update({2.0 * M_PI, M_PI}, 0.1);  // one and a half revolutions

@@ -27,6 +27,10 @@ void BurgerParams::visit(params::Visitor& v) {
   v.real("caster_radius_m", caster_radius_m, "m", "caster ball radius", pos);
   v.real("max_wheel_radps", max_wheel_radps, "rad/s",
          "wheel speed limit (0.22 m/s / 0.033 m)", pos);
+  v.real("max_wheel_accel_radps2", max_wheel_accel_radps2, "rad/s^2",
+         "ODE: the wheel servo's setpoint follows a new command at most this "
+         "fast (a motor acceleration profile); 0: at once",
+         params::Range::nonNegative());
   v.real("max_wheel_torque_Nm", max_wheel_torque_Nm, "N m",
          "motor torque limit of each wheel", pos);
   v.real("wheel_friction", wheel_friction, "-",

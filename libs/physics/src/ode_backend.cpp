@@ -48,7 +48,8 @@ void initOdeOnce() {
 }
 
 struct Robot {
-  WheelSpeeds cmd;  // clamped wheel speeds (lean model's servo)
+  WheelSpeeds cmd;    // clamped commanded wheel speeds
+  WheelSpeeds servo;  // the servo's setpoint: cmd, rate-limited
   dBodyID chassis = nullptr;
   dBodyID wheel[2] = {nullptr, nullptr};  // left, right
   dJointID hinge[2] = {nullptr, nullptr};
@@ -232,7 +233,21 @@ struct OdeBackend::Impl {
     // Ground: wheels and caster as spheres on the plane z = 0.
     const double caster_rel[3] = {b.caster_x_m - com_x(), 0.0,
                                   b.caster_radius_m - b.com_height_m};
+    const double max_dw = b.max_wheel_accel_radps2 * dt;
     for (Robot& rb : r) {
+      if (max_dw > 0.0) {
+        const auto toward = [max_dw](double& s, double target) {
+          s += std::clamp(target - s, -max_dw, max_dw);
+        };
+        toward(rb.servo.left_radps, rb.cmd.left_radps);
+        toward(rb.servo.right_radps, rb.cmd.right_radps);
+        if (!lean()) {
+          dJointSetHingeParam(rb.hinge[0], dParamVel, rb.servo.left_radps);
+          dJointSetHingeParam(rb.hinge[1], dParamVel, rb.servo.right_radps);
+        }
+      } else {
+        rb.servo = rb.cmd;
+      }
       if (lean()) {
         for (int k = 0; k < 2; ++k) {
           dVector3 wp;
@@ -240,7 +255,7 @@ struct OdeBackend::Impl {
                               (k == 0 ? 0.5 : -0.5) * b.wheel_separation_m,
                               b.wheel_radius_m - b.com_height_m, wp);
           groundContact(rb.chassis, wp, b.wheel_radius_m, 0.0, &rb,
-                        k == 0 ? rb.cmd.left_radps : rb.cmd.right_radps);
+                        k == 0 ? rb.servo.left_radps : rb.servo.right_radps);
         }
       } else {
         for (dBodyID w : rb.wheel)
@@ -280,8 +295,8 @@ struct OdeBackend::Impl {
     // hinged wheels' angles are unwrapped (they move << pi per step).
     for (Robot& rb : r) {
       if (lean()) {
-        rb.angle[0] += rb.cmd.left_radps * dt;
-        rb.angle[1] += rb.cmd.right_radps * dt;
+        rb.angle[0] += rb.servo.left_radps * dt;
+        rb.angle[1] += rb.servo.right_radps * dt;
         continue;
       }
       for (int k = 0; k < 2; ++k) {
@@ -413,7 +428,7 @@ void OdeBackend::setCommand(std::size_t i, const Twist2& u) {
       clampWheels(twistToWheels(u, m.b.wheel_radius_m, m.b.wheel_separation_m),
                   m.b.max_wheel_radps);
   m.r[i].cmd = ws;
-  if (m.lean()) return;
+  if (m.lean() || m.b.max_wheel_accel_radps2 > 0.0) return;  // step() sets it
   dJointSetHingeParam(m.r[i].hinge[0], dParamVel, ws.left_radps);
   dJointSetHingeParam(m.r[i].hinge[1], dParamVel, ws.right_radps);
 }

@@ -39,10 +39,16 @@ struct BurgerParams {
   double caster_radius_m = 0.005;
   double max_wheel_radps = 0.22 / 0.033;  ///< gives the 0.22 m/s top speed
   double max_wheel_torque_Nm = 1.0;       ///< motor torque limit
-  double wheel_friction = 1.0;            ///< wheel-ground Coulomb mu
-  double caster_friction = 0.0;           ///< caster-ground mu (ideal ball)
-  double body_friction = 0.3;             ///< chassis vs walls/robots mu
-  double encoder_ticks_per_rev = 4096;    ///< Dynamixel XL430
+  /// Wheel-speed servo acceleration limit [rad/s^2] (a motor profile;
+  /// 100 rad/s^2 = 3.3 m/s^2 at the rim, 0 to 0.22 m/s in 67 ms). Without
+  /// one, a step in the command asks the servo for an unbounded
+  /// acceleration and the wheels slip: encoder odometry then drifts by
+  /// decimetres in saturated manoeuvres. 0: none.
+  double max_wheel_accel_radps2 = 100.0;
+  double wheel_friction = 1.0;          ///< wheel-ground Coulomb mu
+  double caster_friction = 0.0;         ///< caster-ground mu (ideal ball)
+  double body_friction = 0.3;           ///< chassis vs walls/robots mu
+  double encoder_ticks_per_rev = 4096;  ///< Dynamixel XL430
   void visit(params::Visitor& v);
 };
 
