@@ -258,11 +258,10 @@ TEST(ReactiveLeader, ReportsAnUnreachableWaypoint) {
   EXPECT_EQ(r.leader.waypoints_total, 1u);
   EXPECT_EQ(r.leader.waypoints_reached, 0u);
   EXPECT_TRUE(r.leader.navigation_failed);
-  std::size_t blocked = 0, errors = 0;
-  for (const auto& e : r.leader.events) {
-    blocked += e.type == nav::NavEvent::Type::way_seems_blocked;
-    errors += e.type == nav::NavEvent::Type::navigation_error;
-  }
-  EXPECT_GE(blocked, 1u);
-  EXPECT_EQ(errors, 1u);
+  EXPECT_GE(
+      nav::countEvents(r.leader.events, nav::NavEvent::Type::way_seems_blocked),
+      1u);
+  EXPECT_EQ(
+      nav::countEvents(r.leader.events, nav::NavEvent::Type::navigation_error),
+      1u);
 }

@@ -76,9 +76,7 @@ void MapBuilder::onTick(const sim::TickView& tick) {
       octomap::Pointcloud cloud;
       for (std::size_t k = 0; k < s.ranges.size(); ++k) {
         if (!s.valid[k]) continue;
-        const double a = S.theta - 0.5 * m.sc.laser.fov_rad +
-                         m.sc.laser.fov_rad * static_cast<double>(k) /
-                             static_cast<double>(s.ranges.size() - 1);
+        const double a = S.theta + sensors::beamAngle(m.sc.laser, k);
         cloud.push_back(static_cast<float>(S.x + s.ranges[k] * std::cos(a)),
                         static_cast<float>(S.y + s.ranges[k] * std::sin(a)),
                         static_cast<float>(z));

@@ -6,14 +6,12 @@
 
 namespace formsim::io::detail {
 
-mrpt::Clock::time_point stampOf(double t_s) { return nav::simStamp(t_s); }
-
 std::shared_ptr<mrpt::obs::CObservation2DRangeScan> toMrptScan(
     const sensors::LaserScan& s, const sensors::LaserParams& p,
     const std::string& label) {
   auto o = std::make_shared<mrpt::obs::CObservation2DRangeScan>();
   o->sensorLabel = label;
-  o->timestamp = stampOf(s.t_s);
+  o->timestamp = nav::simStamp(s.t_s);
   o->aperture = static_cast<float>(p.fov_rad);
   o->maxRange = static_cast<float>(p.range_max_m);
   o->rightToLeft = true;

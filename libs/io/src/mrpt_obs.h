@@ -1,4 +1,5 @@
-// Private helpers: formsim records as MRPT observations.
+// Private helpers: formsim records as MRPT observations (timestamps: sim
+// time through nav::simStamp).
 #pragma once
 
 #include <mrpt/obs/CObservation2DRangeScan.h>
@@ -9,10 +10,6 @@
 #include "formsim/sensors/laser.h"
 
 namespace formsim::io::detail {
-
-/// Sim time t as an MRPT timestamp: 2000-01-01T00:00:00Z + t (MRPT reads a
-/// zero timestamp as none).
-mrpt::Clock::time_point stampOf(double t_s);
 
 /// A formsim scan as MRPT's CObservation2DRangeScan (same beam layout:
 /// N rays over the aperture, first at -aperture/2, counter-clockwise).

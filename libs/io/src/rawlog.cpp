@@ -11,6 +11,7 @@
 
 #include <stdexcept>
 #include "formsim/core/schedule.h"
+#include "formsim/nav/sim_clock.h"
 #include "mrpt_obs.h"
 
 namespace formsim::io {
@@ -40,7 +41,7 @@ RawlogWriter::~RawlogWriter() = default;
 void RawlogWriter::onTick(const sim::TickView& tick) {
   Impl& m = *impl_;
   auto arch = mrpt::serialization::archiveFrom(m.f);
-  const auto stamp = detail::stampOf(tick.t_s);
+  const auto stamp = nav::simStamp(tick.t_s);
   if (m.log_due.due(tick.t_s)) {
     for (std::size_t i = 0; i < m.names.size(); ++i) {
       const Pose2& gt = (*tick.poses)[i];

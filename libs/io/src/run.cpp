@@ -568,9 +568,7 @@ void writeSummary(const std::string& path, const RunConfig& cfg,
     for (int t = 0;
          t <= static_cast<int>(nav::NavEvent::Type::navigation_error); ++t) {
       const auto type = static_cast<nav::NavEvent::Type>(t);
-      std::size_t n = 0;
-      for (const auto& e : r.leader.events) n += e.type == type ? 1 : 0;
-      ev[nav::toString(type)] = n;
+      ev[nav::toString(type)] = nav::countEvents(r.leader.events, type);
     }
     lead["events"] = ev;
   }

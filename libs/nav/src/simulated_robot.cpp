@@ -59,10 +59,14 @@ void SimulatedRobot::setScan(const sensors::LaserScan* scan,
   laser_ = params;
 }
 
-std::size_t SimulatedRobot::count(NavEvent::Type t) const {
+std::size_t countEvents(const std::vector<NavEvent>& events, NavEvent::Type t) {
   return static_cast<std::size_t>(
-      std::count_if(events_.begin(), events_.end(),
+      std::count_if(events.begin(), events.end(),
                     [t](const NavEvent& e) { return e.type == t; }));
+}
+
+std::size_t SimulatedRobot::count(NavEvent::Type t) const {
+  return countEvents(events_, t);
 }
 
 bool SimulatedRobot::getCurrentPoseAndSpeeds(
@@ -132,12 +136,10 @@ bool SimulatedRobot::senseObstacles(mrpt::maps::CSimplePointsMap& obstacles,
   obstacles.clear();
   if (!scan_ || !laser_) return false;
   const std::size_t n = scan_->ranges.size();
-  const double fov = laser_->fov_rad;
-  const double step = n > 1 ? fov / static_cast<double>(n - 1) : 0.0;
   obstacles.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {
     if (!scan_->valid[k]) continue;
-    const double a = -0.5 * fov + step * static_cast<double>(k);
+    const double a = sensors::beamAngle(*laser_, k);
     const double r = scan_->ranges[k];
     obstacles.insertPointFast(
         static_cast<float>(laser_->mount_x_m + r * std::cos(a)),

@@ -43,9 +43,13 @@ Pose2 LaserSimulator::sensorPose(const Pose2& X_WB) const {
   return compose(X_WB, {p_.mount_x_m, p_.mount_y_m, 0.0});
 }
 
+double beamAngle(const LaserParams& p, std::size_t i) {
+  const auto n = static_cast<double>(p.beams);
+  return -0.5 * p.fov_rad + p.fov_rad * static_cast<double>(i) / (n - 1.0);
+}
+
 double LaserSimulator::beamAngle(std::size_t i) const {
-  const auto n = static_cast<double>(p_.beams);
-  return -0.5 * p_.fov_rad + p_.fov_rad * static_cast<double>(i) / (n - 1.0);
+  return sensors::beamAngle(p_, i);
 }
 
 double rayHitsFootprint(double ox, double oy, double dx, double dy,

@@ -1,6 +1,5 @@
 #include "formsim/sim/faults.h"
 
-#include "formsim/config/ini.h"
 #include "formsim/core/error.h"
 
 namespace formsim::sim {
@@ -33,15 +32,6 @@ void FaultParams::visit(params::Visitor& v) {
   v.real("stall_start_s", stall_start_s, "s", "start of the stall window", nn);
   v.real("stall_duration_s", stall_duration_s, "s",
          "length of the stall window", nn);
-}
-
-bool FaultParams::names(const std::vector<std::string>& list,
-                        const std::string& name) {
-  for (const auto& n : list) {
-    const std::string l = config::lower(n);
-    if (l == "all" || l == name) return true;
-  }
-  return false;
 }
 
 FaultyBackend::FaultyBackend(std::unique_ptr<physics::Backend> plant,

@@ -32,6 +32,15 @@ void ScenarioParams::visit(params::Visitor& v) {
              "follower names; each has a section of its own");
 }
 
+bool namesRobot(const std::vector<std::string>& list,
+                const std::string& lname) {
+  for (const auto& n : list) {
+    const std::string l = config::lower(n);
+    if (l == "all" || l == lname) return true;
+  }
+  return false;
+}
+
 void LeaderParams::visit(params::Visitor& v) {
   v.real("x_m", start.x, "m", "start position x in W");
   v.real("y_m", start.y, "m", "start position y in W");
@@ -131,11 +140,7 @@ Scenario loadScenario(config::IniDocument& doc) {
                        "nav_rate_hz", config::formatReal(sc.leader.nav.rate_hz),
                        "at most [scenario] control_rate_hz = " +
                            config::formatReal(sc.scenario.control_rate_hz));
-    bool leader_laser = false;
-    for (const auto& c : sc.laser.carriers)
-      leader_laser =
-          leader_laser || lower(c) == kLeaderName || lower(c) == "all";
-    if (!leader_laser)
+    if (!namesRobot(sc.laser.carriers, kLeaderName))
       throw InputError(doc.originOf("laser", "carriers"), "laser", "carriers",
                        "",
                        "the leader among the carriers: the reactive_nav "

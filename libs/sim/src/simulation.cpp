@@ -170,8 +170,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   // wrong wheels too.
   const auto odometryOf = [&sc](const std::string& lname) {
     sensors::OdometryParams p = sc.odometry;
-    if (sc.faults.mismatch() &&
-        FaultParams::names(sc.faults.mismatch_robots, lname)) {
+    if (sc.faults.mismatch() && namesRobot(sc.faults.mismatch_robots, lname)) {
       p.wheel_radius_m *= 1.0 + sc.faults.wheel_radius_error;
       p.wheel_separation_m *= 1.0 + sc.faults.wheel_separation_error;
     }
@@ -224,12 +223,11 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     for (std::size_t r = 0; r < rf.size(); ++r) {
       const std::string name =
           r == 0 ? std::string(kLeaderName) : lower(sc.followers[r - 1].name);
-      rf[r].mismatch = sc.faults.mismatch() &&
-                       FaultParams::names(sc.faults.mismatch_robots, name);
-      rf[r].slip =
-          sc.faults.slip() && FaultParams::names(sc.faults.slip_robots, name);
+      rf[r].mismatch =
+          sc.faults.mismatch() && namesRobot(sc.faults.mismatch_robots, name);
+      rf[r].slip = sc.faults.slip() && namesRobot(sc.faults.slip_robots, name);
       rf[r].stall =
-          sc.faults.stall() && FaultParams::names(sc.faults.stall_robots, name);
+          sc.faults.stall() && namesRobot(sc.faults.stall_robots, name);
     }
     auto wrapped = std::make_unique<FaultyBackend>(std::move(m.backend),
                                                    sc.faults, std::move(rf),
@@ -260,10 +258,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   for (std::size_t r = 0; r < m.backend->robotCount(); ++r) {
     const std::string name =
         r == 0 ? std::string(kLeaderName) : lower(sc.followers[r - 1].name);
-    bool carries = false;
-    for (const auto& c : sc.laser.carriers)
-      carries = carries || lower(c) == "all" || lower(c) == name;
-    if (!carries) continue;
+    if (!namesRobot(sc.laser.carriers, name)) continue;
     m.laser_carriers.push_back(r);
     m.laser_rng.push_back(Rng::stream(seed, "laser/" + name));
   }

@@ -56,6 +56,8 @@ struct NavEvent {
 };
 /// snake_case name of an event type ("waypoint_reached", ...).
 const char* toString(NavEvent::Type t);
+/// Number of events of type `t` in `events`.
+std::size_t countEvents(const std::vector<NavEvent>& events, NavEvent::Type t);
 
 class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface,
                              public follower::HeadingHint {

@@ -43,6 +43,10 @@ struct LaserParams {
   void visit(params::Visitor& v);
 };
 
+/// Bearing of beam i of `p.beams` in the sensor frame [rad] (the layout in
+/// the header comment; MRPT's CObservation2DRangeScan uses the same).
+double beamAngle(const LaserParams& p, std::size_t i);
+
 /// An oriented rectangle other beams can hit (a robot's footprint).
 struct Footprint {
   Pose2 centre_W;        ///< centre and heading of the rectangle

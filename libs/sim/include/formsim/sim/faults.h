@@ -52,9 +52,6 @@ struct FaultParams {
   double stall_duration_s = 0.0;
   void visit(params::Visitor& v);
 
-  /// Whether a robot list names robot `name` (lower case) or 'all'.
-  static bool names(const std::vector<std::string>& list,
-                    const std::string& name);
   bool mismatch() const {
     return wheel_radius_error != 0.0 || wheel_separation_error != 0.0;
   }

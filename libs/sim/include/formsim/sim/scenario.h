@@ -42,6 +42,10 @@ namespace formsim::sim {
 
 inline constexpr const char* kLeaderName = "leader";
 
+/// Whether a robot list ([laser] carriers, the [faults] robot lists) names
+/// the robot `lname` (lower case): by its name (any case) or with 'all'.
+bool namesRobot(const std::vector<std::string>& list, const std::string& lname);
+
 struct ScenarioParams {
   std::string name = "reference";
   double duration_s = 30.0;
