@@ -61,14 +61,16 @@ formsim_test(test_link SOURCES test_link.cpp
 formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world LABELS unit)
 formsim_test(test_laser SOURCES test_laser.cpp
              LIBS formsim::sensors formsim::world LABELS unit)
-formsim_test(test_rawlog SOURCES test_rawlog.cpp LIBS mrpt::obs LABELS e2e)
+formsim_test(test_rawlog SOURCES test_rawlog.cpp LIBS formsim::core mrpt::obs
+             LABELS e2e)
 add_dependencies(test_rawlog formsim)
 find_package(octomap REQUIRED)
 find_package(mrpt-maps REQUIRED)
 find_package(mrpt-io REQUIRED)
 find_package(mrpt-opengl REQUIRED)
 formsim_test(test_maps SOURCES test_maps.cpp
-             LIBS formsim::world mrpt::maps mrpt::io mrpt::opengl ${OCTOMAP_LIBRARIES}
+             LIBS formsim::world formsim::core mrpt::maps mrpt::io mrpt::opengl
+                  ${OCTOMAP_LIBRARIES}
              LABELS e2e)
 target_include_directories(test_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 add_dependencies(test_maps formsim)
@@ -91,3 +93,5 @@ endforeach()
 formsim_test(test_robustness SOURCES test_robustness.cpp
              LIBS formsim::sim formsim::config formsim::physics
              LABELS robustness)
+formsim_test(test_process SOURCES test_process.cpp LIBS formsim::core
+             LABELS unit)

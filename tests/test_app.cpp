@@ -1,13 +1,16 @@
 // End to end: the formsim app on the shipped configs, its outputs, its exit
 // codes, its error messages and its determinism.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "test_util.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -17,38 +20,23 @@ namespace {
 const std::string kApp = FORMSIM_APP;
 const std::string kSrc = FORMSIM_SOURCE_DIR;
 
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("formsim_test_" + name);
-  fs::remove_all(p);
-  return p;
+using formsim::test::scratch;
+using formsim::test::slurp;
+using AppRun = formsim::test::Run;
+
+/// Runs the app with an argument vector (no shell).
+AppRun runApp(const std::vector<std::string>& args, const std::string& tag) {
+  std::vector<std::string> argv{kApp};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return formsim::test::run(argv, tag);
 }
 
-struct AppRun {
-  int code = -1;
-  std::string out, err;
-};
-
+/// The same with the arguments split at spaces (none of them has one).
 AppRun runApp(const std::string& args, const std::string& tag) {
-  const fs::path o = scratch(tag + ".stdout"), e = scratch(tag + ".stderr");
-  const std::string cmd =
-      kApp + " " + args + " > '" + o.string() + "' 2> '" + e.string() + "'";
-  const int st = std::system(cmd.c_str());
-  AppRun r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream fo(o), fe(e);
-  std::stringstream so, se;
-  so << fo.rdbuf();
-  se << fe.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  std::vector<std::string> v;
+  std::istringstream is(args);
+  for (std::string a; is >> a;) v.push_back(a);
+  return runApp(v, tag);
 }
 
 json summaryOf(const fs::path& dir) {
@@ -470,4 +458,53 @@ TEST(App, MissingConfigArgumentIsExit2) {
   const AppRun r = runApp("", "noargs");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("CONFIG.ini"), std::string::npos) << r.err;
+}
+
+// ------------------------------------------------------ hostile input ----
+
+// Names and paths are data, never code: an output path or a robot name
+// that would close a shell or gnuplot quote runs nothing.
+TEST(App, OutputPathWithQuotesRunsNoCommandAndKeepsThePlots) {
+  const fs::path root = scratch("inject_out");
+  fs::create_directories(root);
+  const fs::path out = root / "x'; touch PWNED; echo '";
+  const AppRun r = runApp(
+      {kSrc + "/config/seed_matlab_fl.ini", "--quiet", "--out", out.string(),
+       "--set", "scenario.duration_s=2", "--set", "output.animation=false"},
+      "inject_out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(root / "PWNED"));
+  EXPECT_FALSE(fs::exists("PWNED"));
+  EXPECT_TRUE(fs::exists(out / "tracking_errors.png")) << r.err;
+}
+
+TEST(App, RobotNameThatWouldEscapeAGnuplotStringIsRejected) {
+  const fs::path root = scratch("inject_name");
+  fs::create_directories(root);
+  const fs::path cfg = root / "c.ini";
+  std::ofstream(cfg) << "[scenario]\nfollowers = x';system\"touch PWNED\";#\n"
+                        "[x';system\"touch PWNED\";#]\n";
+  const AppRun r =
+      runApp({cfg.string(), "--quiet", "--out", (root / "out").string()},
+             "inject_name");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("[scenario]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("followers"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("a letter, then letters, digits"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(root / "out"));
+  EXPECT_FALSE(fs::exists("PWNED"));
+}
+
+TEST(App, ScenarioNameOutsideItsCharacterSetIsRejected) {
+  const fs::path root = scratch("bad_scenario_name");
+  fs::create_directories(root);
+  const fs::path cfg = root / "c.ini";
+  std::ofstream(cfg) << "[scenario]\nname = caf\xe9\nfollowers = f\n[f]\n";
+  const AppRun r =
+      runApp({cfg.string(), "--quiet", "--out", (root / "out").string()},
+             "bad_scenario_name");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("name"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(root / "out"));
 }

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "formsim/world/world.h"
+#include "test_util.h"
 
 namespace fs = std::filesystem;
 
@@ -25,16 +26,13 @@ namespace {
 /// own (ctest runs the tests of this file in parallel processes).
 const fs::path& runOffice() {
   static const fs::path out = [] {
-    const fs::path o =
-        fs::temp_directory_path() /
-        ("formsim_maps_" +
-         std::string(
-             ::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(o);
-    const std::string cmd =
-        std::string(FORMSIM_APP) + " " + FORMSIM_SOURCE_DIR +
-        "/tests/data/office_map.ini --quiet --out " + o.string();
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const fs::path o = formsim::test::scratch("office");
+    const auto r = formsim::test::run(
+        {FORMSIM_APP,
+         std::string(FORMSIM_SOURCE_DIR) + "/tests/data/office_map.ini",
+         "--quiet", "--out", o.string()},
+        "office_app");
+    EXPECT_EQ(r.code, 0) << r.err;
     return o;
   }();
   return out;
@@ -125,15 +123,15 @@ TEST(Maps, SimplemapHasOneKeyframePerMapScan) {
 }
 
 TEST(Maps, Observations2mapReadsTheSimplemap) {
-  if (std::system("command -v observations2map > /dev/null 2>&1") != 0)
+  if (!formsim::test::onPath("observations2map"))
     GTEST_SKIP() << "observations2map (mrpt-apps) not installed";
   const fs::path prefix = runOffice() / "o2m";
-  const std::string cmd =
-      "observations2map " + std::string(FORMSIM_SOURCE_DIR) +
-      "/share/formsim/observations2map.ini " +
-      (runOffice() / "run.simplemap").string() + " " + prefix.string() +
-      " < /dev/null > " + (runOffice() / "o2m.log").string() + " 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const auto r = formsim::test::run(
+      {"observations2map",
+       std::string(FORMSIM_SOURCE_DIR) + "/share/formsim/observations2map.ini",
+       (runOffice() / "run.simplemap").string(), prefix.string()},
+      "o2m");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_TRUE(fs::exists(runOffice() / "o2m_gridmap_no00.gridmap"));
 }
 

@@ -5,25 +5,34 @@
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/obs/CRawlog.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
+
+#include "test_util.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 fs::path runScenario(const std::string& tag, const std::string& extra) {
-  const fs::path out = fs::temp_directory_path() / ("formsim_rawlog_" + tag);
-  fs::remove_all(out);
-  const std::string cmd = std::string(FORMSIM_APP) + " " + FORMSIM_SOURCE_DIR +
-                          "/config/seed_rounded_lyapunov.ini --quiet --set "
-                          "scenario.duration_s=10 --set output.plots=false " +
-                          extra + " --out " + out.string();
-  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const fs::path out = formsim::test::scratch("rawlog_" + tag);
+  std::vector<std::string> argv{
+      FORMSIM_APP,
+      std::string(FORMSIM_SOURCE_DIR) + "/config/seed_rounded_lyapunov.ini",
+      "--quiet",
+      "--set",
+      "scenario.duration_s=10",
+      "--set",
+      "output.plots=false",
+      "--out",
+      out.string()};
+  if (!extra.empty()) argv.insert(argv.end(), {"--set", extra});
+  const auto r = formsim::test::run(argv, "app_" + tag);
+  EXPECT_EQ(r.code, 0) << r.err;
   return out;
 }
 }  // namespace
@@ -73,26 +82,21 @@ TEST(Rawlog, ReadsBackWithCRawlog) {
 }
 
 TEST(Rawlog, OpensInRawlogEdit) {
-  if (std::system("command -v rawlog-edit > /dev/null 2>&1") != 0)
+  if (!formsim::test::onPath("rawlog-edit"))
     GTEST_SKIP() << "rawlog-edit (mrpt-apps) not installed";
   const fs::path out = runScenario("edit", "");
-  const fs::path info = out / "info.txt";
-  const std::string cmd = "rawlog-edit --info -i " +
-                          (out / "run.rawlog").string() + " > " +
-                          info.string() + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << cmd;
-  std::ifstream f(info);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  EXPECT_NE(ss.str().find("Observations format               : Yes"),
+  const auto r = formsim::test::run(
+      {"rawlog-edit", "--info", "-i", (out / "run.rawlog").string()}, "info");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string info = r.out + r.err;
+  EXPECT_NE(info.find("Observations format               : Yes"),
             std::string::npos)
-      << ss.str();
-  EXPECT_NE(ss.str().find("leader_laser"), std::string::npos) << ss.str();
+      << info;
+  EXPECT_NE(info.find("leader_laser"), std::string::npos) << info;
 }
 
 TEST(Rawlog, CanBeSwitchedOff) {
-  const fs::path out = runScenario("off", "--set output.rawlog=false");
+  const fs::path out = runScenario("off", "output.rawlog=false");
   EXPECT_FALSE(fs::exists(out / "run.rawlog"));
   EXPECT_TRUE(fs::exists(out / "summary.json"));
 }

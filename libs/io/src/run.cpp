@@ -13,6 +13,7 @@
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
+#include "formsim/core/process.h"
 #include "formsim/io/maps.h"
 #include "formsim/io/rawlog.h"
 #include "formsim/io/scene.h"
@@ -295,8 +296,8 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
     gp << "plot ";
     for (std::size_t i = first; i < names.size(); ++i) {
       gp << (i > first ? ", \\\n     " : "") << "$r" << i << " using " << cols
-         << " with " << style << " lc rgb '" << colour(i) << "' title '"
-         << names[i] << "'";
+         << " with " << style << " lc rgb '" << colour(i) << "' title "
+         << gnuplotQuote(names[i]);
     }
     gp << "\n";
   };
@@ -310,7 +311,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
     const auto& s = series[i];
     if (i) gp << ", \\\n     ";
     gp << "$r" << i << " using 2:3 with lines lw 2 lc rgb '" << colour(i)
-       << "' title '" << names[i] << "'";
+       << "' title " << gnuplotQuote(names[i]);
     if (!s.t.empty()) {
       std::snprintf(buf, sizeof buf,
                     ", '+' using (%.6g):(%.6g) every ::0::0 with points pt 6 "
@@ -402,14 +403,14 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
                    sr.x.size() > 1 ? sr.x.back() - sr.x[sr.x.size() - 2] : 1.0);
     std::snprintf(
         buf, sizeof buf,
-        "$r%zu using 2:3 with lines lw 2 lc rgb '%s' title '%s', "
+        "$r%zu using 2:3 with lines lw 2 lc rgb '%s' title %s, "
         "'+' using (%.6g):(%.6g) every ::0::0 with points pt 6 ps 1.5 "
         "lc rgb '%s' notitle, '+' using (%.6g):(%.6g):(%.6g):(%.6g) "
         "every ::0::0 with vectors head filled lw 2 lc rgb '%s' "
         "notitle",
-        i, colour(i), names[i].c_str(), sr.x.front(), sr.y.front(), colour(i),
-        sr.x.back(), sr.y.back(), 0.3 * std::cos(th), 0.3 * std::sin(th),
-        colour(i));
+        i, colour(i), gnuplotQuote(names[i]).c_str(), sr.x.front(),
+        sr.y.front(), colour(i), sr.x.back(), sr.y.back(), 0.3 * std::cos(th),
+        0.3 * std::sin(th), colour(i));
     gp << buf;
   }
   gp << "\nset size noratio\nset autoscale\n";
@@ -474,17 +475,17 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
       return false;
     }
   }
-  const std::string cmd =
-      "cd '" + out_dir + "' && gnuplot plots.gp > plots.log 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::cerr << "formsim: warning: gnuplot failed (exit " << rc
-              << "); plots not made. Install gnuplot-nox, then run: cd "
-              << out_dir << " && gnuplot plots.gp\n";
+  const ProcessResult rc = runProcess({"gnuplot", "plots.gp"}, out_dir);
+  if (!rc.ok()) {
+    std::cerr << "formsim: warning: gnuplot " << rc.describe()
+              << "; plots not made";
+    if (!rc.started)
+      std::cerr << " (install gnuplot-nox, then run gnuplot plots.gp in "
+                << out_dir << ")";
+    std::cerr << "\n";
+    if (!rc.output.empty()) std::cerr << rc.output;
     return false;
   }
-  std::error_code ec;
-  fs::remove(fs::path(out_dir) / "plots.log", ec);
   return true;
 }
 

@@ -91,6 +91,35 @@ std::vector<std::string> scenarioSections() {
 
 using config::lower;
 
+const char* const kRobotNameRule =
+    "a robot name of 1 to 32 characters: a letter, then letters, digits, "
+    "'_' or '-'";
+const char* const kScenarioNameRule =
+    "a scenario name of 1 to 64 characters: letters, digits, spaces and "
+    "_ - . +";
+
+bool isValidRobotName(const std::string& name) {
+  if (name.empty() || name.size() > 32) return false;
+  const auto alpha = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+  };
+  if (!alpha(name[0])) return false;
+  for (char c : name)
+    if (!alpha(c) && !(c >= '0' && c <= '9') && c != '_' && c != '-')
+      return false;
+  return true;
+}
+
+bool isValidScenarioName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+          (c >= '0' && c <= '9') || c == ' ' || c == '_' || c == '-' ||
+          c == '.' || c == '+'))
+      return false;
+  return true;
+}
+
 Scenario loadScenario(config::IniDocument& doc) {
   Scenario sc;
   sc.source = doc.source();
@@ -183,6 +212,8 @@ Scenario loadScenario(config::IniDocument& doc) {
     fail("scenario", "duration_s", config::formatReal(sc.scenario.duration_s),
          "at most 1e9 control ticks");
 
+  if (!isValidScenarioName(sc.scenario.name))
+    fail("scenario", "name", sc.scenario.name, kScenarioNameRule);
   // Followers: names unique, sections present, not clashing.
   if (sc.scenario.followers.empty())
     fail("scenario", "followers", "", "at least one follower name");
@@ -191,6 +222,8 @@ Scenario loadScenario(config::IniDocument& doc) {
   reserved.insert("output");
   std::set<std::string> names;
   for (const auto& name : sc.scenario.followers) {
+    if (!isValidRobotName(name))
+      fail("scenario", "followers", name, kRobotNameRule);
     const std::string l = lower(name);
     if (reserved.count(l) || l == kLeaderName)
       fail("scenario", "followers", name,

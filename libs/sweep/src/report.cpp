@@ -1,5 +1,7 @@
 #include "formsim/sweep/report.h"
 
+#include "formsim/core/process.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -75,11 +77,7 @@ std::string fmtStat(const CellStat& s) {
   return t;
 }
 
-std::string gpQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q + "'";
-}
+const auto gpQuote = gnuplotQuote;
 
 const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
                           "#9467bd", "#8c564b", "#e377c2", "#17becf"};
@@ -419,9 +417,10 @@ bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
       std::string title = metricLabel(st.report.metrics[m]);
       title += ": mean and 95 % CI over " + std::to_string(st.seeds.size()) +
                " seeds";
-      if (!other.empty()) title += "\\n" + panelTitle(p);
+      std::string title_gp = gpQuote(title);
+      if (!other.empty()) title_gp += ".\"\\n\"." + gpQuote(panelTitle(p));
       gp << "set output " << gpQuote(pngName(m, p)) << "\n"
-         << "set title \"" << title << "\" noenhanced\n"
+         << "set title " << title_gp << " noenhanced\n"
          << "set ylabel " << gpQuote(metricLabel(st.report.metrics[m]))
          << " noenhanced\nplot ";
       for (std::size_t l = 0; l < n_lines; ++l) {
@@ -440,19 +439,17 @@ bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
   gp << "unset output\n";
   const fs::path script = fs::path(out_dir) / "report.gp";
   writeFileAtomic(script.string(), gp.str());
-  const std::string cmd =
-      "cd '" + out_dir + "' && gnuplot report.gp > report_gnuplot.log 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::cerr << "formsim-sweep: warning: gnuplot failed (exit " << rc
-              << "), see "
-              << (fs::path(out_dir) / "report_gnuplot.log").string()
-              << "; the plots are not made (install gnuplot-nox, then: cd "
-              << out_dir << " && gnuplot report.gp)\n";
+  const ProcessResult rc = runProcess({"gnuplot", "report.gp"}, out_dir);
+  if (!rc.ok()) {
+    std::cerr << "formsim-sweep: warning: gnuplot " << rc.describe()
+              << "; the report's plots are not made";
+    if (!rc.started)
+      std::cerr << " (install gnuplot-nox, then run gnuplot report.gp in "
+                << out_dir << ")";
+    std::cerr << "\n";
+    if (!rc.output.empty()) std::cerr << rc.output;
     return false;
   }
-  std::error_code ec;
-  fs::remove(fs::path(out_dir) / "report_gnuplot.log", ec);
   return true;
 }
 

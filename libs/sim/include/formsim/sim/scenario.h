@@ -109,6 +109,15 @@ struct Scenario {
   sensors::LaserParams laser;
 };
 
+/// Robot names (follower sections): 1-32 characters, a letter then
+/// letters, digits, '_' or '-'. They reach file names, CSV fields and plot
+/// scripts, so nothing else is accepted.
+bool isValidRobotName(const std::string& name);
+/// Scenario names: 1-64 characters of letters, digits, space, _ - . +
+bool isValidScenarioName(const std::string& name);
+extern const char* const kRobotNameRule;
+extern const char* const kScenarioNameRule;
+
 /// Sections the scenario loader understands (follower sections aside).
 std::vector<std::string> scenarioSections();
 

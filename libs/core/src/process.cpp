@@ -1,0 +1,122 @@
+#include "formsim/core/process.h"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace formsim {
+
+std::string ProcessResult::describe() const {
+  if (!started) return "could not be started: " + error;
+  if (signal != 0) return "killed by signal " + std::to_string(signal);
+  return "exit " + std::to_string(exit_code);
+}
+
+ProcessResult runProcess(const std::vector<std::string>& argv,
+                         const ProcessOptions& opt) {
+  ProcessResult r;
+  if (argv.empty()) {
+    r.error = "no program given";
+    return r;
+  }
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+
+  int out[2], err[2];
+  if (pipe2(out, O_CLOEXEC) != 0) {
+    r.error = std::strerror(errno);
+    return r;
+  }
+  // A second pipe reports exec's errno (closed by a successful exec).
+  if (pipe2(err, O_CLOEXEC) != 0) {
+    r.error = std::strerror(errno);
+    close(out[0]);
+    close(out[1]);
+    return r;
+  }
+  const pid_t pid = fork();
+  if (pid < 0) {
+    r.error = std::strerror(errno);
+    for (int fd : {out[0], out[1], err[0], err[1]}) close(fd);
+    return r;
+  }
+  if (pid == 0) {
+    // Child: only async-signal-safe calls until exec.
+    const int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, 0);
+    int e = 0;
+    const auto redirect = [&e, &out](const std::string& file, int fd) {
+      if (file.empty()) {
+        dup2(out[1], fd);
+        return;
+      }
+      const int f = open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (f < 0) {
+        e = errno;
+        return;
+      }
+      dup2(f, fd);
+      close(f);
+    };
+    redirect(opt.stdout_file, 1);
+    redirect(opt.stderr_file, 2);
+    if (e == 0 && !opt.cwd.empty() && chdir(opt.cwd.c_str()) != 0) e = errno;
+    if (e == 0) {
+      execvp(args[0], args.data());
+      e = errno;
+    }
+    const ssize_t w = write(err[1], &e, sizeof e);
+    (void)w;
+    _exit(127);
+  }
+  close(out[1]);
+  close(err[1]);
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(out[0], buf, sizeof buf);
+    if (n > 0) {
+      if (r.output.size() < 65536)
+        r.output.append(buf, static_cast<std::size_t>(n));
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    break;
+  }
+  close(out[0]);
+  int child_errno = 0;
+  ssize_t n;
+  do {
+    n = read(err[0], &child_errno, sizeof child_errno);
+  } while (n < 0 && errno == EINTR);
+  close(err[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (n == static_cast<ssize_t>(sizeof child_errno)) {
+    r.error = std::string(std::strerror(child_errno)) + " (" + argv[0] + ")";
+    return r;
+  }
+  r.started = true;
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  return r;
+}
+
+std::string gnuplotQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'')
+      q += "''";
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      q += '?';
+    else
+      q += c;
+  }
+  return q + "'";
+}
+
+}  // namespace formsim
