@@ -95,3 +95,5 @@ formsim_test(test_robustness SOURCES test_robustness.cpp
              LABELS robustness)
 formsim_test(test_process SOURCES test_process.cpp LIBS formsim::core
              LABELS unit)
+formsim_test(test_control_laws SOURCES test_control_laws.cpp
+             LIBS formsim::formation LABELS unit)

@@ -70,7 +70,7 @@ TEST(App, MatlabLyapunovReproducesTheThesis) {
   const json s = summaryOf(out);
   const json& f = s["followers"][0];
   EXPECT_EQ(f["controller"], "lyapunov");
-  // DESIGN.md: initial error 4.51 m, < 2 cm from about 0.54 s (thesis 0.53).
+  // docs/control_laws.md: initial error 4.51 m, < 2 cm from about 0.54 s (thesis 0.53).
   EXPECT_NEAR(f["max_error_m"].get<double>(), 4.51, 0.01);
   EXPECT_NEAR(f["settle_time_s"].get<double>(), 0.54, 0.04);
   EXPECT_LT(f["final_error_m"].get<double>(), 1e-6);
@@ -107,7 +107,7 @@ TEST(App, MatlabFeedbackLinearizationReproducesTheThesis) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json s = summaryOf(out);
   const json& f = s["followers"][0];
-  // DESIGN.md: < 1 cm from about 6.1 s (thesis: "after 6 s").
+  // docs/control_laws.md: < 1 cm from about 6.1 s (thesis: "after 6 s").
   EXPECT_NEAR(f["settle_time_s"].get<double>(), 6.1, 0.2);
   EXPECT_NEAR(f["max_error_m"].get<double>(), 4.51, 0.01);
 }

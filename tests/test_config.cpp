@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "formsim/config/ini.h"
+#include "formsim/formation/controller.h"
 #include "formsim/core/error.h"
 #include "formsim/io/run.h"
 #include "formsim/sim/scenario.h"
@@ -52,7 +53,9 @@ TEST(Config, MinimalScenarioTakesDefaults) {
   ASSERT_EQ(sc.followers.size(), 1u);
   EXPECT_EQ(sc.followers[0].name, "f1");
   EXPECT_DOUBLE_EQ(sc.followers[0].start.x, -2.0);
-  EXPECT_DOUBLE_EQ(sc.controllers.lyapunov.k1, 5.0);
+  EXPECT_DOUBLE_EQ(
+      sc.components.get<formsim::formation::LyapunovParams>("lyapunov").k1,
+      5.0);
   EXPECT_EQ(sc.followers[0].controller, "lyapunov");
   EXPECT_EQ(sc.followers[0].leader, "leader");
 }
@@ -76,7 +79,9 @@ name =         // empty text value, comment only (MRPT would read the comment)
   EXPECT_NE(errorOf(std::string(kMinimal) + "[lyapunov]\nk2 =   // none\n")
                 .find("[lyapunov] k2 = ''"),
             std::string::npos);
-  EXPECT_DOUBLE_EQ(sc.controllers.lyapunov.k1, 7.0);
+  EXPECT_DOUBLE_EQ(
+      sc.components.get<formsim::formation::LyapunovParams>("lyapunov").k1,
+      7.0);
   EXPECT_NEAR(sc.followers[0].slot.bearing_rad, M_PI / 2, 1e-6);
 }
 
@@ -193,7 +198,9 @@ TEST(Config, PhysicsStepMustDivideControlPeriod) {
 
 TEST(Config, OverridesApplyAndAreNamedInErrors) {
   const auto sc = load(kMinimal, {"lyapunov.k1=9", "f1.x_m = 4"});
-  EXPECT_DOUBLE_EQ(sc.controllers.lyapunov.k1, 9.0);
+  EXPECT_DOUBLE_EQ(
+      sc.components.get<formsim::formation::LyapunovParams>("lyapunov").k1,
+      9.0);
   EXPECT_DOUBLE_EQ(sc.followers[0].start.x, 4.0);
   std::string msg = errorOf(kMinimal, {"lyapunov.k1=-3"});
   EXPECT_EQ(msg.rfind("--set:", 0), 0u) << msg;

@@ -400,7 +400,7 @@ TEST(Pose, ComposeKnownValueAndRotate) {
 TEST(InputError, MessageNamesEveryPart) {
   const InputError e("cfg.ini", "svsf", "gamma", "1.5", "a number in (0, 1)");
   // The message names the file, section, key, value seen and what was
-  // expected (DESIGN.md contract); the exact punctuation is not pinned here.
+  // expected (the error contract); the exact punctuation is not pinned here.
   const std::string msg = e.what();
   for (const char* part :
        {"cfg.ini", "svsf", "gamma", "'1.5'", "expected a number in (0, 1)"})

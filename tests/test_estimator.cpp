@@ -15,6 +15,7 @@
 #include "formsim/core/rng.h"
 #include "formsim/core/unicycle.h"
 #include "formsim/formation/estimator.h"
+#include "formsim/formation/registry.h"
 
 namespace formsim::formation {
 namespace {
@@ -226,12 +227,13 @@ struct Rmse {
 /// 60 s of noisy broadcasts at 20 Hz of a unicycle at v = 0.15, w = 0.1.
 /// Position RMSE over t >= 10 s (after the filters' transients).
 Rmse noisyRun(std::uint64_t seed) {
-  EstimatorParams ep;  // defaults
-  SvsfParams narrow = ep.svsf;
+  const SvsfParams svsf_p;  // defaults
+  const EkfParams ekf_p;
+  SvsfParams narrow = svsf_p;
   // The layer at 2 sigma of position (the pre-issue-5 default).
   narrow.psi_x_m = narrow.psi_y_m = 0.1;
-  SvsfEstimator svsf(ep.svsf), svsf_narrow(narrow);
-  EkfEstimator ekf(ep.ekf);
+  SvsfEstimator svsf(svsf_p), svsf_narrow(narrow);
+  EkfEstimator ekf(ekf_p);
   RawEstimator raw;
   std::array<LeaderEstimator*, 4> all{&svsf, &svsf_narrow, &ekf, &raw};
   std::array<double, 4> sum_sq{}, sum_sq_theta{};
@@ -286,8 +288,8 @@ TEST(NoisyMeasurements, FiltersBeatTheRawBroadcast) {
 
 std::vector<std::unique_ptr<LeaderEstimator>> allEstimators() {
   std::vector<std::unique_ptr<LeaderEstimator>> v;
-  for (const std::string& name : estimatorNames())
-    v.push_back(makeEstimator(name, EstimatorParams{}));
+  for (const std::string& name : estimators().names())
+    v.push_back(estimators().make(name, ParamBook{}));
   return v;
 }
 
@@ -307,7 +309,7 @@ TEST(EstimatorContract, UninitialisedUntilTheFirstMeasurement) {
 TEST(EstimatorContract, PredictOnlyFollowsTheUnicycleExactly) {
   const LeaderState s0{{1.0, 2.0, 2.9}, {0.2, 0.7}};  // crosses +-pi too
   for (const char* name : {"svsf", "ekf"}) {
-    auto est = makeEstimator(name, EstimatorParams{});
+    auto est = estimators().make(name, ParamBook{});
     const LeaderMeasurement z = exact(s0, 0.0);
     est->step(0.0, &z);
     for (int k = 1; k <= 500; ++k) {

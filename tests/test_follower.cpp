@@ -13,6 +13,8 @@
 
 #include "formsim/core/angles.h"
 #include "formsim/follower/follower_component.h"
+#include "formsim/formation/controller.h"
+#include "formsim/formation/registry.h"
 
 using namespace formsim;
 
@@ -65,10 +67,12 @@ follower::FollowerComponent makeComponent(
     mrpt::nav::CRobot2NavInterface& robot, const follower::FollowerConfig& cfg,
     const std::string& estimator = "raw",
     const std::string& controller = "lyapunov") {
+  const formation::ParamBook book;
+  follower::CommandFilters filters;
+  filters.push_back(formation::commandFilters().make("saturation", book));
   return follower::FollowerComponent(
-      robot, cfg,
-      formation::makeEstimator(estimator, formation::EstimatorParams{}),
-      formation::makeController(controller, formation::ControllerParams{}));
+      robot, cfg, formation::estimators().make(estimator, book),
+      formation::controllers().make(controller, book), std::move(filters));
 }
 
 formation::LeaderMeasurement leaderAt(double t, Pose2 p, Twist2 u) {
@@ -108,32 +112,38 @@ TEST(FollowerComponent, SendsTheSaturatedControlLawOfTheSlotError) {
   ASSERT_EQ(robot.sent.size(), 1u);
 
   // The same law, computed directly.
+  const formation::SaturationParams sat;
   const Pose2 X_WF{-1.0, 0.4, 0.3};
   const auto e = formation::trackingError(X_WL, u_L, X_WF, cfg.slot);
   const Twist2 want = formation::saturate(
-      formation::lyapunovLaw(e, formation::LyapunovParams{}), cfg.saturation);
+      formation::lyapunovLaw(e, formation::LyapunovParams{}), sat);
   EXPECT_NEAR(robot.sent[0].v, want.v, 1e-12);
   EXPECT_NEAR(robot.sent[0].w, want.w, 1e-12);
-  EXPECT_NEAR(st.error.x_e, e.x_e, 1e-12);
-  EXPECT_NEAR(st.error.y_e, e.y_e, 1e-12);
+  EXPECT_NEAR(c.lastInput().error.x_e, e.x_e, 1e-12);
+  EXPECT_NEAR(c.lastInput().error.y_e, e.y_e, 1e-12);
+  // The law's own command is kept beside the filtered one.
+  const Twist2 raw = formation::lyapunovLaw(e, formation::LyapunovParams{});
+  EXPECT_NEAR(st.law_command.v, raw.v, 1e-12);
+  EXPECT_NEAR(st.law_command.w, raw.w, 1e-12);
   // The Burger limits hold.
-  EXPECT_LE(std::abs(robot.sent[0].v), cfg.saturation.max_v_mps + 1e-12);
-  EXPECT_LE(std::abs(robot.sent[0].w), cfg.saturation.max_w_radps + 1e-12);
+  EXPECT_LE(std::abs(robot.sent[0].v), sat.max_v_mps + 1e-12);
+  EXPECT_LE(std::abs(robot.sent[0].w), sat.max_w_radps + 1e-12);
 }
 
 TEST(FollowerComponent, ControlsOnOdometryWhenConfigured) {
   ScriptedRobot robot;
   robot.pose = {5.0, 5.0, 1.0};  // localisation (ignored here)
   follower::FollowerConfig cfg;
-  cfg.pose_input = follower::PoseInput::odometry;
+  cfg.pose_source = PoseSource::odometry;
   auto c = makeComponent(robot, cfg);
   // Leader at rest at the origin, the slot 1.5 m behind; the follower's
   // offset point (0.2 m ahead) sits on the slot when it is at -1.7.
   robot.odometry = {-1.5 - cfg.slot.offset_m, 0.0, 0.0};
   const auto m = leaderAt(0.0, {0, 0, 0}, {0, 0});
   const auto st = c.step(0.0, &m);
-  EXPECT_NEAR(st.pose.x, robot.odometry.x, 1e-15);
-  EXPECT_NEAR(st.error.norm(), 0.0, 1e-12);
+  (void)st;
+  EXPECT_NEAR(c.lastInput().pose.x, robot.odometry.x, 1e-15);
+  EXPECT_NEAR(c.lastInput().error.norm(), 0.0, 1e-12);
   ASSERT_EQ(robot.sent.size(), 1u);
   EXPECT_NEAR(robot.sent[0].v, 0.0, 1e-12);
   EXPECT_NEAR(robot.sent[0].w, 0.0, 1e-12);
@@ -162,10 +172,80 @@ TEST(FollowerComponent, EmergencyStopsWhenTheRobotCannotReportItsPose) {
 
 TEST(FollowerComponent, RejectsAMissingEstimatorOrController) {
   ScriptedRobot robot;
-  EXPECT_THROW(
-      follower::FollowerComponent(robot, {}, nullptr,
-                                  formation::makeController("lyapunov", {})),
-      std::invalid_argument);
+  EXPECT_THROW(follower::FollowerComponent(
+                   robot, {}, nullptr,
+                   formation::controllers().make("lyapunov", {}), {}),
+               std::invalid_argument);
+}
+
+namespace {
+/// A filter that records what it saw and adds a constant.
+class AddFilter final : public formation::CommandFilter {
+ public:
+  AddFilter(double dv, std::vector<double>* seen) : dv_(dv), seen_(seen) {}
+  Twist2 filter(const formation::ControlInput& in, const Twist2& u) override {
+    seen_->push_back(u.v);
+    seen_->push_back(in.t_s);
+    return {u.v + dv_, u.w};
+  }
+  const char* name() const override { return "add"; }
+
+ private:
+  double dv_;
+  std::vector<double>* seen_;
+};
+}  // namespace
+
+TEST(FollowerComponent, CommandFiltersRunInOrderOnTheLawsCommand) {
+  ScriptedRobot robot;
+  robot.pose = {-1.7, 0.0, 0.0};  // on the slot of a leader at rest
+  std::vector<double> seen;
+  follower::CommandFilters filters;
+  filters.push_back(std::make_unique<AddFilter>(0.01, &seen));
+  filters.push_back(std::make_unique<AddFilter>(0.02, &seen));
+  const formation::ParamBook book;
+  follower::FollowerComponent c(
+      robot, {}, formation::estimators().make("raw", book),
+      formation::controllers().make("lyapunov", book), std::move(filters));
+  const auto m = leaderAt(2.0, {0, 0, 0}, {0, 0});
+  const auto st = c.step(2.5, &m);
+  ASSERT_TRUE(st.command_sent);
+  ASSERT_EQ(seen.size(), 4u);
+  EXPECT_NEAR(seen[0], 0.0, 1e-12);   // the law's command first
+  EXPECT_NEAR(seen[2], 0.01, 1e-12);  // then the first filter's
+  EXPECT_EQ(seen[1], 2.5);            // both see the input's time
+  EXPECT_NEAR(robot.sent[0].v, 0.03, 1e-12);
+  // What the law saw: time, age of the estimate, the estimate.
+  const formation::ControlInput& in = c.lastInput();
+  EXPECT_EQ(in.t_s, 2.5);
+  EXPECT_EQ(in.dt_s, 0.0);  // the first step
+  EXPECT_TRUE(in.leader.valid);
+  EXPECT_NEAR(in.leader.age_s, 0.5, 1e-12);
+  EXPECT_FALSE(in.second.valid);
+  c.step(2.6, nullptr);
+  EXPECT_NEAR(c.lastInput().dt_s, 0.1, 1e-12);
+  EXPECT_NEAR(c.lastInput().leader.age_s, 0.6, 1e-12);
+}
+
+TEST(FollowerComponent, TwoLeaderLawGetsBothEstimates) {
+  ScriptedRobot robot;
+  robot.pose = {-1.0, -1.0, 0.0};
+  follower::FollowerConfig cfg;
+  cfg.slot.separation_m = 1.5;
+  cfg.second_separation_m = 1.2;
+  const formation::ParamBook book;
+  follower::FollowerComponent c(
+      robot, cfg, formation::estimators().make("raw", book),
+      formation::controllers().make("separation_separation", book), {},
+      formation::estimators().make("raw", book));
+  const auto m1 = leaderAt(0.0, {0, 0, 0}, {0.1, 0});
+  const auto m2 = leaderAt(0.0, {-1.0, 0.5, 0}, {0.1, 0});
+  const auto st = c.step(0.0, {&m1, 1}, {&m2, 1});
+  ASSERT_TRUE(st.command_sent);
+  EXPECT_TRUE(c.lastInput().second.valid);
+  EXPECT_EQ(c.lastInput().second.pose.x, -1.0);
+  EXPECT_EQ(c.lastInput().second_separation_m, 1.2);
+  EXPECT_NE(robot.sent[0].v, 0.0);
 }
 
 /// MRPT's adapter for its simulator leaves obstacle sensing to the user.

@@ -15,6 +15,7 @@
 #include "formsim/core/unicycle.h"
 #include "formsim/formation/controller.h"
 #include "formsim/formation/estimator.h"
+#include "formsim/formation/registry.h"
 #include "formsim/formation/slot.h"
 
 namespace formsim::formation {
@@ -481,7 +482,7 @@ LoopResult runThesisCase(Law law, double threshold_m, double duration_s) {
 
 TEST(ClosedLoop, ThesisMatlabCaseLyapunov) {
   const LoopResult r = runThesisCase(Law::kLyapunov, 0.02, 10.0);
-  // DESIGN.md: initial error ~4.51 m (+-0.01), under 2 cm from ~0.54 s
+  // docs/control_laws.md: initial error ~4.51 m (+-0.01), under 2 cm from ~0.54 s
   // (+-0.04 s covers the 1 ms sampling and the thesis's "0.53 s").
   EXPECT_NEAR(r.initial_error_m, 4.51, 0.01);
   EXPECT_NEAR(r.settle_time_s, 0.54, 0.04);
@@ -531,61 +532,65 @@ TEST(ClosedLoop, SaturatedLyapunovFollowsASlowLeader) {
 // ------------------------------------------------------------ factories ----
 
 TEST(Factory, ControllersByName) {
-  const std::vector<std::string> expected{"lyapunov", "feedback_linearization"};
-  EXPECT_EQ(controllerNames(), expected);
-  ControllerParams p;
-  p.lyapunov = {3.0, 7.0};
-  p.feedback_linearization = {2.5, 0.05};
-  TrackingError e;
+  const std::vector<std::string> expected{"lyapunov", "feedback_linearization",
+                                          "kanayama", "separation_separation"};
+  EXPECT_EQ(controllers().names(), expected);
+  ParamBook p;
+  p.get<LyapunovParams>("lyapunov") = {3.0, 7.0};
+  p.get<FeedbackLinearizationParams>("feedback_linearization") = {2.5, 0.05};
+  ControlInput in;
+  TrackingError& e = in.error;
   e.x_e = 0.3;
   e.y_e = -0.4;
   e.setAlpha(0.2);
   e.a = 0.5;
   e.b = 0.1;
-  for (const std::string& name : controllerNames()) {
-    const auto c = makeController(name, p);
+  for (const std::string name : {"lyapunov", "feedback_linearization"}) {
+    const auto c = controllers().make(name, p);
     ASSERT_NE(c, nullptr);
     EXPECT_EQ(c->name(), name);
     // The controller applies its own law with the parameters given.
-    const Twist2 u = c->command(e);
-    const Twist2 ref = name == "lyapunov" ? lyapunovLaw(e, p.lyapunov)
-                                          : feedbackLinearizationLaw(
-                                                e, p.feedback_linearization);
+    const Twist2 u = c->command(in);
+    const Twist2 ref =
+        name == "lyapunov"
+            ? lyapunovLaw(e, p.get<LyapunovParams>("lyapunov"))
+            : feedbackLinearizationLaw(e, p.get<FeedbackLinearizationParams>(
+                                              "feedback_linearization"));
     EXPECT_EQ(u.v, ref.v) << name;
     EXPECT_EQ(u.w, ref.w) << name;
   }
   // Different parameters give a different command (the params are not
   // ignored).
-  EXPECT_NE(makeController("lyapunov", p)->command(e).v,
-            makeController("lyapunov", ControllerParams{})->command(e).v);
+  EXPECT_NE(controllers().make("lyapunov", p)->command(in).v,
+            controllers().make("lyapunov", ParamBook{})->command(in).v);
 }
 
 TEST(Factory, UnknownControllerThrowsNamingIt) {
   try {
-    makeController("pid", ControllerParams{});
+    controllers().make("pid", ParamBook{});
     FAIL() << "no throw";
   } catch (const std::invalid_argument& ex) {
     EXPECT_NE(std::string(ex.what()).find("'pid'"), std::string::npos)
         << ex.what();
   }
-  EXPECT_THROW(makeController("Lyapunov", ControllerParams{}),
+  EXPECT_THROW(controllers().make("Lyapunov", ParamBook{}),
                std::invalid_argument);  // names are exact
-  EXPECT_THROW(makeController("", ControllerParams{}), std::invalid_argument);
+  EXPECT_THROW(controllers().make("", ParamBook{}), std::invalid_argument);
 }
 
 TEST(Factory, EstimatorsByName) {
   const std::vector<std::string> expected{"svsf", "ekf", "raw"};
-  EXPECT_EQ(estimatorNames(), expected);
-  EstimatorParams p;
-  p.ekf.r_xy_m = 0.3;
-  for (const std::string& name : estimatorNames()) {
-    const auto est = makeEstimator(name, p);
+  EXPECT_EQ(estimators().names(), expected);
+  ParamBook p;
+  p.get<EkfParams>("ekf").r_xy_m = 0.3;
+  for (const std::string& name : estimators().names()) {
+    const auto est = estimators().make(name, p);
     ASSERT_NE(est, nullptr);
     EXPECT_EQ(est->name(), name);
     EXPECT_FALSE(est->initialized());
   }
   // The EKF gets its parameters: after the first measurement P = R.
-  auto ekf = makeEstimator("ekf", p);
+  auto ekf = estimators().make("ekf", p);
   LeaderMeasurement z;
   ekf->step(0.0, &z);
   const auto* typed = dynamic_cast<const EkfEstimator*>(ekf.get());
@@ -595,13 +600,48 @@ TEST(Factory, EstimatorsByName) {
 
 TEST(Factory, UnknownEstimatorThrowsNamingIt) {
   try {
-    makeEstimator("ukf", EstimatorParams{});
+    estimators().make("ukf", ParamBook{});
     FAIL() << "no throw";
   } catch (const std::invalid_argument& ex) {
     EXPECT_NE(std::string(ex.what()).find("'ukf'"), std::string::npos)
         << ex.what();
   }
-  EXPECT_THROW(makeEstimator("SVSF", EstimatorParams{}), std::invalid_argument);
+  EXPECT_THROW(estimators().make("SVSF", ParamBook{}), std::invalid_argument);
+}
+
+TEST(Factory, SaturationIsACommandFilter) {
+  ParamBook p;
+  const auto f = commandFilters().make("saturation", p);
+  EXPECT_STREQ(f->name(), "saturation");
+  const Twist2 u = f->filter(ControlInput{}, {1.0, 0.5});
+  const Twist2 ref = saturate({1.0, 0.5}, SaturationParams{});
+  EXPECT_EQ(u.v, ref.v);
+  EXPECT_EQ(u.w, ref.w);
+  EXPECT_NE(commandFilters().find("saturation"), nullptr);
+  EXPECT_EQ(commandFilters().find("saturation")->section, "saturation");
+}
+
+TEST(Factory, EveryRegisteredSectionIsInTheBookOnce) {
+  const ParamBook book;
+  std::vector<std::string> expected;
+  const auto add = [&expected](const auto& reg) {
+    for (const auto& e : reg.entries())
+      if (!e.section.empty() && std::find(expected.begin(), expected.end(),
+                                          e.section) == expected.end())
+        expected.push_back(e.section);
+  };
+  add(controllers());
+  add(commandFilters());
+  add(estimators());
+  EXPECT_EQ(book.sections(), expected);
+  for (const auto& s : book.sections()) EXPECT_NO_THROW(book.at(s)) << s;
+  EXPECT_THROW(book.at("nope"), std::out_of_range);
+  EXPECT_THROW(book.get<EkfParams>("svsf"), std::logic_error);
+  // Copies are deep.
+  ParamBook a;
+  ParamBook b = a;
+  b.get<LyapunovParams>("lyapunov").k1 = 42.0;
+  EXPECT_NE(a.get<LyapunovParams>("lyapunov").k1, 42.0);
 }
 
 TEST(Factory, SvsfRejectsInvalidParameters) {

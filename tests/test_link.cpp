@@ -20,6 +20,7 @@
 #include "formsim/core/rng.h"
 #include "formsim/core/unicycle.h"
 #include "formsim/formation/estimator.h"
+#include "formsim/formation/registry.h"
 #include "formsim/sensors/link.h"
 
 using namespace formsim;
@@ -43,14 +44,14 @@ LeaderLink makeLink(const LinkParams& p, std::uint64_t seed = 1) {
 LinkMessage stateAt(double t) {
   LinkMessage m;
   m.stamp_s = t;
-  m.pose = {0.1 * t, -0.05 * t, wrapToPi(0.3 * t)};
-  m.twist = {0.1, 0.3};
+  m.state.pose = {0.1 * t, -0.05 * t, wrapToPi(0.3 * t)};
+  m.state.twist = {0.1, 0.3};
   return m;
 }
 
 struct Delivery {
   double stamp_s, tick_s, arrival_s;
-  LinkMessage msg;
+  formation::LeaderState msg;
 };
 
 /// Runs the link as the simulator does: at control rate kRate, a broadcast
@@ -59,12 +60,15 @@ std::vector<Delivery> drive(LeaderLink& link, std::size_t n_ticks,
                             std::size_t every = 5) {
   std::vector<Delivery> out;
   std::vector<LinkMessage> inbox;
+  std::vector<double> arrivals;
   for (std::size_t k = 0; k < n_ticks; ++k) {
     const double t = tickTime(k);
     if (k % every == 0) link.send(stateAt(t));
     inbox.clear();
-    link.receive(t, inbox);
-    for (const auto& m : inbox) out.push_back({m.stamp_s, t, m.arrival_s, m});
+    arrivals.clear();
+    link.receive(t, inbox, &arrivals);
+    for (std::size_t i = 0; i < inbox.size(); ++i)
+      out.push_back({inbox[i].stamp_s, t, arrivals[i], inbox[i].state});
   }
   return out;
 }
@@ -80,9 +84,9 @@ TEST(Link, DefaultsDeliverEveryMessageAtItsOwnTickUnchanged) {
   for (const auto& x : d) {
     EXPECT_EQ(x.tick_s, x.stamp_s);
     const LinkMessage truth = stateAt(x.stamp_s);
-    EXPECT_EQ(x.msg.pose.x, truth.pose.x);
-    EXPECT_EQ(x.msg.pose.theta, truth.pose.theta);
-    EXPECT_EQ(x.msg.twist.w, truth.twist.w);
+    EXPECT_EQ(x.msg.pose.x, truth.state.pose.x);
+    EXPECT_EQ(x.msg.pose.theta, truth.state.pose.theta);
+    EXPECT_EQ(x.msg.twist.w, truth.state.twist.w);
   }
   EXPECT_EQ(link.stats().sent, 200u);
   EXPECT_EQ(link.stats().delivered, 200u);
@@ -300,11 +304,11 @@ TEST(Link, NoiseKeepsThePreLinkStreamAndDraws) {
   ASSERT_EQ(d.size(), 100u);
   for (const auto& x : d) {
     const LinkMessage t = stateAt(x.stamp_s);
-    EXPECT_EQ(x.msg.pose.x, old.normal(t.pose.x, 0.05));
-    EXPECT_EQ(x.msg.pose.y, old.normal(t.pose.y, 0.05));
-    EXPECT_EQ(x.msg.pose.theta, wrapToPi(old.normal(t.pose.theta, 0.02)));
-    EXPECT_EQ(x.msg.twist.v, old.normal(t.twist.v, 0.01));
-    EXPECT_EQ(x.msg.twist.w, old.normal(t.twist.w, 0.03));
+    EXPECT_EQ(x.msg.pose.x, old.normal(t.state.pose.x, 0.05));
+    EXPECT_EQ(x.msg.pose.y, old.normal(t.state.pose.y, 0.05));
+    EXPECT_EQ(x.msg.pose.theta, wrapToPi(old.normal(t.state.pose.theta, 0.02)));
+    EXPECT_EQ(x.msg.twist.v, old.normal(t.state.twist.v, 0.01));
+    EXPECT_EQ(x.msg.twist.w, old.normal(t.state.twist.w, 0.03));
   }
 }
 
@@ -315,7 +319,7 @@ TEST(Link, NoiseHasTheConfiguredSpread) {
   const auto d = drive(link, 100000);
   double sum = 0.0, sum_sq = 0.0;
   for (const auto& x : d) {
-    const double e = x.msg.pose.x - stateAt(x.stamp_s).pose.x;
+    const double e = x.msg.pose.x - stateAt(x.stamp_s).state.pose.x;
     sum += e;
     sum_sq += e * e;
     EXPECT_EQ(x.msg.twist.v, 0.1);  // no noise asked for on v
@@ -398,7 +402,7 @@ TEST(EstimatorGaps, PredictThroughLongGapsAndRecover) {
   // all are back on the truth within a second.
   const formation::LeaderState s0{{0.0, 0.0, 0.0}, {0.12, 0.05}};
   for (const char* name : {"svsf", "ekf", "raw"}) {
-    auto est = formation::makeEstimator(name, formation::EstimatorParams{});
+    auto est = formation::estimators().make(name, formation::ParamBook{});
     for (int k = 0; k <= 7000; ++k) {
       const double t = k / 100.0;
       const auto truth = formation::predictUnicycle(s0, t);
@@ -431,7 +435,7 @@ TEST(EstimatorGaps, HugeGapsAndCorruptMessagesStayFinite) {
   // estimator back on it. A NaN or infinite message is ignored.
   const formation::LeaderState s0{{1.0, 2.0, 3.0}, {0.22, 2.84}};
   for (const char* name : {"svsf", "ekf", "raw"}) {
-    auto est = formation::makeEstimator(name, formation::EstimatorParams{});
+    auto est = formation::estimators().make(name, formation::ParamBook{});
     auto z = measure(s0, 0.0);
     est->step(0.0, &z);
     est->step(86400.0, nullptr);

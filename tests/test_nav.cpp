@@ -25,7 +25,7 @@
 #include "formsim/sim/simulation.h"
 
 using namespace formsim;
-using Loc = nav::SimulatedRobot::Localization;
+using Loc = PoseSource;
 
 TEST(SimClock, StampsAreSimTimeAfterTheEpochAndRoundTrip) {
   for (double t : {0.0, 0.01, 37.41, 3600.0}) {

@@ -15,17 +15,24 @@ namespace formsim::follower {
 FollowerComponent::FollowerComponent(
     mrpt::nav::CRobot2NavInterface& robot, const FollowerConfig& config,
     std::unique_ptr<formation::LeaderEstimator> estimator,
-    std::unique_ptr<formation::Controller> controller)
+    std::unique_ptr<formation::Controller> controller, CommandFilters filters,
+    std::unique_ptr<formation::LeaderEstimator> second)
     : robot_(&robot),
       config_(config),
-      p_L_(config.slot.p_L()),
       estimator_(std::move(estimator)),
+      second_(std::move(second)),
       controller_(std::move(controller)),
+      filters_(std::move(filters)),
       vel_cmd_(std::make_unique<mrpt::kinematics::CVehicleVelCmd_DiffDriven>()),
       hint_(dynamic_cast<const HeadingHint*>(&robot)) {
   if (!estimator_ || !controller_)
     throw std::invalid_argument(
         "FollowerComponent needs an estimator and a controller");
+  for (const auto& f : filters_)
+    if (!f) throw std::invalid_argument("FollowerComponent: a null filter");
+  in_.slot = config.slot;
+  in_.p_L = config.slot.p_L();
+  in_.second_separation_m = config.second_separation_m;
 }
 
 FollowerComponent::~FollowerComponent() = default;
@@ -33,12 +40,28 @@ FollowerComponent::FollowerComponent(FollowerComponent&&) noexcept = default;
 FollowerComponent& FollowerComponent::operator=(FollowerComponent&&) noexcept =
     default;
 
-FollowerStep FollowerComponent::step(double t_s,
-                                     const formation::LeaderMeasurement* msgs,
-                                     std::size_t count) {
+namespace {
+void fuse(formation::LeaderEstimator& est, double t_s, const Inbox& box) {
+  if (box.count == 0) est.step(t_s, nullptr);
+  for (std::size_t i = 0; i < box.count; ++i) est.step(t_s, &box.msgs[i]);
+}
+
+void fill(formation::LeaderEstimate& out, const formation::LeaderEstimator& est,
+          double t_s) {
+  out.valid = est.initialized();
+  if (!out.valid) return;
+  out.age_s = t_s - est.lastStamp();
+  out.pose = est.state().pose;
+  out.twist = est.state().twist;
+  out.cos_th = est.cosHeading();
+  out.sin_th = est.sinHeading();
+}
+}  // namespace
+
+FollowerStep FollowerComponent::step(double t_s, Inbox leader, Inbox second) {
   FollowerStep out;
-  if (count == 0) estimator_->step(t_s, nullptr);
-  for (std::size_t i = 0; i < count; ++i) estimator_->step(t_s, &msgs[i]);
+  fuse(*estimator_, t_s, leader);
+  if (second_) fuse(*second_, t_s, second);
   out.estimate_valid = estimator_->initialized();
 
   mrpt::math::TPose2D pose, odom;
@@ -51,23 +74,28 @@ FollowerStep FollowerComponent::step(double t_s,
     robot_->stop(/*isEmergencyStop=*/true);
     return out;
   }
+  formation::ControlInput& in = in_;
+  in.dt_s = first_step_ ? 0.0 : t_s - in.t_s;
+  in.t_s = t_s;
+  first_step_ = false;
   const mrpt::math::TPose2D& own =
-      config_.pose_input == PoseInput::odometry ? odom : pose;
-  out.pose = {own.x, own.y, own.phi};
+      config_.pose_source == PoseSource::odometry ? odom : pose;
+  in.pose = {own.x, own.y, own.phi};
+  if (config_.pose_source != PoseSource::ground_truth || !hint_ ||
+      !hint_->localizationHeadingCosSin(in.cos_th, in.sin_th)) {
+    in.cos_th = std::cos(own.phi);
+    in.sin_th = std::sin(own.phi);
+  }
+  // curVelGlobal is in W; the twist is (v along the heading, w).
+  in.twist = {vel.vx * in.cos_th + vel.vy * in.sin_th, vel.omega};
+  fill(in.leader, *estimator_, t_s);
+  if (second_) fill(in.second, *second_, t_s);
   if (!out.estimate_valid) return out;  // nothing to follow yet
 
-  const formation::LeaderState& est = estimator_->state();
-  double cf, sf;
-  if (config_.pose_input != PoseInput::localization || !hint_ ||
-      !hint_->localizationHeadingCosSin(cf, sf)) {
-    cf = std::cos(own.phi);
-    sf = std::sin(own.phi);
-  }
-  out.error = formation::trackingError(
-      est.pose, estimator_->cosHeading(), estimator_->sinHeading(), est.twist,
-      out.pose, cf, sf, p_L_, config_.slot.offset_m);
-  Twist2 cmd =
-      formation::saturate(controller_->command(out.error), config_.saturation);
+  formation::updateTrackingError(in);
+  Twist2 cmd = controller_->command(in);
+  out.law_command = cmd;
+  for (const auto& f : filters_) cmd = f->filter(in, cmd);
   if (!std::isfinite(cmd.v) || !std::isfinite(cmd.w)) cmd = {0.0, 0.0};
 
   vel_cmd_->lin_vel = cmd.v;

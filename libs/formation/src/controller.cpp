@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 namespace formsim::formation {
 
@@ -70,47 +69,10 @@ Twist2 saturate(const Twist2& u, const SaturationParams& p) {
   return {s * u.v, s * u.w};
 }
 
-namespace {
-class LyapunovController final : public Controller {
- public:
-  explicit LyapunovController(const LyapunovParams& p) : p_(p) {}
-  Twist2 command(const TrackingError& e) const override {
-    return lyapunovLaw(e, p_);
-  }
-  const char* name() const override { return "lyapunov"; }
-
- private:
-  LyapunovParams p_;
-};
-
-class FeedbackLinearizationController final : public Controller {
- public:
-  explicit FeedbackLinearizationController(const FeedbackLinearizationParams& p)
-      : p_(p) {}
-  Twist2 command(const TrackingError& e) const override {
-    return feedbackLinearizationLaw(e, p_);
-  }
-  const char* name() const override { return "feedback_linearization"; }
-
- private:
-  FeedbackLinearizationParams p_;
-};
-}  // namespace
-
-const std::vector<std::string>& controllerNames() {
-  static const std::vector<std::string> names{"lyapunov",
-                                              "feedback_linearization"};
-  return names;
-}
-
-std::unique_ptr<Controller> makeController(const std::string& name,
-                                           const ControllerParams& p) {
-  if (name == "lyapunov")
-    return std::make_unique<LyapunovController>(p.lyapunov);
-  if (name == "feedback_linearization")
-    return std::make_unique<FeedbackLinearizationController>(
-        p.feedback_linearization);
-  throw std::invalid_argument("unknown controller '" + name + "'");
+void updateTrackingError(ControlInput& in) {
+  const LeaderEstimate& l = in.leader;
+  in.error = trackingError(l.pose, l.cos_th, l.sin_th, l.twist, in.pose,
+                           in.cos_th, in.sin_th, in.p_L, in.slot.offset_m);
 }
 
 }  // namespace formsim::formation

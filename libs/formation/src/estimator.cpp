@@ -201,19 +201,4 @@ Vec5 EkfEstimator::covarianceDiagonal() const {
   return d;
 }
 
-// ------------------------------------------------------------- factory ----
-
-const std::vector<std::string>& estimatorNames() {
-  static const std::vector<std::string> names{"svsf", "ekf", "raw"};
-  return names;
-}
-
-std::unique_ptr<LeaderEstimator> makeEstimator(const std::string& name,
-                                               const EstimatorParams& p) {
-  if (name == "svsf") return std::make_unique<SvsfEstimator>(p.svsf);
-  if (name == "ekf") return std::make_unique<EkfEstimator>(p.ekf);
-  if (name == "raw") return std::make_unique<RawEstimator>();
-  throw std::invalid_argument("unknown estimator '" + name + "'");
-}
-
 }  // namespace formsim::formation

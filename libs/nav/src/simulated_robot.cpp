@@ -40,11 +40,11 @@ const char* toString(NavEvent::Type t) {
 
 SimulatedRobot::SimulatedRobot(physics::Backend& backend, std::size_t robot,
                                const sensors::WheelOdometry* odometry,
-                               Localization localization, const double* t_s)
+                               PoseSource source, const double* t_s)
     : backend_(&backend),
       robot_(robot),
       odometry_(odometry),
-      localization_(localization),
+      source_(source),
       t_s_(t_s) {
   // MRPT's navigators log through this object; formsim reports events
   // itself, so only warnings and errors get through.
@@ -76,11 +76,16 @@ bool SimulatedRobot::getCurrentPoseAndSpeeds(
   (void)frame_id;  // "map", the caller's default
   Pose2 p;
   Twist2 u;
-  if (localization_ == Localization::odometry && odometry_) {
+  if (source_ == PoseSource::odometry && odometry_) {
     p = odometry_->pose();
     u = odometry_->twist();
     c_ = std::cos(p.theta);
     s_ = std::sin(p.theta);
+  } else if (truth_) {
+    p = truth_->pose[robot_];
+    u = truth_->twist[robot_];
+    c_ = truth_->cos_th[robot_];
+    s_ = truth_->sin_th[robot_];
   } else {
     p = backend_->pose(robot_);
     u = backend_->twist(robot_);

@@ -113,12 +113,14 @@ void LeaderLink::send(const LinkMessage& m) {
   ++stats_.sent;
   // Noise first, for every message, in the order the pre-link simulator
   // drew it (x, y, theta, v, w).
-  LinkMessage z = m;
-  z.pose.x = noise_.normal(m.pose.x, p_.position_noise_m);
-  z.pose.y = noise_.normal(m.pose.y, p_.position_noise_m);
-  z.pose.theta = wrapToPi(noise_.normal(m.pose.theta, p_.heading_noise_rad));
-  z.twist.v = noise_.normal(m.twist.v, p_.v_noise_mps);
-  z.twist.w = noise_.normal(m.twist.w, p_.w_noise_radps);
+  InFlight z{m, 0.0};
+  const formation::LeaderState& x = m.state;
+  z.msg.state.pose.x = noise_.normal(x.pose.x, p_.position_noise_m);
+  z.msg.state.pose.y = noise_.normal(x.pose.y, p_.position_noise_m);
+  z.msg.state.pose.theta =
+      wrapToPi(noise_.normal(x.pose.theta, p_.heading_noise_rad));
+  z.msg.state.twist.v = noise_.normal(x.twist.v, p_.v_noise_mps);
+  z.msg.state.twist.w = noise_.normal(x.twist.w, p_.w_noise_radps);
 
   // Channel draws, each only when its knob is on, whatever the outcome of
   // the others (so that one knob does not shift another's numbers).
@@ -152,12 +154,14 @@ void LeaderLink::send(const LinkMessage& m) {
   }
 }
 
-std::size_t LeaderLink::receive(double t_s, std::vector<LinkMessage>& out) {
+std::size_t LeaderLink::receive(double t_s, std::vector<LinkMessage>& out,
+                                std::vector<double>* arrivals) {
   // The queue is in send (= stamp) order; the arrived ones keep it.
   std::size_t n = 0, kept = 0;
   for (std::size_t i = 0; i < queue_.size(); ++i) {
     if (queue_[i].arrival_s <= t_s + tolerance_s_) {
-      out.push_back(queue_[i]);
+      out.push_back(queue_[i].msg);
+      if (arrivals) arrivals->push_back(queue_[i].arrival_s);
       ++n;
     } else {
       queue_[kept++] = queue_[i];

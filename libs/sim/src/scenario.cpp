@@ -52,6 +52,9 @@ void LeaderParams::visit(params::Visitor& v) {
 void FollowerParams::visit(params::Visitor& v) {
   v.text("leader", leader,
          "whom it follows: 'leader' or another follower's name");
+  v.text("leader2", leader2,
+         "the second robot a two-leader law (separation_separation) keeps "
+         "its distance to; empty: none");
   v.real("x_m", start.x, "m", "start position x in W");
   v.real("y_m", start.y, "m", "start position y in W");
   v.real("theta_rad", start.theta, "rad", "start heading in W");
@@ -62,10 +65,21 @@ void FollowerParams::visit(params::Visitor& v) {
   v.real("offset_m", slot.offset_m, "m",
          "distance d of the control point ahead of the wheel axle",
          params::Range::positive());
-  v.choice("controller", controller, formation::controllerNames(),
+  v.real("separation2_m", separation2_m, "m",
+         "desired distance of the control point to leader2",
+         params::Range::nonNegative());
+  v.choice("controller", controller, formation::controllers().names(),
            "control law");
-  v.choice("estimator", estimator, formation::estimatorNames(),
+  v.choice("estimator", estimator, formation::estimators().names(),
            "leader-state estimator");
+  static const std::string filters_doc = [] {
+    std::string l;
+    for (const auto& n : formation::commandFilters().names())
+      l += (l.empty() ? "" : ", ") + n;
+    return "command filters after the law, in order (registered: " + l +
+           "); empty: none";
+  }();
+  v.textList("filters", filters, filters_doc.c_str());
   v.choice("pose_source", pose_source, {"odometry", "ground_truth"},
            "the follower's own pose for control: its wheel odometry (as on "
            "the robots) or ground truth (metrics always use ground truth)");
@@ -81,12 +95,96 @@ void MetricsParams::visit(params::Visitor& v) {
          params::Range::positive());
 }
 
+namespace {
+
+/// The sections that are not components': one table, in reference.ini
+/// order. The registries' sections go after [faults] (kComponentsAfter).
+struct FixedSection {
+  const char* name;
+  const char* doc;
+  void (*visit)(Scenario&, params::Visitor&);
+};
+
+const FixedSection kFixedSections[] = {
+    {"scenario", "The run: time, seed, dynamics and rates.",
+     [](Scenario& s, params::Visitor& v) { s.scenario.visit(v); }},
+    {"leader",
+     "The leader: start pose and driver (an open-loop trajectory, or\n"
+     "MRPT's reactive navigator through waypoints on its odometry and\n"
+     "laser: the nav_* keys).",
+     [](Scenario& s, params::Visitor& v) { s.leader.visit(v); }},
+    {"link",
+     "The leader-state broadcast each follower receives from its\n"
+     "leader (a follower that others follow broadcasts too): its\n"
+     "state at rate_hz, through a link per follower with noise,\n"
+     "latency + uniform jitter, independent drops, Gilbert-Elliott\n"
+     "burst losses and scheduled blackouts; delivered at the first\n"
+     "control tick at or after arrival, in stamp order.",
+     [](Scenario& s, params::Visitor& v) { s.link.visit(v); }},
+    {"faults",
+     "Plant faults: wheel model mismatch (the robot's drive and\n"
+     "odometry believe r (1 + e_r), b (1 + e_b)), wheel slip (friction\n"
+     "slip_mu in a window, backend = ode) and stalled robots (held in\n"
+     "place, commands ignored, in a window). Robot lists: names,\n"
+     "'leader', 'all'.",
+     [](Scenario& s, params::Visitor& v) { s.faults.visit(v); }},
+    {"metrics", "Formation metrics (always on ground truth).",
+     [](Scenario& s, params::Visitor& v) { s.metrics.visit(v); }},
+    {"burger",
+     "The TurtleBot3 Burger model (backend = ode; the wheel geometry\n"
+     "also drives the kinematic backend's encoders).",
+     [](Scenario& s, params::Visitor& v) { s.burger.visit(v); }},
+    {"ode",
+     "The ODE solver (backend = ode). The physics step is\n"
+     "[scenario] physics_dt_s.",
+     [](Scenario& s, params::Visitor& v) { s.ode.visit(v); }},
+    {"odometry",
+     "Wheel odometry of every robot: encoder ticks, the wheel model it\n"
+     "integrates with, MRPT motion-model noise per increment (one\n"
+     "increment per control tick).",
+     [](Scenario& s, params::Visitor& v) { s.odometry.visit(v); }},
+    {"laser",
+     "The LDS-01 2-D laser (MRPT grid ray casting; robots see each\n"
+     "other).",
+     [](Scenario& s, params::Visitor& v) { s.laser.visit(v); }},
+};
+constexpr const char* kFollowersAfter = "leader";
+constexpr const char* kComponentsAfter = "faults";
+
+/// Every registered component with parameters, once per section, with
+/// the docs of the components that use it.
+std::vector<std::pair<std::string, std::string>> componentSections() {
+  std::vector<std::pair<std::string, std::string>> out;
+  const auto add = [&out](const auto& registry, const char* kind) {
+    for (const auto& e : registry.entries()) {
+      if (e.section.empty()) continue;
+      const std::string doc =
+          std::string(kind) + " '" + e.name + "': " + e.doc + ".";
+      auto it = std::find_if(out.begin(), out.end(), [&](const auto& p) {
+        return p.first == e.section;
+      });
+      if (it == out.end())
+        out.emplace_back(e.section, doc);
+      else
+        it->second += "\n" + doc;
+    }
+  };
+  add(formation::controllers(), "Controller");
+  add(formation::commandFilters(), "Command filter");
+  add(formation::estimators(), "Estimator");
+  return out;
+}
+
+}  // namespace
+
 std::vector<std::string> scenarioSections() {
-  return {"scenario",   "leader",   "link",
-          "faults",     "lyapunov", "feedback_linearization",
-          "saturation", "svsf",     "ekf",
-          "metrics",    "burger",   "ode",
-          "odometry"};
+  std::vector<std::string> names;
+  for (const FixedSection& f : kFixedSections) {
+    names.push_back(f.name);
+    if (std::string(f.name) == kComponentsAfter)
+      for (const auto& c : componentSections()) names.push_back(c.first);
+  }
+  return names;
 }
 
 using config::lower;
@@ -95,8 +193,8 @@ const char* const kRobotNameRule =
     "a robot name of 1 to 32 characters: a letter, then letters, digits, "
     "'_' or '-'";
 const char* const kScenarioNameRule =
-    "a scenario name of 1 to 64 characters: letters, digits, spaces and "
-    "_ - . +";
+    "a scenario name of at most 256 bytes of UTF-8 text without control "
+    "characters";
 
 bool isValidRobotName(const std::string& name) {
   if (name.empty() || name.size() > 32) return false;
@@ -111,33 +209,36 @@ bool isValidRobotName(const std::string& name) {
 }
 
 bool isValidScenarioName(const std::string& name) {
-  if (name.empty() || name.size() > 64) return false;
-  for (char c : name)
-    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-          (c >= '0' && c <= '9') || c == ' ' || c == '_' || c == '-' ||
-          c == '.' || c == '+'))
-      return false;
+  if (name.size() > 256) return false;
+  // UTF-8 without control characters (it reaches JSON, CSV and consoles).
+  for (std::size_t i = 0; i < name.size();) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    if (c < 0x20 || c == 0x7f) return false;
+    std::size_t len = c < 0x80         ? 1
+                      : (c >> 5) == 6  ? 2
+                      : (c >> 4) == 14 ? 3
+                      : (c >> 3) == 30 ? 4
+                                       : 0;
+    if (len == 0 || i + len > name.size()) return false;
+    for (std::size_t k = 1; k < len; ++k)
+      if ((static_cast<unsigned char>(name[i + k]) >> 6) != 2) return false;
+    if (len == 2 && c < 0xc2) return false;  // overlong
+    i += len;
+  }
   return true;
 }
 
-Scenario loadScenario(config::IniDocument& doc) {
+Scenario loadScenario(config::IniDocument& doc,
+                      const std::vector<std::string>& other_sections) {
   Scenario sc;
   sc.source = doc.source();
-  config::load(doc, "scenario", sc.scenario);
-  config::load(doc, "leader", sc.leader);
-  config::load(doc, "link", sc.link);
-  config::load(doc, "faults", sc.faults);
-  config::load(doc, "lyapunov", sc.controllers.lyapunov);
-  config::load(doc, "feedback_linearization",
-               sc.controllers.feedback_linearization);
-  config::load(doc, "saturation", sc.saturation);
-  config::load(doc, "svsf", sc.estimators.svsf);
-  config::load(doc, "ekf", sc.estimators.ekf);
-  config::load(doc, "metrics", sc.metrics);
-  config::load(doc, "burger", sc.burger);
-  config::load(doc, "ode", sc.ode);
-  config::load(doc, "odometry", sc.odometry);
-  config::load(doc, "laser", sc.laser);
+  for (const FixedSection& f : kFixedSections) {
+    doc.markKnown(f.name);
+    config::IniLoader loader(doc, f.name);
+    f.visit(sc, loader);
+  }
+  for (const std::string& section : sc.components.sections())
+    config::load(doc, section, sc.components.at(section));
   if (sc.laser.range_min_m >= sc.laser.range_max_m)
     throw InputError(
         doc.originOf("laser", "range_min_m"), "laser", "range_min_m",
@@ -218,16 +319,23 @@ Scenario loadScenario(config::IniDocument& doc) {
   if (sc.scenario.followers.empty())
     fail("scenario", "followers", "", "at least one follower name");
   std::set<std::string> reserved;
-  for (const auto& s : scenarioSections()) reserved.insert(s);
-  reserved.insert("output");
+  for (const auto& s : scenarioSections()) reserved.insert(lower(s));
+  for (const auto& s : other_sections) reserved.insert(lower(s));
   std::set<std::string> names;
   for (const auto& name : sc.scenario.followers) {
     if (!isValidRobotName(name))
       fail("scenario", "followers", name, kRobotNameRule);
     const std::string l = lower(name);
     if (reserved.count(l) || l == kLeaderName)
-      fail("scenario", "followers", name,
-           "follower names other than 'leader' and the built-in sections");
+      fail(
+          "scenario", "followers", name,
+          "a follower name that is not 'leader' nor a section name (" +
+              [&reserved] {
+                std::string l;
+                for (const auto& r : reserved) l += (l.empty() ? "" : ", ") + r;
+                return l;
+              }() +
+              ")");
     if (!names.insert(l).second)
       fail("scenario", "followers", name, "unique follower names");
     if (!doc.hasSection(name))
@@ -246,24 +354,65 @@ Scenario loadScenario(config::IniDocument& doc) {
       fail("laser", "carriers", c,
            "'leader', 'all' or names listed in [scenario] followers");
   }
-  // Each follower's leader resolves, without cycles.
-  std::map<std::string, std::string> parent;
+  // Each follower's leader(s) resolve, without cycles; the law gets the
+  // number of leaders it follows; the filters are registered ones.
+  std::map<std::string, std::vector<std::string>> parents;
   for (const auto& f : sc.followers) {
     const std::string ll = lower(f.leader);
     if (ll != kLeaderName && !names.count(ll))
       fail(f.name, "leader", f.leader,
            "'leader' or the name of another follower");
     if (ll == lower(f.name)) fail(f.name, "leader", f.leader, "not itself");
-    parent[lower(f.name)] = ll;
+    parents[lower(f.name)].push_back(ll);
+    const auto* law = formation::controllers().find(f.controller);
+    if (law->leaders == 2) {
+      const std::string l2 = lower(f.leader2);
+      if (l2.empty() || (l2 != kLeaderName && !names.count(l2)))
+        fail(f.name, "leader2", f.leader2,
+             "'leader' or another follower's name: controller = " +
+                 f.controller + " keeps distances to two robots");
+      if (l2 == lower(f.name)) fail(f.name, "leader2", f.leader2, "not itself");
+      if (l2 == ll)
+        fail(f.name, "leader2", f.leader2,
+             "a robot other than its leader '" + f.leader + "'");
+      if (!(f.separation2_m > 0.0))
+        fail(f.name, "separation2_m", config::formatReal(f.separation2_m),
+             "a distance > 0 to leader2 for controller = " + f.controller);
+      parents[lower(f.name)].push_back(l2);
+    } else if (!f.leader2.empty()) {
+      fail(f.name, "leader2", f.leader2,
+           "no second leader: it has no effect with controller = " +
+               f.controller +
+               " (only two-leader laws such as "
+               "separation_separation use it)");
+    }
+    for (const auto& filter : f.filters)
+      if (!formation::commandFilters().find(filter)) {
+        std::string l;
+        for (const auto& n : formation::commandFilters().names())
+          l += (l.empty() ? "" : ", ") + n;
+        fail(f.name, "filters", filter,
+             "registered command filters (" + l + ")");
+      }
   }
-  for (const auto& f : sc.followers) {
-    std::string cur = lower(f.name);
-    for (size_t hops = 0; cur != kLeaderName; ++hops) {
-      if (hops > sc.followers.size())
+  // Leaders before followers: a follower is placed once all the robots it
+  // follows are; what cannot be placed is on a cycle.
+  {
+    std::set<std::string> placed{kLeaderName};
+    for (bool progress = true; progress && placed.size() <= names.size();) {
+      progress = false;
+      for (const auto& f : sc.followers) {
+        const std::string n = lower(f.name);
+        if (placed.count(n)) continue;
+        bool ready = true;
+        for (const auto& p : parents[n]) ready = ready && placed.count(p);
+        if (ready) progress = placed.insert(n).second || progress;
+      }
+    }
+    for (const auto& f : sc.followers)
+      if (!placed.count(lower(f.name)))
         fail(f.name, "leader", f.leader,
              "a chain that ends at 'leader' (found a cycle)");
-      cur = parent[cur];
-    }
   }
 
   // The link: blackout syntax.
@@ -299,69 +448,24 @@ Scenario loadScenario(config::IniDocument& doc) {
 
 void writeScenarioReference(config::IniWriter& w) {
   Scenario sc;
-  w.section("scenario", "The run: time, seed, dynamics and rates.");
-  sc.scenario.visit(w);
-  w.section("leader",
-            "The leader: start pose and driver (an open-loop trajectory, or\n"
-            "MRPT's reactive navigator through waypoints on its odometry and\n"
-            "laser: the nav_* keys).");
-  sc.leader.visit(w);
-  FollowerParams f;
-  f.name = sc.scenario.followers.front();
-  w.section(f.name,
-            "One section per name in [scenario] followers: start pose, its\n"
-            "leader, its slot, control law and estimator.");
-  f.visit(w);
-  w.section("link",
-            "The leader-state broadcast each follower receives from its\n"
-            "leader (a follower that others follow broadcasts too): its\n"
-            "state at rate_hz, through a link per follower with noise,\n"
-            "latency + uniform jitter, independent drops, Gilbert-Elliott\n"
-            "burst losses and scheduled blackouts; delivered at the first\n"
-            "control tick at or after arrival, in stamp order.");
-  sc.link.visit(w);
-  w.section("faults",
-            "Plant faults: wheel model mismatch (the robot's drive and\n"
-            "odometry believe r (1 + e_r), b (1 + e_b)), wheel slip (friction\n"
-            "slip_mu in a window, backend = ode) and stalled robots (held in\n"
-            "place, commands ignored, in a window). Robot lists: names,\n"
-            "'leader', 'all'.");
-  sc.faults.visit(w);
-  w.section("lyapunov",
-            "Lyapunov direct-method law (thesis eq. 3-18, corrected).");
-  sc.controllers.lyapunov.visit(w);
-  w.section("feedback_linearization",
-            "Feedback-linearisation law (thesis eqs. 3-10...3-12, V = -alpha0 "
-            "e).");
-  sc.controllers.feedback_linearization.visit(w);
-  w.section("saturation",
-            "Follower command limits (TurtleBot3 Burger); one common scale\n"
-            "factor keeps the commanded curvature.");
-  sc.saturation.visit(w);
-  w.section("svsf",
-            "Smooth Variable Structure Filter (thesis eqs. 3-19...3-27).");
-  sc.estimators.svsf.visit(w);
-  w.section("ekf", "Extended Kalman filter on the unicycle model.");
-  sc.estimators.ekf.visit(w);
-  w.section("metrics", "Formation metrics (always on ground truth).");
-  sc.metrics.visit(w);
-  w.section("burger",
-            "The TurtleBot3 Burger model (backend = ode; the wheel geometry\n"
-            "also drives the kinematic backend's encoders).");
-  sc.burger.visit(w);
-  w.section("ode",
-            "The ODE solver (backend = ode). The physics step is\n"
-            "[scenario] physics_dt_s.");
-  sc.ode.visit(w);
-  w.section("odometry",
-            "Wheel odometry of every robot: encoder ticks, the wheel model it\n"
-            "integrates with, MRPT motion-model noise per increment (one\n"
-            "increment per control tick).");
-  sc.odometry.visit(w);
-  w.section("laser",
-            "The LDS-01 2-D laser (MRPT grid ray casting; robots see each\n"
-            "other).");
-  sc.laser.visit(w);
+  for (const FixedSection& f : kFixedSections) {
+    w.section(f.name, f.doc);
+    f.visit(sc, w);
+    if (std::string(f.name) == kFollowersAfter) {
+      FollowerParams fp;
+      fp.name = sc.scenario.followers.front();
+      w.section(fp.name,
+                "One section per name in [scenario] followers: start pose, "
+                "its\nleader(s), its slot, control law, estimator and "
+                "command filters.");
+      fp.visit(w);
+    }
+    if (std::string(f.name) == kComponentsAfter)
+      for (const auto& [section, doc] : componentSections()) {
+        w.section(section, doc);
+        sc.components.at(section).visit(w);
+      }
+  }
 }
 
 }  // namespace formsim::sim

@@ -1,7 +1,8 @@
 // formsim formation: the follower control laws.
 //
 // Each law is a pure function of the tracking error (slot.h); the Controller
-// interface wraps them so that a follower picks its law by name in the .ini.
+// classes wrap them so that a follower picks its law by name in the .ini
+// (registry.h).
 // The laws below use the error dynamics derived in slot.h (errorRate), which
 // corrects the sign slips of thesis eqs. 2-14 and 3-18 on the b = x_d w_L
 // terms: the thesis prints "- x_d w_L cos(alpha)" in 2-14 and
@@ -9,12 +10,9 @@
 // "- b sin" respectively.
 #pragma once
 
-#include <memory>
-#include <string>
-#include <vector>
-
 #include "formsim/core/params.h"
 #include "formsim/core/pose.h"
+#include "formsim/formation/control.h"
 #include "formsim/formation/slot.h"
 
 namespace formsim::formation {
@@ -70,27 +68,43 @@ struct SaturationParams {
 /// commanded curvature w/v (the path shape) and the direction of motion.
 Twist2 saturate(const Twist2& u, const SaturationParams& p);
 
-/// A follower's control law, chosen by name.
-class Controller {
+/// The laws and the saturation as registered components (registry.h).
+class LyapunovController final : public Controller {
  public:
-  virtual ~Controller() = default;
-  /// The unsaturated command for tracking error `e`.
-  virtual Twist2 command(const TrackingError& e) const = 0;
-  virtual const char* name() const = 0;
+  explicit LyapunovController(const LyapunovParams& p) : p_(p) {}
+  Twist2 command(const ControlInput& in) override {
+    return lyapunovLaw(in.error, p_);
+  }
+  const char* name() const override { return "lyapunov"; }
+
+ private:
+  LyapunovParams p_;
 };
 
-/// All control-law parameter sets, as loaded from their .ini sections.
-struct ControllerParams {
-  LyapunovParams lyapunov;
-  FeedbackLinearizationParams feedback_linearization;
+class FeedbackLinearizationController final : public Controller {
+ public:
+  explicit FeedbackLinearizationController(const FeedbackLinearizationParams& p)
+      : p_(p) {}
+  Twist2 command(const ControlInput& in) override {
+    return feedbackLinearizationLaw(in.error, p_);
+  }
+  const char* name() const override { return "feedback_linearization"; }
+
+ private:
+  FeedbackLinearizationParams p_;
 };
 
-/// Names accepted by makeController.
-const std::vector<std::string>& controllerNames();
+class SaturationFilter final : public CommandFilter {
+ public:
+  explicit SaturationFilter(const SaturationParams& p) : p_(p) {}
+  Twist2 filter(const ControlInput&, const Twist2& u) override {
+    return saturate(u, p_);
+  }
+  const char* name() const override { return "saturation"; }
+  const SaturationParams& params() const { return p_; }
 
-/// "lyapunov" or "feedback_linearization"; throws std::invalid_argument on
-/// another name (configs validate the name first via controllerNames()).
-std::unique_ptr<Controller> makeController(const std::string& name,
-                                           const ControllerParams& p);
+ private:
+  SaturationParams p_;
+};
 
 }  // namespace formsim::formation

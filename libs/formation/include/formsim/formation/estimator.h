@@ -10,7 +10,6 @@
 #include <array>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "formsim/core/params.h"
 #include "formsim/core/pose.h"
@@ -48,6 +47,8 @@ class LeaderEstimator {
   void step(double t_s, const LeaderMeasurement* z);
 
   bool initialized() const { return initialized_; }
+  /// Stamp of the newest message fused so far [s] (0 before the first).
+  double lastStamp() const { return last_stamp_s_; }
   /// The estimate at the time of the last step().
   const LeaderState& state() const { return x_; }
   /// cos and sin of the estimate's heading, kept with it (a swarm's
@@ -176,16 +177,5 @@ class RawEstimator final : public LeaderEstimator {
   void predict(double) override {}
   void correct(const LeaderState& z) override { x_ = z; }
 };
-
-/// All estimator parameter sets, as loaded from their .ini sections.
-struct EstimatorParams {
-  SvsfParams svsf;
-  EkfParams ekf;
-};
-
-/// Names accepted by makeEstimator: "svsf", "ekf", "raw".
-const std::vector<std::string>& estimatorNames();
-std::unique_ptr<LeaderEstimator> makeEstimator(const std::string& name,
-                                               const EstimatorParams& p);
 
 }  // namespace formsim::formation

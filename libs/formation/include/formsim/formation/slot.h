@@ -80,7 +80,8 @@ inline TrackingError trackingError(const Pose2& X_WL, double cl, double sl,
 }
 
 /// Time derivative of (x_e, y_e) under follower command u_F, derived directly
-/// (DESIGN.md; thesis eq. 2-14 with its sign slips on the b terms corrected):
+/// (docs/control_laws.md; thesis eq. 2-14 with its sign slips on the b terms
+/// corrected):
 ///   xdot_e = a cos(alpha) - b sin(alpha) - v_F + w_F y_e
 ///   ydot_e = a sin(alpha) + b cos(alpha) - w_F (d + x_e)
 Point2 errorRate(const TrackingError& e, const Twist2& u_F);

@@ -5,7 +5,7 @@
 // and formsim's own follower::FollowerComponent. What it reports:
 //  - curPose: the robot's localisation, either ground truth (a perfect
 //    localiser) or its wheel odometry (no localiser: the leader navigating
-//    on its noisy odometry, as in the thesis), by `Localization`;
+//    on its noisy odometry, as in the thesis), by its PoseSource;
 //  - curOdometry: its wheel odometry (ground truth if none is kept);
 //  - curVelGlobal: the speeds of the same source, in W;
 //  - timestamps and getNavigationTime(): sim time (see sim_clock.h);
@@ -24,11 +24,13 @@
 #include <vector>
 
 #include "formsim/core/pose.h"
+#include "formsim/core/pose_source.h"
 #include "formsim/follower/follower_component.h"
 
 namespace formsim::physics {
 class Backend;
-}
+struct GroundTruth;
+}  // namespace formsim::physics
 namespace formsim::sensors {
 class WheelOdometry;
 struct LaserScan;
@@ -62,13 +64,15 @@ std::size_t countEvents(const std::vector<NavEvent>& events, NavEvent::Type t);
 class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface,
                              public follower::HeadingHint {
  public:
-  enum class Localization { ground_truth, odometry };
-
   /// `odometry` may be null (then ground truth stands in for it); `t_s`
   /// points at the simulation's clock. All must outlive the adapter.
   SimulatedRobot(physics::Backend& backend, std::size_t robot,
-                 const sensors::WheelOdometry* odometry,
-                 Localization localization, const double* t_s);
+                 const sensors::WheelOdometry* odometry, PoseSource source,
+                 const double* t_s);
+
+  /// Ground truth is read from this snapshot (taken once per tick by the
+  /// simulation) instead of the backend; null: from the backend.
+  void setGroundTruth(const physics::GroundTruth* truth) { truth_ = truth; }
   ~SimulatedRobot() override;
 
   /// The latest scan of this robot's laser (kept by pointer: the caller
@@ -115,7 +119,8 @@ class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface,
   physics::Backend* backend_;
   std::size_t robot_;
   const sensors::WheelOdometry* odometry_;
-  Localization localization_;
+  PoseSource source_;
+  const physics::GroundTruth* truth_ = nullptr;
   const double* t_s_;
   const sensors::LaserScan* scan_ = nullptr;
   const sensors::LaserParams* laser_ = nullptr;

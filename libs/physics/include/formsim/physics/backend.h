@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "formsim/core/pose.h"
 
@@ -68,6 +69,29 @@ class Backend {
   virtual std::size_t collisions() const = 0;
   /// Whether robot i touched a wall or a robot during the last advance().
   virtual bool inContact(std::size_t i) const = 0;
+};
+
+/// Every robot's ground truth at one instant, read from the backend once
+/// per control tick and shared by everything that needs it that tick (the
+/// robot adapters of ground-truth-localised robots, the metrics, the
+/// lasers, the observers).
+struct GroundTruth {
+  std::vector<Pose2> pose;
+  std::vector<Twist2> twist;
+  std::vector<double> cos_th, sin_th;  ///< of pose[i].theta
+
+  void capture(const Backend& b) {
+    const std::size_t n = b.robotCount();
+    pose.resize(n);
+    twist.resize(n);
+    cos_th.resize(n);
+    sin_th.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      pose[i] = b.pose(i);
+      twist[i] = b.twist(i);
+      b.headingCosSin(i, cos_th[i], sin_th[i]);
+    }
+  }
 };
 
 }  // namespace formsim::physics

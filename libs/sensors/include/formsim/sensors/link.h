@@ -40,6 +40,7 @@
 #include "formsim/core/params.h"
 #include "formsim/core/pose.h"
 #include "formsim/core/rng.h"
+#include "formsim/formation/estimator.h"
 
 namespace formsim::sensors {
 
@@ -75,13 +76,10 @@ struct LinkParams {
   void visit(params::Visitor& v);
 };
 
-/// One broadcast as sent or received.
-struct LinkMessage {
-  double stamp_s = 0.0;    ///< send time: the time the state refers to [s]
-  double arrival_s = 0.0;  ///< when it reaches the receiver [s] (set by send)
-  Pose2 pose;
-  Twist2 twist;
-};
+/// One broadcast as sent or received: the estimators' own message type
+/// (stamp = the send time, the time the state refers to), so what the link
+/// delivers goes to the follower as it is.
+using LinkMessage = formation::LeaderMeasurement;
 
 /// Why a message was lost (a message lost for several reasons counts once,
 /// under the first: blackout, burst, drop).
@@ -108,8 +106,10 @@ class LeaderLink {
   /// must not decrease from one call to the next.
   void send(const LinkMessage& m);
   /// Appends to `out`, in stamp order, every message arrived by t_s that
-  /// was not delivered yet; returns how many.
-  std::size_t receive(double t_s, std::vector<LinkMessage>& out);
+  /// was not delivered yet (and their arrival times to `arrivals`, if
+  /// given); returns how many.
+  std::size_t receive(double t_s, std::vector<LinkMessage>& out,
+                      std::vector<double>* arrivals = nullptr);
 
   const LinkStats& stats() const { return stats_; }
   /// Messages sent, not lost, not yet delivered.
@@ -125,7 +125,11 @@ class LeaderLink {
   double leave_burst_ = 1.0;  ///< 1 / burst_mean_length
   bool bad_ = false;
   double last_stamp_s_ = -1e300;
-  std::vector<LinkMessage> queue_;  ///< in flight, in send order
+  struct InFlight {
+    LinkMessage msg;
+    double arrival_s = 0.0;  ///< when it reaches the receiver [s]
+  };
+  std::vector<InFlight> queue_;  ///< in flight, in send order
   LinkStats stats_;
 };
 

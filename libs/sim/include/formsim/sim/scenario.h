@@ -5,10 +5,12 @@
 //   [leader]    start pose and trajectory driver
 //   [<name>]    one per follower listed in [scenario] followers: start pose,
 //               its leader (the leader or another follower: chains and
-//               trees), slot, controller and estimator by name
+//               trees; a second one for two-leader laws), slot, controller,
+//               estimator and command filters by name
 //   [link]      the leader-state broadcast: rate, noise, latency, loss
 //   [faults]    wheel-model mismatch, wheel slip, stalled robots
-//   [lyapunov] [feedback_linearization] [saturation] [svsf] [ekf]
+//   one section per registered controller, command filter and estimator
+//               with parameters (formsim/formation/registry.h)
 //   [metrics]   settle threshold
 //   [burger] [ode]  the robot model and the ODE solver (backend = ode)
 //   [odometry]  wheel odometry and its MRPT motion-model noise
@@ -21,8 +23,7 @@
 
 #include "formsim/core/params.h"
 #include "formsim/core/pose.h"
-#include "formsim/formation/controller.h"
-#include "formsim/formation/estimator.h"
+#include "formsim/formation/registry.h"
 #include "formsim/formation/slot.h"
 #include "formsim/nav/reactive_leader.h"
 #include "formsim/nav/trajectory.h"
@@ -68,10 +69,15 @@ struct LeaderParams {
 struct FollowerParams {
   std::string name;  ///< its section name
   std::string leader = kLeaderName;
+  /// The second robot a two-leader law follows (empty: none).
+  std::string leader2;
   Pose2 start{-1.5, 0.0, 0.0};
   formation::Slot slot;
+  double separation2_m = 0.0;  ///< desired distance to leader2 [m]
   std::string controller = "lyapunov";
   std::string estimator = "svsf";
+  /// The command filters after the law, in order.
+  std::vector<std::string> filters{"saturation"};
   /// Where the follower's own pose for control comes from: odometry (its
   /// wheel odometry, as on the robots) | ground_truth.
   std::string pose_source = "odometry";
@@ -97,9 +103,8 @@ struct Scenario {
   ScenarioParams scenario;
   LeaderParams leader;
   std::vector<FollowerParams> followers;
-  formation::ControllerParams controllers;
-  formation::SaturationParams saturation;
-  formation::EstimatorParams estimators;
+  /// Parameters of every registered controller, filter and estimator.
+  formation::ParamBook components;
   LinkParams link;
   FaultParams faults;
   MetricsParams metrics;
@@ -113,19 +118,24 @@ struct Scenario {
 /// letters, digits, '_' or '-'. They reach file names, CSV fields and plot
 /// scripts, so nothing else is accepted.
 bool isValidRobotName(const std::string& name);
-/// Scenario names: 1-64 characters of letters, digits, space, _ - . +
+/// Scenario names: at most 256 bytes of valid UTF-8, no control characters
+/// (they reach summary.json, CSV files and consoles; never a script).
 bool isValidScenarioName(const std::string& name);
 extern const char* const kRobotNameRule;
 extern const char* const kScenarioNameRule;
 
-/// Sections the scenario loader understands (follower sections aside).
+/// Sections the scenario loader understands (follower sections aside): the
+/// fixed ones and every registered component's, in reference.ini order.
 std::vector<std::string> scenarioSections();
 
 /// Loads and validates a scenario from `doc` (cross-checks included:
 /// followers exist, leaders resolve without cycles, rates are compatible).
+/// `other_sections` are the sections other parts of the program read
+/// (e.g. [output]): no robot may be named like them either.
 /// Does not check for unknown keys: the caller does, once every part of the
 /// program has taken its sections.
-Scenario loadScenario(config::IniDocument& doc);
+Scenario loadScenario(config::IniDocument& doc,
+                      const std::vector<std::string>& other_sections = {});
 
 /// Writes every scenario section with its defaults (for reference.ini).
 void writeScenarioReference(config::IniWriter& w);

@@ -1,6 +1,7 @@
 // formsim sim: the fixed-step orchestrator.
 //
-// One control tick at t_k = k / control_rate_hz, in this fixed order:
+// One control tick at t_k = k / control_rate_hz, in this fixed order (every
+// robot's ground truth is read once, at the start of the tick):
 //  0. fault windows switch ([faults]); every robot's odometry integrates its
 //     wheels' rotation since t_k-1 (for the robots whose odometry is read);
 //     if a broadcast is due, each robot that others follow takes its state
@@ -12,8 +13,8 @@
 //     formsim/sensors/link.h); every message arrived by t_k is fused in
 //     stamp order (or the estimator predicts); it computes its tracking
 //     error from the estimate and its own pose (odometry or ground truth,
-//     pose_source), runs its control law, saturates and sets its command
-//     (which a fault may scale or ignore on its way to the plant);
+//     pose_source), runs its control law and command filters and sets its
+//     command (which a fault may scale or ignore on its way to the plant);
 //  3. metrics are taken on ground truth and observers are told;
 //  4. the backend advances one control period (sub-stepping at its physics
 //     step).
@@ -42,12 +43,25 @@ class OccupancyWorld;
 
 namespace formsim::sim {
 
+/// A robot of the simulation: its index in the backend and in every
+/// per-robot vector of a TickView. The leader is kLeaderId; followers come
+/// after it in [scenario] followers order (Simulation::robotOf).
+struct RobotId {
+  std::size_t index = 0;
+  friend bool operator==(RobotId a, RobotId b) { return a.index == b.index; }
+  friend bool operator!=(RobotId a, RobotId b) { return a.index != b.index; }
+};
+inline constexpr RobotId kLeaderId{0};
+
 /// One follower at one control tick.
 struct FollowerSample {
   std::size_t follower = 0;  ///< index into Scenario::followers
+  RobotId robot;             ///< the follower's robot
+  RobotId leader;            ///< the robot it follows
   double x_e_m = 0.0, y_e_m = 0.0, error_m = 0.0;  ///< ground truth
-  double separation_m = 0.0, bearing_rad = 0.0;    ///< ground truth
-  Twist2 command;                                  ///< saturated, sent
+  double theta_e_rad = 0.0;  ///< heading error thL - thF (ground truth)
+  double separation_m = 0.0, bearing_rad = 0.0;  ///< ground truth
+  Twist2 command;                                ///< filtered, sent
   bool estimate_valid = false;
   formation::LeaderState estimate;  ///< its estimate of its leader
 };
@@ -55,7 +69,7 @@ struct FollowerSample {
 /// Everything observers see at one control tick.
 struct TickView {
   double t_s = 0.0;
-  /// Ground truth of every robot: index 0 is the leader, i + 1 follower i.
+  /// Ground truth of every robot, indexed by RobotId::index.
   const std::vector<Pose2>* poses = nullptr;
   const std::vector<Twist2>* twists = nullptr;
   /// Odometry pose of every robot, same indexing.
@@ -67,6 +81,8 @@ struct TickView {
   const std::vector<sensors::WheelOdometry>* odometry_state = nullptr;
 };
 
+/// One follower's figures over a run: what summary.json and formsim-sweep
+/// report (serialised once, formsim/io/results.h).
 struct FollowerResult {
   std::string name, leader, controller, estimator;
   double settle_threshold_m = 0.0;
@@ -75,6 +91,8 @@ struct FollowerResult {
   double steady_rms_error_m = 0.0;      ///< from settle time on (or NaN)
   double max_error_m = 0.0;
   double final_error_m = 0.0;
+  double rms_heading_error_rad = 0.0;         ///< theta_e over the run
+  double steady_rms_heading_error_rad = 0.0;  ///< from settle time (or NaN)
   /// Smallest distance from the footprint's circumscribed circle to a wall
   /// or another robot's circle over the run [m], sampled at [metrics]
   /// clearance_rate_hz; +inf (null in JSON) if no robot came within 1 m and
@@ -123,8 +141,10 @@ class Simulation {
 
   Result run();
 
-  /// Robot names in backend order: "leader", then the followers.
+  /// Robot names, indexed by RobotId::index: "leader", then the followers.
   std::vector<std::string> robotNames() const;
+  /// The robot of follower `i` (index into Scenario::followers).
+  static RobotId robotOf(std::size_t follower) { return {follower + 1}; }
   /// The world the robots drive in, or null (an endless floor).
   const world::OccupancyWorld* world() const;
 
