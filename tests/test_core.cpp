@@ -2,6 +2,7 @@
 // integration and pose composition.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -10,8 +11,10 @@
 #include "formsim/core/angles.h"
 #include "formsim/core/error.h"
 #include "formsim/core/params.h"
+#include "formsim/core/parse.h"
 #include "formsim/core/pose.h"
 #include "formsim/core/rng.h"
+#include "formsim/core/schedule.h"
 #include "formsim/core/unicycle.h"
 
 namespace formsim {
@@ -434,6 +437,102 @@ TEST(ParamsRange, ContainsAndDescribe) {
   EXPECT_EQ(Range::positive().describe(), "a number > 0");
   EXPECT_EQ(Range::open(0, 1).describe(), "a number in (0, 1)");
   EXPECT_EQ(Range::atLeast(2).describe("an integer"), "an integer >= 2");
+}
+
+// ------------------------------------------------------- PeriodicSchedule --
+
+/// The schedule as it was before it became O(1): one period per loop step.
+class LoopSchedule {
+ public:
+  LoopSchedule(double period_s, double tolerance_s)
+      : period_s_(period_s), tolerance_s_(tolerance_s) {}
+  bool due(double t_s) {
+    bool any = false;
+    while (static_cast<double>(next_) * period_s_ <= t_s + tolerance_s_) {
+      ++next_;
+      any = true;
+    }
+    return any;
+  }
+
+ private:
+  double period_s_, tolerance_s_;
+  std::size_t next_ = 0;
+};
+
+TEST(PeriodicSchedule, SameAsOnePeriodPerLoopOnManyRatesAndClocks) {
+  // Rates below, at and above the control clocks, including the shipped
+  // ones (5, 10, 20, 1 Hz on 100 Hz) and awkward ratios (3, 7, 33.3, 99.9).
+  const std::vector<double> rates{0.1, 0.3,   1.0,  2.5,  3.0,  5.0,
+                                  7.0, 10.0,  20.0, 33.3, 50.0, 99.9,
+                                  100, 100.1, 150,  250,  333,  1000};
+  const std::vector<double> clocks{10.0, 30.0, 100.0, 250.0, 1000.0};
+  long fired = 0;
+  for (double clock : clocks) {
+    const double dt = 1.0 / clock;
+    for (double rate : rates) {
+      for (double tol : {1e-9 * dt, 0.0, 1e-9 / rate}) {
+        PeriodicSchedule fast(1.0 / rate, tol);
+        LoopSchedule slow(1.0 / rate, tol);
+        // Ticks as the simulation makes them: k * dt.
+        for (long k = 0; k < 3000; ++k) {
+          const double t = static_cast<double>(k) * dt;
+          const bool a = fast.due(t), b = slow.due(t);
+          ASSERT_EQ(a, b) << "rate " << rate << " clock " << clock << " tick "
+                          << k;
+          fired += a;
+        }
+      }
+    }
+  }
+  EXPECT_GT(fired, 1000);
+  // Irregular, sometimes repeated or decreasing, tick times.
+  Rng rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double period = std::exp(rng.uniform(-8.0, 3.0));
+    PeriodicSchedule fast(period, 1e-9 * period);
+    LoopSchedule slow(period, 1e-9 * period);
+    double t = 0;
+    for (int k = 0; k < 300; ++k) {
+      t += rng.uniform(-0.1, 1.0) * period * rng.uniform(0.0, 5.0);
+      ASSERT_EQ(fast.due(t), slow.due(t)) << "period " << period << " t " << t;
+    }
+  }
+}
+
+TEST(PeriodicSchedule, HugeRateIsConstantTime) {
+  // 1e12 Hz sampled at 100 Hz for 1000 s: the loop would step 1e15 times.
+  PeriodicSchedule s(1e-12, 1e-11);
+  const auto t0 = std::chrono::steady_clock::now();
+  long fired = 0;
+  for (long k = 0; k <= 100000; ++k) fired += s.due(k * 0.01);
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  EXPECT_EQ(fired, 100001);
+  EXPECT_LT(secs, 1.0);
+  EXPECT_FALSE(s.due(1000.0));  // already served
+  EXPECT_FALSE(s.due(std::nan("")));
+}
+
+// ------------------------------------------------------------ parseNumber --
+
+TEST(ParseNumber, DecimalOnly) {
+  double v = -1;
+  for (const char* ok :
+       {"0", "5", "-2.5", "+1e3", "1E-300", ".5", "5.", "1e308", "-1e308"}) {
+    EXPECT_TRUE(parseNumber(ok, v)) << ok;
+  }
+  EXPECT_EQ(v, -1e308);
+  v = 42;
+  for (const char* bad :
+       {"",     "0x10", "0X10",     "0x1p3",  "-0x1p3", "inf",
+        "-inf", "INF",  "infinity", "nan",    "NAN",    "nan(1)",
+        " 5",   "5 ",   "1e309",    "-1e400", "1e-400", "5x",
+        "e5",   ".",    "-",        "1,5",    "1_000"}) {
+    EXPECT_FALSE(parseNumber(bad, v)) << bad;
+  }
+  EXPECT_EQ(v, 42);
 }
 
 }  // namespace
