@@ -2,6 +2,11 @@
 // the messages users see (they must name file, section, key and value).
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -68,10 +73,15 @@ followers = f1
 bearing_rad = $eval{pi/2}
 [lyapunov]
 k1 = ${GAIN}   // trailing comment
-[scenario]
-name =         // empty text value, comment only (MRPT would read the comment)
+[link]
+rate_hz = $eval{2*5}
 )");
-  EXPECT_EQ(sc.scenario.name, "");
+  EXPECT_DOUBLE_EQ(sc.link.rate_hz, 10.0);
+  EXPECT_EQ(load("[scenario]\nfollowers = f1\n"
+                 "name =         // empty text value, comment only (MRPT "
+                 "would read the comment)\n[f1]\n")
+                .scenario.name,
+            "");
   // An empty number is not a number.
   EXPECT_NE(errorOf(std::string(kMinimal) + "[lyapunov]\nk2 =   // none\n")
                 .find("[lyapunov] k2 = ''"),
@@ -126,10 +136,11 @@ TEST(Config, NegativeSeparationIsRejected) {
 }
 
 TEST(Config, UnknownNamesAreRejected) {
-  std::string msg = errorOf(std::string(kMinimal) + "[f1]\ncontroller = pid\n");
+  std::string msg =
+      errorOf("[scenario]\nfollowers = f1\n[f1]\ncontroller = pid\n");
   EXPECT_NE(msg.find("lyapunov, feedback_linearization"), std::string::npos)
       << msg;
-  msg = errorOf(std::string(kMinimal) + "[f1]\nestimator = kalman\n");
+  msg = errorOf("[scenario]\nfollowers = f1\n[f1]\nestimator = kalman\n");
   EXPECT_NE(msg.find("svsf, ekf, raw"), std::string::npos) << msg;
 }
 
@@ -185,9 +196,9 @@ TEST(Config, FollowerWiring) {
 }
 
 TEST(Config, PhysicsStepMustDivideControlPeriod) {
-  const std::string msg =
-      errorOf(std::string(kMinimal) +
-              "[scenario]\ncontrol_rate_hz = 100\nphysics_dt_s = 0.003\n");
+  const std::string msg = errorOf(
+      "[scenario]\nfollowers = f1\ncontrol_rate_hz = 100\n"
+      "physics_dt_s = 0.003\n[f1]\n");
   EXPECT_NE(msg.find("physics_dt_s"), std::string::npos) << msg;
 }
 
@@ -241,4 +252,239 @@ TEST(ReferenceConfig, IsCurrentAndLoads) {
     EXPECT_NE(line.find(" // "), std::string::npos) << line;
     EXPECT_NE(line.find(" ["), std::string::npos) << line;
   }
+}
+
+// ---------------------------------------------------------- strictness ----
+
+namespace {
+
+/// The InputError message of parsing `text` (no scenario loading).
+std::string parseError(const std::string& text) {
+  try {
+    IniDocument::fromString(text, "strict.ini");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an InputError for:\n" << text;
+  return {};
+}
+
+/// A fresh directory (mkdtemp) removed at scope exit.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string t =
+        (std::filesystem::temp_directory_path() / "formsim_test_config.XXXXXX")
+            .string();
+    if (!::mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = t;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+bool has(const std::string& msg, const std::string& part) {
+  return msg.find(part) != std::string::npos;
+}
+
+}  // namespace
+
+TEST(ConfigStrict, NulByteIsAnErrorWithItsLine) {
+  const std::string msg =
+      parseError(std::string("[a]\nx = 1\ny = 2\0 3\n[b]\n", 20));
+  EXPECT_TRUE(has(msg, "strict.ini:3")) << msg;
+  EXPECT_TRUE(has(msg, "NUL")) << msg;
+}
+
+TEST(ConfigStrict, InvalidUtf8IsAnErrorWithItsLine) {
+  for (const std::string bad : {"\xff", "\xc3", "\xc0\xaf", "\xed\xa0\x80",
+                                "\xf4\x90\x80\x80", "\xe2\x82"}) {
+    const std::string msg = parseError("[a]\n\nname = x" + bad + "y\n");
+    EXPECT_TRUE(has(msg, "strict.ini:3")) << msg;
+    EXPECT_TRUE(has(msg, "UTF-8")) << msg;
+  }
+  // Valid UTF-8 is fine.
+  EXPECT_NO_THROW(IniDocument::fromString(
+      "[a]\nname = caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\n", "ok.ini"));
+}
+
+TEST(ConfigStrict, LoneCrIsAnErrorCrlfIsFine) {
+  std::string msg = parseError("[scenario]\rfollowers = f1\r[f1]\r");
+  EXPECT_TRUE(has(msg, "strict.ini:1")) << msg;
+  EXPECT_TRUE(has(msg, "CR")) << msg;
+  msg = parseError("[a]\nx = 1\ny = 2\rz = 3\n");
+  EXPECT_TRUE(has(msg, "strict.ini:3")) << msg;
+  const auto sc = load("[scenario]\r\nfollowers = f1\r\n[f1]\r\nx_m = -3\r\n");
+  EXPECT_DOUBLE_EQ(sc.followers[0].start.x, -3.0);
+}
+
+TEST(ConfigStrict, DuplicateKeysAndSectionsNameBothLines) {
+  std::string msg = parseError("[leader]\nx_m = 1\n\nX_M = 2\n");
+  EXPECT_TRUE(has(msg, "strict.ini:4")) << msg;
+  EXPECT_TRUE(has(msg, "line 2")) << msg;
+  EXPECT_TRUE(has(msg, "[leader]")) << msg;
+  EXPECT_TRUE(has(msg, "x_m")) << msg;
+  msg = parseError("[leader]\nx_m = 1\n[f1]\n[ Leader ]\ny_m = 2\n");
+  EXPECT_TRUE(has(msg, "strict.ini:4")) << msg;
+  EXPECT_TRUE(has(msg, "line 1")) << msg;
+  EXPECT_TRUE(has(msg, "[leader]")) << msg;
+  // The same key in two sections is fine; so is an override of a file key.
+  auto doc = IniDocument::fromString("[a]\nx = 1\n[b]\nx = 2\n", "ok.ini");
+  doc.applyOverride("a.x=3");
+  EXPECT_EQ(doc.take("a", "x").value_or(""), "3");
+}
+
+TEST(ConfigStrict, LinesThatAreNotKeyValueAreErrors) {
+  std::string msg = parseError("[leader]\njunk\n");
+  EXPECT_TRUE(has(msg, "strict.ini:2")) << msg;
+  EXPECT_TRUE(has(msg, "[leader]")) << msg;
+  EXPECT_TRUE(has(msg, "junk")) << msg;
+  msg = parseError("[leader]\n= 5\n");
+  EXPECT_TRUE(has(msg, "strict.ini:2")) << msg;
+  EXPECT_TRUE(has(msg, "key name")) << msg;
+  msg = parseError("[a]\n  =5\n");
+  EXPECT_TRUE(has(msg, "strict.ini:2")) << msg;
+  msg = parseError("@define\n[a]\n");
+  EXPECT_TRUE(has(msg, "strict.ini:1")) << msg;
+  EXPECT_TRUE(has(msg, "@define")) << msg;
+  msg = parseError("[a]\n@define   \t\nx = 1\n");
+  EXPECT_TRUE(has(msg, "strict.ini:2")) << msg;
+  msg = parseError("@include other.ini\n");
+  EXPECT_TRUE(has(msg, "strict.ini:1")) << msg;
+  msg = parseError("[]\nx = 1\n");
+  EXPECT_TRUE(has(msg, "strict.ini:1")) << msg;
+  // An empty @define value is fine (MRPT's own syntax).
+  EXPECT_NO_THROW(IniDocument::fromString("@define EMPTY\n[a]\n", "ok.ini"));
+}
+
+TEST(ConfigStrict, HexInfNanAreNotNumbers) {
+  for (const char* v :
+       {"0x10", "0x1p3", "0X1P-2", "inf", "-inf", "nan", "infinity", "1e999"}) {
+    const std::string msg =
+        errorOf(std::string(kMinimal) + "[lyapunov]\nk1 = " + v + "\n");
+    EXPECT_TRUE(has(msg, "[lyapunov] k1")) << v << ": " << msg;
+    EXPECT_TRUE(has(msg, "a number")) << v << ": " << msg;
+  }
+  const std::string msg =
+      errorOf(std::string(kMinimal) + "[leader]\nnav_waypoints_m = 1 0x2\n");
+  EXPECT_TRUE(has(msg, "nav_waypoints_m")) << msg;
+}
+
+TEST(ConfigStrict, EvalLoopsAreRejectedBeforeMrptRunsThem) {
+  for (const char* e :
+       {"var x := 0; repeat x += 1; until (x > 1e18); 5",
+        "var x := 0; while (x < 1e18) { x += 1 }; 5",
+        "for (var i := 0; i < 1e18; i += 1) { 1 }; 5", "WHILE (1) 1"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string msg =
+        parseError(std::string("[a]\n\nx = $eval{") + e + "}\n");
+    EXPECT_LT(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+            .count(),
+        1.0);
+    EXPECT_TRUE(has(msg, "strict.ini:3")) << msg;
+    EXPECT_TRUE(has(msg, "loops")) << msg;
+  }
+  // In a @define too (MRPT evaluates those at once).
+  EXPECT_TRUE(has(parseError("@define X $eval{repeat 1; until (0)}\n"),
+                  "strict.ini:1"));
+  // Deep nesting and very long expressions.
+  EXPECT_TRUE(has(parseError("[a]\nx = $eval{" + std::string(5000, '(') + "1" +
+                             std::string(5000, ')') + "}\n"),
+                  "strict.ini:2"));
+  EXPECT_TRUE(has(parseError("[a]\nx = $eval{" + std::string(40, '(') + "1" +
+                             std::string(40, ')') + "}\n"),
+                  "nested"));
+  // Words that merely contain a loop keyword are fine.
+  auto doc = IniDocument::fromString(
+      "@define format 2\n[a]\nx = $eval{format*3 + floor(2.5)}\n", "ok.ini");
+  double v = 0;
+  ASSERT_TRUE(formsim::config::parseReal(doc.take("a", "x").value_or(""), v));
+  EXPECT_DOUBLE_EQ(v, 8.0);
+}
+
+TEST(ConfigStrict, DefineExpansionIsBounded) {
+  // 1 MiB define expanded 100 times would be 100 MiB of text.
+  std::string text = "@define BIG " + std::string(1 << 20, 'x') + "\n[a]\n";
+  for (int i = 0; i < 100; ++i) text += "k" + std::to_string(i) + " = ${BIG}\n";
+  const std::string msg = parseError(text);
+  EXPECT_TRUE(has(msg, "64 MiB")) << msg.substr(0, 300);
+  EXPECT_TRUE(has(msg, "strict.ini:")) << msg.substr(0, 300);
+}
+
+TEST(ConfigStrict, LongValuesAndKeysAreTruncatedInMessages) {
+  const std::string key(1 << 20, 'k');
+  std::string msg = parseError("[a]\n" + key + "\n");
+  EXPECT_LT(msg.size(), 400u) << msg.substr(0, 400);
+  EXPECT_TRUE(has(msg, "\u2026")) << msg;
+  msg = parseError("[a]\n" + key + " = 1\n" + key + " = 2\n");
+  EXPECT_LT(msg.size(), 600u) << msg.substr(0, 600);
+  EXPECT_TRUE(has(msg, "strict.ini:3")) << msg;
+  msg = errorOf(std::string(kMinimal) +
+                "[lyapunov]\nk1 = " + std::string(100000, '9') + "x\n");
+  EXPECT_LT(msg.size(), 400u) << msg.substr(0, 400);
+  EXPECT_TRUE(has(msg, "[lyapunov] k1")) << msg;
+  msg = errorOf(std::string(kMinimal) + "[" + std::string(5000, 's') +
+                "]\nk = 1\n");
+  EXPECT_LT(msg.size(), 1000u) << msg.substr(0, 1000);
+}
+
+TEST(ConfigStrict, ConfigMustBeABoundedRegularFile) {
+  for (const char* dev : {"/dev/zero", "/dev/null", "/dev/urandom"}) {
+    try {
+      IniDocument::fromFile(dev);
+      ADD_FAILURE() << dev;
+    } catch (const InputError& e) {
+      EXPECT_TRUE(has(e.what(), dev)) << e.what();
+      EXPECT_TRUE(has(e.what(), "regular")) << e.what();
+    }
+  }
+  ScratchDir dir;
+  const std::string fifo = dir.file("fifo.ini");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    IniDocument::fromFile(fifo);  // would block for ever if opened
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_TRUE(has(e.what(), "fifo.ini")) << e.what();
+  }
+  const std::string big = dir.file("big.ini");
+  {
+    std::ofstream f(big, std::ios::binary);
+    f << "[a]\n";
+    f.seekp((std::streamoff{16} << 20) + 10);
+    f << "x = 1\n";
+  }
+  try {
+    IniDocument::fromFile(big);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_TRUE(has(e.what(), "16 MiB")) << e.what();
+  }
+  try {
+    IniDocument::fromFile(dir.file(""));
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_TRUE(has(e.what(), "directory")) << e.what();
+  }
+}
+
+TEST(ConfigStrict, EveryShippedIniStillParses) {
+  namespace fs = std::filesystem;
+  const fs::path src(FORMSIM_SOURCE_DIR);
+  int n = 0;
+  for (const char* dir :
+       {"config", "config/studies", "worlds", "share/formsim", "tests/data"})
+    for (const auto& e : fs::directory_iterator(src / dir))
+      if (e.path().extension() == ".ini") {
+        EXPECT_NO_THROW(IniDocument::fromFile(e.path().string())) << e.path();
+        ++n;
+      }
+  EXPECT_GT(n, 20);
 }

@@ -2,14 +2,20 @@
 
 #include <mrpt/config/CConfigFileMemory.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
+
 #include <filesystem>
-#include <fstream>
+#include <map>
 #include <sstream>
 
 #include "formsim/core/error.h"
@@ -47,6 +53,118 @@ std::vector<std::string> splitList(const std::string& s) {
   if (!cur.empty()) out.push_back(cur);
   return out;
 }
+/// `s` cut to `n` bytes (on a UTF-8 boundary) with an ellipsis when longer:
+/// what error messages echo of a key, a name or a foreign line.
+std::string shortText(const std::string& s, std::size_t n = 80) {
+  if (s.size() <= n) return s;
+  std::size_t cut = n;
+  while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+  return s.substr(0, cut) + "\u2026";
+}
+
+std::string firstLine(const std::string& s) {
+  const auto nl = s.find('\n');
+  return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+std::string at(const std::string& source, int line) {
+  return source + ":" + std::to_string(line);
+}
+
+/// Line (1-based) of byte `pos` of `text`, counting LF and lone CR.
+int lineOf(const std::string& text, std::size_t pos) {
+  int line = 1;
+  for (std::size_t i = 0; i < pos && i < text.size(); ++i)
+    if (text[i] == '\n' ||
+        (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n')))
+      ++line;
+  return line;
+}
+
+/// Offset of the first byte that is not part of valid UTF-8 (RFC 3629: no
+/// overlong forms, no surrogates, at most U+10FFFF), or npos.
+std::size_t invalidUtf8(const std::string& s) {
+  const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned c = b[i];
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t len;
+    unsigned lo = 0x80, hi = 0xBF;  // the second byte's range
+    if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (i + len > n) return i;
+    if (b[i + 1] < lo || b[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k)
+      if ((b[i + k] & 0xC0) != 0x80) return i;
+    i += len;
+  }
+  return std::string::npos;
+}
+
+// Bounds on what MRPT's config_parser expands (it has no bounds of its own).
+constexpr std::size_t kMaxEvalChars = 1000;
+constexpr int kMaxEvalNesting = 32;
+constexpr std::size_t kMaxExpandedBytes = std::size_t{64} << 20;
+
+bool isWordChar(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+}
+
+/// Checks each $eval{...} of a line: MRPT hands the text up to the first
+/// '}' to exprtk, whose loops (repeat/until, while, for) could run for
+/// ever, and whose recursive parser a deep nesting could overflow.
+void checkEvals(const std::string& l, const std::string& where) {
+  for (auto p = l.find("$eval{"); p != std::string::npos;
+       p = l.find("$eval{", p + 6)) {
+    const auto end = l.find('}', p);
+    const std::string body = l.substr(
+        p + 6, end == std::string::npos ? std::string::npos : end - p - 6);
+    const std::string shown = "$eval{" + shortText(body) + "}";
+    if (body.size() > kMaxEvalChars)
+      throw InputError(where, "", "", shown,
+                       "a $eval{...} expression of at most 1000 characters");
+    int depth = 0;
+    for (char c : body) {
+      if (c == '(' || c == '[') ++depth;
+      if (c == ')' || c == ']') --depth;
+      if (depth > kMaxEvalNesting)
+        throw InputError(where, "", "", shown,
+                         "a $eval{...} expression nested at most 32 deep");
+    }
+    std::string word;
+    for (std::size_t i = 0; i <= body.size(); ++i) {
+      if (i < body.size() && isWordChar(body[i])) {
+        word += static_cast<char>(
+            std::tolower(static_cast<unsigned char>(body[i])));
+        continue;
+      }
+      if (word == "repeat" || word == "until" || word == "while" ||
+          word == "for" || word == "break" || word == "continue")
+        throw InputError(where, "", "", shown,
+                         "a $eval{...} expression without loops ('" + word +
+                             "' is not allowed: formsim evaluates only plain "
+                             "arithmetic at load time)");
+      word.clear();
+    }
+  }
+}
+
 std::string joinOptions(const std::vector<std::string>& v) {
   std::string s;
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
@@ -93,25 +211,90 @@ IniDocument::IniDocument(IniDocument&&) noexcept = default;
 IniDocument& IniDocument::operator=(IniDocument&&) noexcept = default;
 IniDocument::~IniDocument() = default;
 
-IniDocument IniDocument::fromFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
+std::string readConfigText(const std::string& path) {
+  // stat first, and open without blocking: a FIFO would block the open (and
+  // a device such as /dev/zero never ends), so only a regular file of
+  // bounded size is read.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(
+        path, "", "", "",
+        std::string("a readable .ini file (") + std::strerror(errno) + ")");
+  if (S_ISDIR(st.st_mode))
     throw InputError(path, "", "", "",
                      "a readable .ini file (this is a directory)");
-  std::ifstream f(path, std::ios::binary);
-  if (!f)
-    throw InputError(path, "", "", "", "a readable .ini file (cannot open it)");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  if (f.bad())
-    throw InputError(path, "", "", "", "a readable .ini file (read failed)");
-  return fromString(ss.str(), path);
+  if (!S_ISREG(st.st_mode))
+    throw InputError(path, "", "", "",
+                     "a regular .ini file (this is a device, FIFO or socket)");
+  const auto too_big = [&] {
+    return InputError(path, "", "", "",
+                      "an .ini file of at most 16 MiB (this one has " +
+                          std::to_string(st.st_size) + " bytes)");
+  };
+  if (static_cast<std::uint64_t>(st.st_size) > kMaxConfigBytes) throw too_big();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+    throw InputError(path, "", "", "",
+                     std::string("a readable .ini file (cannot open it: ") +
+                         std::strerror(errno) + ")");
+  // The file may have been replaced between stat() and open().
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError(path, "", "", "", "a regular .ini file");
+  }
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw InputError(path, "", "", "",
+                       std::string("a readable .ini file (read failed: ") +
+                           std::strerror(err) + ")");
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (text.size() > kMaxConfigBytes) {
+      ::close(fd);
+      st.st_size = static_cast<off_t>(text.size());
+      throw too_big();
+    }
+  }
+  ::close(fd);
+  return text;
+}
+
+IniDocument IniDocument::fromFile(const std::string& path) {
+  return fromString(readConfigText(path), path);
 }
 
 IniDocument IniDocument::fromString(const std::string& text,
                                     const std::string& source) {
   IniDocument doc;
   doc.source_ = source;
+  // Bytes MRPT would misread: a NUL ends its text (the rest of the file
+  // would silently fall back to defaults); a lone CR is no line end to
+  // std::getline (the whole file would be one line).
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(at(source, lineOf(text, nul)), "", "", "",
+                     "a text file (this line has a NUL byte)");
+  if (const auto bad = invalidUtf8(text); bad != std::string::npos) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X",
+                  static_cast<unsigned char>(text[bad]));
+    throw InputError(at(source, lineOf(text, bad)), "", "", "",
+                     std::string("valid UTF-8 text (this line has the byte ") +
+                         hex + " that is not UTF-8)");
+  }
+  for (auto cr = text.find('\r'); cr != std::string::npos;
+       cr = text.find('\r', cr + 1))
+    if (cr + 1 == text.size() || text[cr + 1] != '\n')
+      throw InputError(at(source, lineOf(text, cr)), "", "", "",
+                       "LF or CRLF line endings (this line ends in a lone "
+                       "CR, as old Mac files do)");
+
   // Reject lines that are neither blank, comment, directive, section nor
   // key = value: MRPT would silently ignore them.
   // Whole-line comments are blanked before MRPT sees the text (MRPT would
@@ -121,49 +304,114 @@ IniDocument IniDocument::fromString(const std::string& text,
   // blank lines keep the line numbers of what follows.
   std::istringstream is(text);
   std::string raw, cleaned, joined, section;
-  int lineno = 0, continued = 0;
+  int lineno = 0, continued = 0, first_of_joined = 0;
+  // Where each section and key was first seen (lower-cased, as MRPT
+  // compares them): a second one would silently replace the first.
+  std::map<std::string, int> section_line;
+  std::map<std::pair<std::string, std::string>, int> key_line;
+  // @define'd names and the length of their value, to bound what MRPT's
+  // ${name} expansion produces.
+  std::map<std::string, std::size_t> defines;
+  std::size_t expanded = 0;
   while (std::getline(is, raw)) {
     ++lineno;
     std::string l = trim(raw);
     if (continued > 0 || (!l.empty() && l.back() == '\\')) {
       const bool more = !l.empty() && l.back() == '\\';
+      if (continued == 0) first_of_joined = lineno;
       joined += ' ' + (more ? l.substr(0, l.size() - 1) : l);
       ++continued;
       if (more) continue;
       l = trim(joined);
       raw = l;
       joined.clear();
+    } else {
+      first_of_joined = lineno;
     }
+    const int here = first_of_joined;
+    const std::string where = at(source, here);
     const bool is_comment =
         !l.empty() && (l[0] == '#' || l[0] == ';' || l.rfind("//", 0) == 0);
     cleaned += is_comment ? std::string() : stripTrailingComment(raw);
     cleaned += '\n';
     for (; continued > 1; --continued) cleaned += '\n';
     continued = 0;
-    if (l.empty() || is_comment || l[0] == '@') continue;
-    if (l[0] == '[') {
-      if (l.find(']') == std::string::npos)
-        throw InputError(source + ":" + std::to_string(lineno), "", "", l,
-                         "a section header '[name]'");
-      section = lower(trim(l.substr(1, l.find(']') - 1)));
+    if (l.empty() || is_comment) continue;
+    const std::string code = trim(stripTrailingComment(l));
+    checkEvals(code, where);
+    for (auto p = code.find("${"); p != std::string::npos;
+         p = code.find("${", p + 2)) {
+      const auto end = code.find('}', p);
+      if (end == std::string::npos) break;  // MRPT reports it
+      const auto it = defines.find(code.substr(p + 2, end - p - 2));
+      if (it != defines.end()) expanded += it->second;
+      if (expanded > kMaxExpandedBytes)
+        throw InputError(where, "", "", shortText(l),
+                         "at most 64 MiB of ${name} expansions in a file");
+    }
+    if (l[0] == '@') {
+      // MRPT's only directive: "@define NAME VALUE" (VALUE may be empty).
+      const bool define = l.rfind("@define", 0) == 0 &&
+                          (l.size() == 7 || l[7] == ' ' || l[7] == '\t');
+      if (!define)
+        throw InputError(where, "", "", shortText(l),
+                         "'@define NAME VALUE' (the only '@' directive)");
+      const std::string rest = trim(l.substr(7));
+      const auto sp = rest.find_first_of(" \t");
+      const std::string name = rest.substr(0, sp);
+      if (name.empty())
+        throw InputError(where, "", "", shortText(l),
+                         "'@define NAME VALUE': a name after @define");
+      defines[name] = l.size();
       continue;
     }
-    if (l.find('=') == std::string::npos)
-      throw InputError(source + ":" + std::to_string(lineno), "", "", l,
+    if (l[0] == '[') {
+      const auto close = l.find(']');
+      if (close == std::string::npos)
+        throw InputError(where, "", "", shortText(l),
+                         "a section header '[name]'");
+      section = lower(trim(l.substr(1, close - 1)));
+      if (section.empty())
+        throw InputError(where, "", "", shortText(l),
+                         "a section name between '[' and ']'");
+      const auto [it, fresh] = section_line.emplace(section, here);
+      if (!fresh)
+        throw InputError(where, shortText(section), "", "",
+                         "each section once: [" + shortText(section) +
+                             "] is already at line " +
+                             std::to_string(it->second) +
+                             " (merge the two, MRPT would mix them)");
+      continue;
+    }
+    const auto eq = l.find('=');
+    if (eq == std::string::npos)
+      throw InputError(where, shortText(section), "", shortText(l),
                        "'key = value', a '[section]' or a comment");
-    doc.impl_->order.emplace_back(section,
-                                  lower(trim(l.substr(0, l.find('=')))));
+    const std::string key = lower(trim(l.substr(0, eq)));
+    if (key.empty())
+      throw InputError(where, shortText(section), "", shortText(l),
+                       "a key name before '='");
+    const auto [it, fresh] =
+        key_line.emplace(std::make_pair(section, key), here);
+    if (!fresh)
+      throw InputError(
+          where, shortText(section), shortText(key), trim(l.substr(eq + 1)),
+          "each key once per section: " + shortText(key) +
+              " is already set at line " + std::to_string(it->second) +
+              " (the last would silently win)");
+    doc.impl_->order.emplace_back(section, key);
   }
   if (continued > 0)
     throw InputError(source + ":" + std::to_string(lineno), "", "",
-                     trim(joined),
+                     shortText(trim(joined)),
                      "a value continued with '\\' to end on a later line "
                      "(the file ends)");
   try {
     doc.impl_->cfg.setContent(cleaned);
   } catch (const std::exception& e) {
     throw InputError(source, "", "", "",
-                     std::string("a valid MRPT .ini file (") + e.what() + ")");
+                     std::string("a valid MRPT .ini file (") +
+                         shortText(firstLine(e.what()), 200) + ")");
   }
   return doc;
 }
@@ -174,9 +422,18 @@ void IniDocument::applyOverride(const std::string& spec) {
   const auto dot = lhs.rfind('.');
   if (eq == std::string::npos || dot == std::string::npos || dot == 0 ||
       dot + 1 == lhs.size())
-    throw InputError("--set", "", "", spec, "SECTION.KEY=VALUE");
+    throw InputError("--set", "", "", shortText(spec), "SECTION.KEY=VALUE");
   const std::string section = trim(lhs.substr(0, dot));
   const std::string key = trim(lhs.substr(dot + 1));
+  if (section.empty() || key.empty())
+    throw InputError("--set", "", "", shortText(spec), "SECTION.KEY=VALUE");
+  if (invalidUtf8(spec) != std::string::npos)
+    throw InputError("--set", "", "", shortText(spec),
+                     "SECTION.KEY=VALUE in valid UTF-8");
+  for (const char c : spec)
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\t')
+      throw InputError("--set", "", "", shortText(spec),
+                       "SECTION.KEY=VALUE without control characters");
   impl_->cfg.write(section, key, trim(spec.substr(eq + 1)));
   impl_->overridden.insert({lower(section), lower(key)});
 }
@@ -230,7 +487,7 @@ void IniDocument::checkAllConsumed(
   for (const auto& s : sections()) {
     if (!impl_->known.count(lower(s)))
       throw InputError(source_, s, "", "",
-                       "a known section: unknown section [" + s +
+                       "a known section: unknown section [" + shortText(s) +
                            "] (known: " + joinOptions(known_sections) + ")");
     std::vector<std::string> keys;
     impl_->cfg.getAllKeys(s, keys);
@@ -238,7 +495,7 @@ void IniDocument::checkAllConsumed(
       if (!impl_->consumed.count({lower(s), lower(k)}))
         throw InputError(originOf(s, k), s, k,
                          trim(impl_->cfg.read_string(s, k, "")),
-                         "a known key of [" + s +
+                         "a known key of [" + shortText(s) +
                              "]: unknown key (see config/reference.ini)");
   }
 }

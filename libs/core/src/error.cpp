@@ -6,13 +6,14 @@
 namespace formsim {
 
 namespace {
-/// The value as shown in messages: non-printable bytes as \xNN, long
-/// values cut, so a binary file cannot garble the terminal.
+/// A value, key or section as shown in messages: non-printable bytes as
+/// \xNN, cut after 80 characters with an ellipsis, so a binary file or a
+/// megabyte-long key cannot garble or flood the terminal.
 std::string printable(const std::string& v) {
   std::string out;
   for (unsigned char c : v) {
-    if (out.size() > 160) {
-      out += "...";
+    if (out.size() >= 80) {
+      out += "\u2026";
       break;
     }
     if (c >= 0x20 && c < 0x7f) {
@@ -33,9 +34,9 @@ std::string formatInputError(const std::string& where,
   std::ostringstream os;
   os << where;
   if (!section.empty() || !key.empty() || !value.empty()) os << ":";
-  if (!section.empty()) os << " [" << section << "]";
+  if (!section.empty()) os << " [" << printable(section) << "]";
   if (!key.empty())
-    os << " " << key << " = '" << printable(value) << "'";
+    os << " " << printable(key) << " = '" << printable(value) << "'";
   else if (!value.empty())
     os << " '" << printable(value) << "'";
   os << ": expected " << expected;

@@ -9,6 +9,7 @@
 // case-insensitively; so does formsim.
 #pragma once
 
+#include <cstddef>
 #include <map>
 #include <memory>
 #include <optional>
@@ -21,12 +22,29 @@
 
 namespace formsim::config {
 
+/// Largest config file read (a scenario, study or world .ini).
+inline constexpr std::size_t kMaxConfigBytes = std::size_t{16} << 20;
+
+/// The bytes of `path`, which must be a regular file of at most
+/// kMaxConfigBytes: checked with stat() before opening (a device such as
+/// /dev/zero or a FIFO is rejected without reading it) and opened without
+/// blocking. Throws InputError(path, ...) saying what is wrong.
+std::string readConfigText(const std::string& path);
+
 /// An .ini document plus the record of which keys were consumed.
 class IniDocument {
  public:
-  /// Reads `path`; throws InputError if it cannot be read.
+  /// Reads `path` (readConfigText()); throws InputError if it cannot be
+  /// read.
   static IniDocument fromFile(const std::string& path);
-  /// Parses `text`; `source` names it in error messages.
+  /// Parses `text`; `source` names it in error messages. Stricter than
+  /// MRPT: InputError naming the source and line for a NUL byte, invalid
+  /// UTF-8, a lone CR line ending (LF and CRLF are fine), a duplicate
+  /// section or key within a section (naming both lines), a line that is
+  /// not blank, a comment, '[section]', 'key = value' or '@define NAME
+  /// VALUE', an empty key or a nameless @define; $eval{...} must be plain
+  /// arithmetic (no repeat/while/for loops, at most 1000 characters and 32
+  /// nesting levels) and ${name} expansions total at most 64 MiB.
   static IniDocument fromString(const std::string& text,
                                 const std::string& source);
 
