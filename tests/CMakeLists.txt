@@ -58,7 +58,9 @@ formsim_test(test_odometry SOURCES test_odometry.cpp
              LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)
 formsim_test(test_link SOURCES test_link.cpp
              LIBS formsim::sensors formsim::formation LABELS unit robustness)
-formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world LABELS unit)
+find_package(ZLIB REQUIRED)
+formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world ZLIB::ZLIB
+             LABELS unit)
 formsim_test(test_laser SOURCES test_laser.cpp
              LIBS formsim::sensors formsim::world LABELS unit)
 formsim_test(test_rawlog SOURCES test_rawlog.cpp LIBS mrpt::obs LABELS e2e)

@@ -9,9 +9,13 @@
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <zlib.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -25,6 +29,8 @@
 
 #include "formsim/core/error.h"
 #include "formsim/world/world.h"
+// The private loaders (header sniffing), tested directly.
+#include "../libs/world/src/loaders.h"
 
 // MRPT's yaml parser (libfyaml underneath) leaks its parser state when a
 // document does not parse; LeakSanitizer (the ASan build) would flag every
@@ -44,15 +50,15 @@ const std::string kWorlds = std::string(FORMSIM_SOURCE_DIR) + "/worlds/";
 
 // ---------------------------------------------------------------- helpers --
 
-/// A fresh directory under the system temp dir, removed at scope exit.
+/// A fresh, unique directory (mkdtemp) under the system temp dir, removed
+/// at scope exit.
 class TempDir {
  public:
   TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("formsim_test_world_" + std::to_string(rd()) + "_" +
-             std::to_string(rd()));
-    fs::create_directories(path_);
+    std::string t =
+        (fs::temp_directory_path() / "formsim_test_world.XXXXXX").string();
+    if (!::mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = t;
   }
   ~TempDir() {
     std::error_code ec;
@@ -750,9 +756,9 @@ TEST(WorldErrors, NotAnImage) {
   writeText(dir.file("empty.png"), "");
   const std::string ini = dir.file("world.ini");
   expectNames(loadIniError(dir, "[world]\ntype = image\nfile = junk.png\n"),
-              ini, "file", "junk.png", "decode");
+              ini, "file", "junk.png", "PNG, PNM (PGM/PPM/PBM), BMP or JPEG");
   expectNames(loadIniError(dir, "[world]\ntype = image\nfile = empty.png\n"),
-              ini, "file", "empty.png", "decode");
+              ini, "file", "empty.png", "PNG, PNM (PGM/PPM/PBM), BMP or JPEG");
   fs::create_directories(dir.file("adir.png"));
   expectNames(loadIniError(dir, "[world]\ntype = image\nfile = adir.png\n"),
               ini, "file", "adir.png", "regular file");
@@ -932,7 +938,8 @@ TEST(WorldErrors, BrokenRosYaml) {
                 std::string("'") + field + "'");
   }
   const std::vector<std::pair<std::string, std::string>> bad{
-      {"resolution: -0.1\n", "resolution: '-0.1'; expected a number > 0"},
+      {"resolution: -0.1\n",
+       "resolution: '-0.1'; expected a number in [0.001, 10]"},
       {"resolution: 0\n", "resolution"},
       {"resolution: fast\n", "resolution"},
       {"origin: 3\n", "origin"},
@@ -962,9 +969,9 @@ TEST(WorldErrors, BadKeysAndValues) {
   writePgm(dir.file("m.pgm"), {{0, 254}, {254, 254}});
   const std::string img = "[world]\ntype = image\nfile = m.pgm\n";
   expectNames(loadIniError(dir, img + "resolution_m = 0\n"), ini,
-              "resolution_m", "0", "> 0");
+              "resolution_m", "0", "[0.001, 10]");
   expectNames(loadIniError(dir, img + "resolution_m = -0.05\n"), ini,
-              "resolution_m", "-0.05", "> 0");
+              "resolution_m", "-0.05", "[0.001, 10]");
   expectNames(loadIniError(dir, "[world]\ntype = bogus\n"), ini, "type",
               "bogus", "one of");
   expectNames(loadIniError(dir, img + "colour = red\n"), ini, "colour", "red",
@@ -992,7 +999,7 @@ TEST(WorldErrors, BadKeysAndValues) {
   expectNames(loadIniError(dir,
                            "[world]\ntype = empty\nwidth_m = 1e9\n"
                            "height_m = 1e9\n"),
-              ini, "resolution_m", "0.05", "1e8 cells");
+              ini, "resolution_m", "0.05", "max_cells = 25000000 cells");
 
   const auto no_section = loadIniError(dir, "[scenario]\nname = x\n");
   EXPECT_EQ(no_section.where(), ini);
@@ -1036,6 +1043,211 @@ TEST(WorldParamsDoc, EveryKeyIsDocumentedAndTyped) {
   EXPECT_TRUE(WorldParams::keyAppliesTo("wall_height_m", "empty"));
   EXPECT_FALSE(WorldParams::keyAppliesTo("occupied_threshold", "empty"));
   EXPECT_EQ(WorldParams::types().size(), 4u);
+}
+
+// ---------------------------------------------------------------- budgets --
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+      .count();
+}
+
+/// A PNG whose header claims w x h (the rest is not a valid image).
+void writePngHeader(const std::string& path, std::uint32_t w, std::uint32_t h) {
+  std::string s("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16);
+  for (std::uint32_t v : {w, h})
+    for (int k = 3; k >= 0; --k) s += static_cast<char>((v >> (8 * k)) & 0xFF);
+  s += std::string("\x08\x00\x00\x00\x00", 5) + std::string(100, '\0');
+  writeText(path, s);
+}
+
+TEST(WorldBudget, ImageDimensionsAreCheckedFromTheHeaderFirst) {
+  TempDir dir;
+  const std::string ini = dir.file("world.ini");
+  // 100 000 x 100 000 pixels would be 10 GB decoded.
+  writePngHeader(dir.file("huge.png"), 100000, 100000);
+  auto t0 = std::chrono::steady_clock::now();
+  expectNames(loadIniError(dir, "[world]\ntype = image\nfile = huge.png\n"),
+              ini, "file", "huge.png", "100000 x 100000");
+  EXPECT_LT(secondsSince(t0), 1.0);
+  // PNM, BMP and JPEG headers too.
+  writeText(dir.file("huge.pgm"), "P5\n# a comment\n60000 60000\n255\n");
+  expectNames(loadIniError(dir, "[world]\ntype = image\nfile = huge.pgm\n"),
+              ini, "file", "huge.pgm", "max_cells");
+  std::string bmp(54, '\0');
+  bmp[0] = 'B';
+  bmp[1] = 'M';
+  bmp[14] = 40;
+  const auto put32 = [&](std::size_t at, std::int32_t v) {
+    for (int k = 0; k < 4; ++k)
+      bmp[at + static_cast<std::size_t>(k)] =
+          static_cast<char>((static_cast<std::uint32_t>(v) >> (8 * k)) & 0xFF);
+  };
+  put32(18, 30000);
+  put32(22, -30000);  // top-down
+  writeText(dir.file("huge.bmp"), bmp);
+  expectNames(loadIniError(dir, "[world]\ntype = image\nfile = huge.bmp\n"),
+              ini, "file", "huge.bmp", "30000 x 30000");
+  // JPEG: SOI, an APP0 segment, then SOF0 with 40000 x 40000.
+  const std::string jpg(
+      "\xFF\xD8\xFF\xE0\x00\x04\x00\x00\xFF\xC0\x00\x0B\x08"
+      "\x9C\x40\x9C\x40\x01\x01\x11\x00",
+      21);
+  writeText(dir.file("huge.jpg"), jpg);
+  expectNames(loadIniError(dir, "[world]\ntype = image\nfile = huge.jpg\n"),
+              ini, "file", "huge.jpg", "40000 x 40000");
+  // The budget is a key: a small one rejects the shipped-size image.
+  mrpt::img::CImage img(100, 50, mrpt::img::CH_GRAY);
+  img.filledRectangle(0, 0, 99, 49, mrpt::img::TColor(255, 255, 255));
+  ASSERT_TRUE(img.saveToFile(dir.file("small.png")));
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = image\nfile = small.png\n"
+                           "max_cells = 4999\n"),
+              ini, "file", "small.png", "max_cells = 4999");
+  EXPECT_EQ(loadIni(dir,
+                    "[world]\ntype = image\nfile = small.png\n"
+                    "max_cells = 5000\n")
+                .cellsX(),
+            100u);
+  // The same header sizes as OpenCV decodes, for real files.
+  for (const char* f : {"office.png", "corridor.png", "ros_example.pgm"}) {
+    std::uint64_t w = 0, h = 0;
+    ASSERT_TRUE(detail::imageHeaderSize(kWorlds + f, w, h)) << f;
+    mrpt::img::CImage real;
+    ASSERT_TRUE(real.loadFromFile(kWorlds + f, 0));
+    EXPECT_EQ(w, real.getWidth()) << f;
+    EXPECT_EQ(h, real.getHeight()) << f;
+  }
+  // An image format formsim does not read is an error naming the file.
+  writeText(dir.file("x.tif"), std::string("II*\0", 4) + std::string(100, 0));
+  expectNames(loadIniError(dir, "[world]\ntype = image\nfile = x.tif\n"), ini,
+              "file", "x.tif", "PNG, PNM");
+}
+
+TEST(WorldBudget, GzipBombIsRejectedWhileDecompressing) {
+  TempDir dir;
+  const std::string ini = dir.file("world.ini");
+  // A valid small gridmap followed by 200 MB of zeros, gzip-compressed to
+  // ~200 kB: rejected when the uncompressed size passes the budget.
+  {
+    COccupancyGridMap2D g(0.0f, 1.0f, 0.0f, 1.0f, 0.1f);
+    mrpt::io::CMemoryStream ms;
+    mrpt::serialization::archiveFrom(ms) << g;
+    gzFile f = gzopen(dir.file("bomb.gridmap.gz").c_str(), "wb1");
+    ASSERT_NE(f, nullptr);
+    gzwrite(f, ms.getRawBufferData(),
+            static_cast<unsigned>(ms.getTotalBytesCount()));
+    const std::vector<char> zeros(1 << 20, 0);
+    for (int i = 0; i < 200; ++i)
+      ASSERT_EQ(gzwrite(f, zeros.data(), static_cast<unsigned>(zeros.size())),
+                static_cast<int>(zeros.size()));
+    gzclose(f);
+  }
+  EXPECT_LT(fs::file_size(dir.file("bomb.gridmap.gz")), 2u << 20);
+  const auto t0 = std::chrono::steady_clock::now();
+  expectNames(
+      loadIniError(dir, "[world]\ntype = gridmap\nfile = bomb.gridmap.gz\n"),
+      ini, "file", "bomb.gridmap.gz", "uncompressed");
+  EXPECT_LT(secondsSince(t0), 5.0);
+  // A grid header larger than the budget.
+  COccupancyGridMap2D big(0.0f, 60.0f, 0.0f, 60.0f, 0.05f);  // 1200 x 1200
+  writeGridmap(dir.file("big.gridmap.gz"), big, true);
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = gridmap\nfile = big.gridmap.gz\n"
+                           "max_cells = 1000000\n"),
+              ini, "file", "big.gridmap.gz", "max_cells = 1000000");
+}
+
+TEST(WorldBudget, DeeplyNestedRosYamlIsACleanError) {
+  TempDir dir;
+  const std::string ini = dir.file("world.ini");
+  writePgm(dir.file("m.pgm"), {{0, 254}, {254, 254}});
+  const std::string world = "[world]\ntype = ros_yaml\nfile = m.yaml\n";
+  for (const std::string& deep :
+       {std::string("origin: ") + std::string(100000, '['),
+        std::string("origin: ") + std::string(50000, '{'),
+        [] {
+          std::string y = "image: m.pgm\nx:\n";
+          for (int i = 1; i < 60; ++i) y += std::string(i, ' ') + "a:\n";
+          return y;
+        }(),
+        std::string("x:\n") +
+            [] {
+              std::string y;
+              for (int i = 0; i < 100; ++i) y += "- ";
+              return y;
+            }() +
+            "1\n"}) {
+    writeText(dir.file("m.yaml"),
+              "image: m.pgm\nresolution: 0.1\nnegate: 0\n" + deep + "\n");
+    expectNames(loadIniError(dir, world), ini, "file", "m.yaml", "nested");
+  }
+  // Quoted brackets do not count; a normal map still loads.
+  writeText(dir.file("m.yaml"),
+            "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\n"
+            "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+            "note: \"[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[\"\n");
+  EXPECT_EQ(loadIni(dir, world).occupiedCellCount(), 1u);
+}
+
+TEST(WorldBudget, ResolutionAndCoordinatesWithinSaneRanges) {
+  TempDir dir;
+  const std::string ini = dir.file("world.ini");
+  for (const char* r : {"1e-300", "1e-4", "11", "1e300"}) {
+    expectNames(loadIniError(dir, std::string("[world]\ntype = empty\n"
+                                              "resolution_m = ") +
+                                      r + "\nwidth_m = 1\nheight_m = 1\n"),
+                ini, "resolution_m", r, "[0.001, 10]");
+  }
+  writePgm(dir.file("m.pgm"), {{0, 254}, {254, 254}});
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = image\nfile = m.pgm\n"
+                           "resolution_m = 1e-300\n"),
+              ini, "resolution_m", "1e-300", "[0.001, 10]");
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = image\nfile = m.pgm\n"
+                           "origin_x_m = 1e6\n"),
+              ini, "origin_x_m", "1e+06", "within 10000 m");
+  expectNames(loadIniError(dir, "[world]\ntype = empty\ncenter_y_m = -1e12\n"),
+              ini, "center_y_m", "-1e+12", "within 10000 m");
+  writeText(dir.file("m.yaml"),
+            "image: m.pgm\nresolution: 1e-300\norigin: [0.0, 0.0, 0.0]\n"
+            "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  expectNames(loadIniError(dir, "[world]\ntype = ros_yaml\nfile = m.yaml\n"),
+              ini, "file", "m.yaml", "[0.001, 10]");
+  writeText(dir.file("m.yaml"),
+            "image: m.pgm\nresolution: 0.1\norigin: [1e9, 0.0, 0.0]\n"
+            "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  expectNames(loadIniError(dir, "[world]\ntype = ros_yaml\nfile = m.yaml\n"),
+              ini, "file", "m.yaml", "within 1e4 m");
+  COccupancyGridMap2D fine(0.0f, 0.05f, 0.0f, 0.05f, 0.0005f);
+  writeGridmap(dir.file("fine.gridmap"), fine, false);
+  expectNames(
+      loadIniError(dir, "[world]\ntype = gridmap\nfile = fine.gridmap\n"), ini,
+      "file", "fine.gridmap", "[0.001, 10]");
+}
+
+TEST(WorldBudget, CheckerboardIsRejectedQuicklyByTheWallBoxBudget) {
+  TempDir dir;
+  const std::string ini = dir.file("world.ini");
+  mrpt::img::CImage img(2000, 2000, mrpt::img::CH_GRAY);
+  for (unsigned y = 0; y < 2000; ++y) {
+    auto* row = img.ptrLine<std::uint8_t>(y);
+    for (unsigned x = 0; x < 2000; ++x) row[x] = ((x + y) % 2) ? 255 : 0;
+  }
+  ASSERT_TRUE(img.saveToFile(dir.file("checker.png")));
+  const auto t0 = std::chrono::steady_clock::now();
+  expectNames(loadIniError(dir, "[world]\ntype = image\nfile = checker.png\n"),
+              ini, "max_wall_boxes", "100000", "max_wall_boxes = 100000");
+  EXPECT_LT(secondsSince(t0), 10.0);
+  // The budget is a key; the shipped worlds are far below it.
+  expectNames(loadIniError(dir,
+                           "[world]\ntype = image\nfile = checker.png\n"
+                           "max_wall_boxes = 10\n"),
+              ini, "max_wall_boxes", "10", "at most max_wall_boxes = 10");
+  for (const char* w : {"office.ini", "corridor.ini", "empty_arena.ini",
+                        "ros_example.ini", "ros_example_gridmap.ini"})
+    EXPECT_LT(OccupancyWorld::load(kWorlds + w).wallBoxes().size(), 1000u) << w;
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ inline std::size_t idx(int i, int j, int stride) {
 }  // namespace
 
 std::vector<CellRect> mergeOccupied(const std::vector<std::uint8_t>& occ,
-                                    int nx, int ny) {
+                                    int nx, int ny, std::size_t max_rects) {
   // todo = occupied and not yet covered by an emitted rectangle.
   std::vector<std::uint8_t> todo(occ);
   auto at = [&](int i, int j) { return todo[idx(i, j, nx)] != 0; };
@@ -58,6 +58,7 @@ std::vector<CellRect> mergeOccupied(const std::vector<std::uint8_t>& occ,
             todo.begin() + static_cast<std::ptrdiff_t>(idx(r.i0, jj, nx)), r.w,
             std::uint8_t{0});
       out.push_back(r);
+      if (out.size() >= max_rects) return out;
     }
   }
   return out;

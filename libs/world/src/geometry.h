@@ -6,6 +6,7 @@
 // is the bottom-left corner of cell (i, j).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -20,9 +21,11 @@ struct CellRect {
 /// the cells are visited bottom row first, left to right; each not yet
 /// covered occupied cell seeds the larger of two maximal rectangles (grow
 /// right then up, or grow up then right) over not yet covered occupied
-/// cells.
+/// cells. Stops once `max_rects` rectangles are emitted (a budget: the
+/// result is then incomplete, and the caller rejects the map).
 std::vector<CellRect> mergeOccupied(const std::vector<std::uint8_t>& occ,
-                                    int nx, int ny);
+                                    int nx, int ny,
+                                    std::size_t max_rects = SIZE_MAX);
 
 /// Nearest-site feature transform of the (nx+1) x (ny+1) corner lattice,
 /// where the sites are the corners of occupied cells: for each corner, the

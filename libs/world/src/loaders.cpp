@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -21,6 +22,7 @@
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
+#include "formsim/world/world.h"
 
 namespace formsim::world::detail {
 
@@ -28,10 +30,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Largest map accepted, in cells: the world keeps ~10 bytes per cell.
-constexpr double kMaxCells = 1e8;
-// Largest decompressed .gridmap accepted.
-constexpr std::size_t kMaxGridmapBytes = std::size_t{2} << 30;
+// A .gridmap holds a few hundred bytes of header and options around at
+// most 2 bytes per cell.
+constexpr std::size_t kGridmapOverheadBytes = std::size_t{1} << 20;
+// A ROS map_server yaml is a handful of lines.
+constexpr std::size_t kMaxYamlBytes = std::size_t{1} << 20;
+constexpr int kMaxYamlNesting = 32;
 
 [[noreturn]] void failFile(const ErrorContext& ctx,
                            const std::string& expected) {
@@ -50,8 +54,24 @@ std::string shortReal(double v) {
   return os.str();
 }
 
+std::string budgetText(const ErrorContext& ctx) {
+  return "at most max_cells = " + std::to_string(ctx.max_cells) +
+         " cells ([world] max_cells sets the budget)";
+}
+
 mrpt::img::CImage decodeImage(const std::string& path, const ErrorContext& ctx,
                               const std::string& what) {
+  // The size from the header first: decoding allocates width x height.
+  std::uint64_t hw = 0, hh = 0;
+  if (!imageHeaderSize(path, hw, hh))
+    failFile(ctx, what + " in PNG, PNM (PGM/PPM/PBM), BMP or JPEG format: '" +
+                      path + "' is none of these (or its header is corrupt)");
+  if (hw == 0 || hh == 0 ||
+      static_cast<double>(hw) * static_cast<double>(hh) >
+          static_cast<double>(ctx.max_cells))
+    failFile(ctx, what + " of " + budgetText(ctx) + ": '" + path + "' is " +
+                      std::to_string(hw) + " x " + std::to_string(hh) +
+                      " pixels");
   mrpt::img::CImage img;
   bool ok = false;
   std::string why;
@@ -64,11 +84,36 @@ mrpt::img::CImage decodeImage(const std::string& path, const ErrorContext& ctx,
   if (!ok || img.getWidth() == 0 || img.getHeight() == 0)
     failFile(ctx, what + " MRPT/OpenCV can decode (PNG, PGM, BMP, JPEG...): '" +
                       path + "' is not one" + why);
-  if (static_cast<double>(img.getWidth()) * img.getHeight() > kMaxCells)
-    failFile(ctx, what + " of at most 1e8 pixels: '" + path + "' is " +
+  if (img.getWidth() != hw || img.getHeight() != hh)
+    failFile(ctx, what + " whose header matches its data: '" + path +
+                      "' says " + std::to_string(hw) + " x " +
+                      std::to_string(hh) + ", decodes to " +
                       std::to_string(img.getWidth()) + " x " +
                       std::to_string(img.getHeight()));
   return img;
+}
+
+/// Up to `n` bytes of `f` from `offset` (fewer at the end of the file).
+std::string readAt(std::FILE* f, long offset, std::size_t n) {
+  std::string out(n, '\0');
+  if (std::fseek(f, offset, SEEK_SET) != 0) return {};
+  out.resize(std::fread(out.data(), 1, n, f));
+  return out;
+}
+
+std::uint32_t be(const std::string& b, std::size_t at, int bytes) {
+  std::uint32_t v = 0;
+  for (int k = 0; k < bytes; ++k)
+    v = (v << 8) |
+        static_cast<unsigned char>(b[at + static_cast<std::size_t>(k)]);
+  return v;
+}
+std::uint32_t le(const std::string& b, std::size_t at, int bytes) {
+  std::uint32_t v = 0;
+  for (int k = bytes - 1; k >= 0; --k)
+    v = (v << 8) |
+        static_cast<unsigned char>(b[at + static_cast<std::size_t>(k)]);
+  return v;
 }
 
 // --------------------------------------------------------------- gridmap --
@@ -81,13 +126,18 @@ std::vector<std::uint8_t> readMaybeGzipped(const std::string& path,
   if (!f)
     failFile(ctx, "a readable .gridmap(.gz) file: cannot open '" + path +
                       "' (" + std::strerror(errno) + ")");
+  // Bounded while decompressing: a gzip bomb stops at the budget (2 bytes
+  // per cell of max_cells, plus the header), never allocating more.
+  const std::size_t max_bytes =
+      static_cast<std::size_t>(ctx.max_cells) * 2 + kGridmapOverheadBytes;
   std::vector<std::uint8_t> buf;
   constexpr unsigned kChunk = 1u << 20;
   for (;;) {
-    if (buf.size() > kMaxGridmapBytes) {
+    if (buf.size() > max_bytes) {
       gzclose(f);
-      failFile(ctx, "a .gridmap of at most 2 GiB uncompressed: '" + path +
-                        "' is larger");
+      failFile(ctx, "a .gridmap of " + budgetText(ctx) + ", i.e. at most " +
+                        std::to_string(max_bytes) + " bytes uncompressed: '" +
+                        path + "' is larger");
     }
     const std::size_t old = buf.size();
     buf.resize(old + kChunk);
@@ -175,9 +225,20 @@ void checkGridmapHeader(const std::vector<std::uint8_t>& b,
     failFile(ctx, what + "has a corrupt grid header (size " +
                       std::to_string(sx) + " x " + std::to_string(sy) +
                       " does not match its limits)");
-  if (static_cast<double>(nx) * static_cast<double>(ny) > kMaxCells)
+  if (static_cast<double>(nx) * static_cast<double>(ny) >
+      static_cast<double>(ctx.max_cells))
     failFile(ctx, what + "is too large (" + std::to_string(nx) + " x " +
-                      std::to_string(ny) + " cells; at most 1e8)");
+                      std::to_string(ny) + " cells; " + budgetText(ctx) + ")");
+  if (res < WorldParams::kMinResolution_m ||
+      res > WorldParams::kMaxResolution_m)
+    failFile(ctx, what + "has resolution " + config::formatReal(res) +
+                      " m; expected one in [0.001, 10] m");
+  for (const float edge : {x_min, x_max, y_min, y_max})
+    if (std::fabs(edge) > WorldParams::kMaxCoordinate_m ||
+        std::fabs(edge) / res > WorldParams::kMaxCoordinateCells)
+      failFile(ctx, what + "has a map edge at " + config::formatReal(edge) +
+                        " m; expected edges within 1e4 m and 1e6 cells of "
+                        "W's origin");
   const std::uint64_t need = nx * ny * (bits / 8u);
   if (b.size() - pos < need)
     failFile(ctx, what + "is truncated (" + std::to_string(nx) + " x " +
@@ -324,9 +385,18 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
       "a ROS map_server .yaml (image, resolution, origin, negate, "
       "occupied_thresh, free_thresh[, mode]): '" +
       path + "' ";
+  std::string yaml_text;
+  try {
+    yaml_text = config::readConfigText(path);
+  } catch (const InputError& e) {
+    failFile(ctx, ros + "cannot be read (" + e.expected() + ")");
+  }
+  if (yaml_text.size() > kMaxYamlBytes)
+    failFile(ctx, ros + "is larger than 1 MiB");
+  checkYamlNesting(yaml_text, ctx, path);
   yaml doc;
   try {
-    doc = yaml::FromFile(path);
+    doc = yaml::FromText(yaml_text);
   } catch (const std::exception& e) {
     failFile(ctx, ros + "does not parse (" + briefWhat(e) + ")");
   }
@@ -351,11 +421,15 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
                ros + "has " + field + ": '" + s + "'; expected " + expected);
     return v;
   };
-  auto positive = [](double v) { return v > 0; };
+  auto saneResolution = [](double v) {
+    return v >= WorldParams::kMinResolution_m &&
+           v <= WorldParams::kMaxResolution_m;
+  };
   auto probability = [](double v) { return v >= 0 && v <= 1; };
 
   const std::string image = text("image");
-  const double res = number("resolution", positive, "a number > 0 [m/pixel]");
+  const double res =
+      number("resolution", saneResolution, "a number in [0.001, 10] [m/pixel]");
 
   std::vector<double> origin;
   {
@@ -406,6 +480,12 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
                         "'; expected trinary or scale (raw is not supported)");
   }
   for (int axis = 0; axis < 2; ++axis) {
+    if (std::fabs(origin[axis]) > WorldParams::kMaxCoordinate_m ||
+        std::fabs(origin[axis]) / res > WorldParams::kMaxCoordinateCells)
+      failFile(ctx, ros + "has origin " + (axis ? "y " : "x ") +
+                        config::formatReal(origin[axis]) +
+                        "; expected it within 1e4 m and 1e6 cells of W's "
+                        "origin");
     const std::string problem = latticeProblem(
         origin[axis], res,
         ros + "has origin " + (axis ? "y " : "x ") +
@@ -454,6 +534,168 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(const std::string& path,
     }
   }
   return grid;
+}
+
+bool imageHeaderSize(const std::string& path, std::uint64_t& width,
+                     std::uint64_t& height) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { std::fclose(f); }
+  } closer{f};
+  const std::string h = readAt(f, 0, 64);
+  // PNG: the signature, then the IHDR chunk (width, height: 4 bytes BE).
+  if (h.size() >= 24 && h.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+      h.compare(12, 4, "IHDR") == 0) {
+    width = be(h, 16, 4);
+    height = be(h, 20, 4);
+    return true;
+  }
+  // BMP: "BM", the DIB header size at 14; 12 (OS/2): 16-bit sizes at 18,
+  // 20; otherwise 32-bit at 18, 22 (height negative for top-down).
+  if (h.size() >= 26 && h[0] == 'B' && h[1] == 'M') {
+    const std::uint32_t dib = le(h, 14, 4);
+    if (dib == 12) {
+      width = le(h, 18, 2);
+      height = le(h, 20, 2);
+    } else {
+      const auto w = static_cast<std::int32_t>(le(h, 18, 4));
+      const auto hh = static_cast<std::int32_t>(le(h, 22, 4));
+      width =
+          static_cast<std::uint64_t>(w < 0 ? -static_cast<std::int64_t>(w) : w);
+      height = static_cast<std::uint64_t>(
+          hh < 0 ? -static_cast<std::int64_t>(hh) : hh);
+    }
+    return true;
+  }
+  // PNM (P1-P6): whitespace and '#' comments, then width and height.
+  if (h.size() >= 2 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6') {
+    const std::string t = readAt(f, 0, 4096);
+    std::size_t i = 2;
+    std::uint64_t v[2] = {0, 0};
+    for (auto& out : v) {
+      for (;;) {
+        while (i < t.size() && std::isspace(static_cast<unsigned char>(t[i])))
+          ++i;
+        if (i < t.size() && t[i] == '#') {
+          while (i < t.size() && t[i] != '\n') ++i;
+          continue;
+        }
+        break;
+      }
+      if (i >= t.size() || !std::isdigit(static_cast<unsigned char>(t[i])))
+        return false;
+      int digits = 0;
+      while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) {
+        if (++digits > 10) return false;
+        out = out * 10 + static_cast<std::uint64_t>(t[i] - '0');
+        ++i;
+      }
+    }
+    width = v[0];
+    height = v[1];
+    return true;
+  }
+  // JPEG: walk the segments to the first SOFn (n != 4, 8, 12: those are
+  // DHT, JPG, DAC); height then width, 2 bytes BE, after the precision.
+  if (h.size() >= 4 && static_cast<unsigned char>(h[0]) == 0xFF &&
+      static_cast<unsigned char>(h[1]) == 0xD8) {
+    long pos = 2;
+    for (int seg = 0; seg < 10000; ++seg) {
+      const std::string m = readAt(f, pos, 9);
+      if (m.size() < 4 || static_cast<unsigned char>(m[0]) != 0xFF)
+        return false;
+      const unsigned marker = static_cast<unsigned char>(m[1]);
+      if (marker == 0xFF) {  // fill byte
+        ++pos;
+        continue;
+      }
+      if (marker == 0xD8 || (marker >= 0xD0 && marker <= 0xD7) ||
+          marker == 0x01) {
+        pos += 2;
+        continue;
+      }
+      if (marker == 0xD9 || marker == 0xDA) return false;  // no SOF before
+      const std::uint32_t len = be(m, 2, 2);
+      if (len < 2) return false;
+      if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 &&
+          marker != 0xC8 && marker != 0xCC) {
+        if (m.size() < 9) return false;
+        height = be(m, 5, 2);
+        width = be(m, 7, 2);
+        return true;
+      }
+      pos += 2 + static_cast<long>(len);
+    }
+    return false;
+  }
+  return false;
+}
+
+void checkYamlNesting(const std::string& text, const ErrorContext& ctx,
+                      const std::string& path) {
+  int flow = 0, line = 1;
+  std::vector<std::size_t> indents;  // block indentation levels open
+  bool at_line_start = true;
+  std::size_t indent = 0;
+  char quote = 0;
+  const auto tooDeep = [&] {
+    failFile(ctx, "a ROS map_server .yaml nested at most " +
+                      std::to_string(kMaxYamlNesting) + " levels deep: '" +
+                      path + "' nests deeper at line " + std::to_string(line));
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      at_line_start = true;
+      indent = 0;
+      if (quote == '\'') quote = 0;  // plain single-line scalars only
+      continue;
+    }
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (at_line_start) {
+      if (c == ' ') {
+        ++indent;
+        continue;
+      }
+      if (c == '#' || c == '\r') {
+        while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+        continue;
+      }
+      at_line_start = false;
+      if (flow == 0) {
+        while (!indents.empty() && indents.back() >= indent) indents.pop_back();
+        indents.push_back(indent);
+        // "- - - x": each dash opens one more level.
+        std::size_t j = i;
+        while (j + 1 < text.size() && (text[j] == '-' || text[j] == '?') &&
+               (text[j + 1] == ' ' || text[j + 1] == '\t')) {
+          indents.push_back(indent + (j - i) + 1);
+          j += 2;
+          while (j < text.size() && text[j] == ' ') ++j;
+        }
+        if (indents.size() > static_cast<std::size_t>(kMaxYamlNesting))
+          tooDeep();
+      }
+    }
+    if (c == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t')) {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      if (++flow + static_cast<int>(indents.size()) > kMaxYamlNesting)
+        tooDeep();
+    } else if (c == ']' || c == '}') {
+      if (flow > 0) --flow;
+    }
+  }
 }
 
 }  // namespace formsim::world::detail

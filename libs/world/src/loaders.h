@@ -4,6 +4,7 @@
 
 #include <mrpt/maps/COccupancyGridMap2D.h>
 
+#include <cstdint>
 #include <string>
 
 namespace formsim::world::detail {
@@ -13,7 +14,21 @@ namespace formsim::world::detail {
 struct ErrorContext {
   std::string where;
   std::string file_value;
+  /// [world] max_cells: the budget checked from headers before loading.
+  std::int64_t max_cells = 25000000;
 };
+
+/// The pixel size of an image from its header alone (PNG, PNM, BMP, JPEG),
+/// without decoding it. False if the format is none of these or the header
+/// is unreadable.
+bool imageHeaderSize(const std::string& path, std::uint64_t& width,
+                     std::uint64_t& height);
+
+/// Throws an InputError naming `field` unless the ROS yaml text nests
+/// (flow brackets, block indentation, '- ' entries) at most 32 levels deep:
+/// MRPT's yaml parser is recursive and would overflow the stack.
+void checkYamlNesting(const std::string& text, const ErrorContext& ctx,
+                      const std::string& path);
 
 /// Loads an image as a grid whose bottom-left corner is at
 /// (origin_x_m, origin_y_m), one pixel per cell, P(free) = grey level / 255

@@ -35,7 +35,8 @@ void WorldParams::visit(params::Visitor& v) {
          "image, .gridmap[.gz] or ROS .yaml, relative to this .ini's "
          "directory (image, gridmap, ros_yaml)");
   v.real("resolution_m", resolution_m, "m",
-         "size of one pixel (image) or grid cell (empty)", Range::positive());
+         "size of one pixel (image) or grid cell (empty)",
+         Range::closed(kMinResolution_m, kMaxResolution_m));
   v.real("origin_x_m", origin_x_m, "m",
          "W x of the image's bottom-left corner, a multiple of resolution_m "
          "(image)");
@@ -63,6 +64,14 @@ void WorldParams::visit(params::Visitor& v) {
   v.flag("border_walls", border_walls,
          "outside the map is a wall (four border boxes; occupied frame in "
          "the ray-casting grid)");
+  v.integer("max_cells", max_cells, "cells",
+            "budget: the largest map accepted (checked from the image or "
+            "grid header before loading; ~10 bytes per cell)",
+            Range::closed(1, 1e9));
+  v.integer("max_wall_boxes", max_wall_boxes, "boxes",
+            "budget: the most wall boxes after merging occupied cells into "
+            "rectangles (each is a physics body)",
+            Range::closed(0, 1e8));
 }
 
 const std::vector<std::string>& WorldParams::types() {
@@ -126,7 +135,8 @@ struct OccupancyWorld::Data {
 
 namespace {
 
-constexpr double kMaxCells = 1e8;
+// fromGrid() (tests, tools) has no [world] section: the default budgets.
+constexpr double kGridMaxCells = 1e8;
 
 [[noreturn]] void fail(const std::string& where, const std::string& key,
                        const std::string& value, const std::string& expected) {
@@ -137,11 +147,26 @@ std::string num(double v) { return config::formatReal(v); }
 
 // Builds everything a world holds from a binary occupancy bitmap whose
 // bottom-left corner is at (x_min, y_min), cell size res (MRPT floats).
-std::shared_ptr<const OccupancyWorld::Data> build(std::vector<std::uint8_t> occ,
-                                                  int nx, int ny, float x_min,
-                                                  float y_min, float res,
-                                                  bool border,
-                                                  double wall_height) {
+/// What a world may cost, and whom an error names.
+struct Budget {
+  std::string where;
+  std::int64_t max_wall_boxes = WorldParams{}.max_wall_boxes;
+};
+
+std::shared_ptr<const OccupancyWorld::Data> build(
+    std::vector<std::uint8_t> occ, int nx, int ny, float x_min, float y_min,
+    float res, bool border, double wall_height, const Budget& budget) {
+  // The boxes first: cheap, and a map too fragmented for the budget is
+  // rejected before the grid and the distance transform are built.
+  const auto max_boxes = static_cast<std::size_t>(budget.max_wall_boxes);
+  const auto rects = detail::mergeOccupied(occ, nx, ny, max_boxes + 1);
+  if (rects.size() > max_boxes)
+    fail(budget.where, "max_wall_boxes", std::to_string(budget.max_wall_boxes),
+         "a map whose occupied cells merge into at most max_wall_boxes = " +
+             std::to_string(budget.max_wall_boxes) +
+             " wall boxes (this one has more: a fragmented map, e.g. noise "
+             "or a checkerboard; clean it up or raise [world] "
+             "max_wall_boxes)");
   auto d = std::make_shared<OccupancyWorld::Data>();
   const int pad = border ? 1 : 0;
   const int gw = nx + 2 * pad, gh = ny + 2 * pad;
@@ -187,7 +212,8 @@ std::shared_ptr<const OccupancyWorld::Data> build(std::vector<std::uint8_t> occ,
   // lattice index, so neighbouring boxes share edges exactly.
   auto ex = [&](int i) { return d->gx0 + (i + pad) * d->r; };
   auto ey = [&](int j) { return d->gy0 + (j + pad) * d->r; };
-  for (const auto& c : detail::mergeOccupied(occ, nx, ny))
+  d->boxes.reserve(rects.size() + 4);
+  for (const auto& c : rects)
     d->boxes.push_back({ex(c.i0), ey(c.j0), ex(c.i0 + c.w), ey(c.j0 + c.h)});
   d->cell_boxes = d->boxes.size();
   if (border) {
@@ -220,10 +246,24 @@ std::vector<std::uint8_t> threshold(const COccupancyGridMap2D& g,
 
 std::shared_ptr<const OccupancyWorld::Data> fromMrptGrid(
     const COccupancyGridMap2D& g, double occupied_threshold, bool border,
-    double wall_height) {
+    double wall_height, const Budget& budget) {
   return build(threshold(g, occupied_threshold), static_cast<int>(g.getSizeX()),
                static_cast<int>(g.getSizeY()), g.getXMin(), g.getYMin(),
-               g.getResolution(), border, wall_height);
+               g.getResolution(), border, wall_height, budget);
+}
+
+/// Throws unless the map edge `edge_m` (named by `key`) is within the
+/// coordinates MRPT's float grid limits represent well.
+void checkCoordinate(const std::string& where, const char* key, double value,
+                     double edge_m, double res_m) {
+  if (std::fabs(edge_m) <= WorldParams::kMaxCoordinate_m &&
+      std::fabs(edge_m) / res_m <= WorldParams::kMaxCoordinateCells)
+    return;
+  fail(where, key, num(value),
+       "a map whose edges lie within " + num(WorldParams::kMaxCoordinate_m) +
+           " m and 1e6 cells of W's origin (MRPT keeps grid limits as float; "
+           "an edge is at " +
+           num(edge_m) + " m)");
 }
 
 // An existing regular file that we can open, resolved against base_dir.
@@ -252,6 +292,13 @@ std::string resolveDataFile(const WorldParams& p, const std::string& base_dir,
 void checkRange(const std::string& where, const char* key, double v, bool ok,
                 const std::string& expected) {
   if (!ok || !std::isfinite(v)) fail(where, key, num(v), expected);
+}
+
+void checkResolution(const std::string& where, double r) {
+  checkRange(
+      where, "resolution_m", r,
+      r >= WorldParams::kMinResolution_m && r <= WorldParams::kMaxResolution_m,
+      "a number in [0.001, 10] [m]");
 }
 
 }  // namespace
@@ -331,11 +378,17 @@ OccupancyWorld OccupancyWorld::fromParams(const WorldParams& p,
              "a number in (0, 1) [-]");
   checkRange(where, "wall_height_m", p.wall_height_m, p.wall_height_m > 0,
              "a number > 0 [m]");
-  const detail::ErrorContext ctx{where, p.file};
+  if (!(p.max_cells >= 1 && p.max_cells <= 1000000000))
+    fail(where, "max_cells", std::to_string(p.max_cells),
+         "an integer in [1, 1e9] [cells]");
+  if (!(p.max_wall_boxes >= 0 && p.max_wall_boxes <= 100000000))
+    fail(where, "max_wall_boxes", std::to_string(p.max_wall_boxes),
+         "an integer in [0, 1e8] [boxes]");
+  const detail::ErrorContext ctx{where, p.file, p.max_cells};
+  const Budget budget{where, p.max_wall_boxes};
 
   if (p.type == "empty") {
-    checkRange(where, "resolution_m", p.resolution_m, p.resolution_m > 0,
-               "a number > 0 [m]");
+    checkResolution(where, p.resolution_m);
     checkRange(where, "width_m", p.width_m, p.width_m > 0, "a number > 0 [m]");
     checkRange(where, "height_m", p.height_m, p.height_m > 0,
                "a number > 0 [m]");
@@ -350,21 +403,38 @@ OccupancyWorld OccupancyWorld::fromParams(const WorldParams& p,
                            "center_y_m - height_m / 2 (" + num(y0) + ") to be");
     const double nx = std::round(p.width_m / r),
                  ny = std::round(p.height_m / r);
-    if (nx * ny > kMaxCells)
+    if (nx * ny > static_cast<double>(p.max_cells))
       fail(where, "resolution_m", num(r),
-           "a resolution giving at most 1e8 cells (width_m x height_m = " +
-               num(nx) + " x " + num(ny) + " cells)");
+           "a resolution giving at most max_cells = " +
+               std::to_string(p.max_cells) +
+               " cells (width_m x height_m = " + num(nx) + " x " + num(ny) +
+               " cells; [world] max_cells sets the budget)");
+    // The centre if it is itself out of range, else the extent.
+    const auto centreOrExtent = [&](const char* centre_key, double centre,
+                                    const char* extent_key, double extent) {
+      const bool centre_bad =
+          std::fabs(centre) / r > WorldParams::kMaxCoordinateCells ||
+          std::fabs(centre) > WorldParams::kMaxCoordinate_m;
+      for (double edge : {centre - extent / 2, centre + extent / 2})
+        checkCoordinate(where, centre_bad ? centre_key : extent_key,
+                        centre_bad ? centre : extent, edge, r);
+    };
+    centreOrExtent("center_x_m", p.center_x_m, "width_m", p.width_m);
+    centreOrExtent("center_y_m", p.center_y_m, "height_m", p.height_m);
     return OccupancyWorld(
         build(std::vector<std::uint8_t>(static_cast<std::size_t>(nx * ny), 0),
               static_cast<int>(nx), static_cast<int>(ny),
               static_cast<float>(x0), static_cast<float>(y0),
-              static_cast<float>(r), p.border_walls, p.wall_height_m));
+              static_cast<float>(r), p.border_walls, p.wall_height_m, budget));
   }
 
   COccupancyGridMap2D grid;
   if (p.type == "image") {
-    checkRange(where, "resolution_m", p.resolution_m, p.resolution_m > 0,
-               "a number > 0 [m]");
+    checkResolution(where, p.resolution_m);
+    checkCoordinate(where, "origin_x_m", p.origin_x_m, p.origin_x_m,
+                    p.resolution_m);
+    checkCoordinate(where, "origin_y_m", p.origin_y_m, p.origin_y_m,
+                    p.resolution_m);
     detail::checkOnLattice(p.origin_x_m, p.resolution_m, where, "origin_x_m",
                            "origin_x_m to be");
     detail::checkOnLattice(p.origin_y_m, p.resolution_m, where, "origin_y_m",
@@ -378,7 +448,7 @@ OccupancyWorld OccupancyWorld::fromParams(const WorldParams& p,
     grid = detail::loadRosYaml(resolveDataFile(p, base_dir, where), ctx);
   }
   return OccupancyWorld(fromMrptGrid(grid, p.occupied_threshold, p.border_walls,
-                                     p.wall_height_m));
+                                     p.wall_height_m, budget));
 }
 
 OccupancyWorld OccupancyWorld::fromGrid(const COccupancyGridMap2D& grid,
@@ -393,10 +463,10 @@ OccupancyWorld OccupancyWorld::fromGrid(const COccupancyGridMap2D& grid,
   if (grid.getSizeX() == 0 || grid.getSizeY() == 0 ||
       !(grid.getResolution() > 0))
     throw InputError("grid", "", "", "", "a non-empty grid");
-  if (static_cast<double>(grid.getSizeX()) * grid.getSizeY() > kMaxCells)
+  if (static_cast<double>(grid.getSizeX()) * grid.getSizeY() > kGridMaxCells)
     throw InputError("grid", "", "", "", "a grid of at most 1e8 cells");
-  return OccupancyWorld(
-      fromMrptGrid(grid, occupied_threshold, border_walls, wall_height_m));
+  return OccupancyWorld(fromMrptGrid(grid, occupied_threshold, border_walls,
+                                     wall_height_m, Budget{"grid"}));
 }
 
 // -------------------------------------------------------------- queries --

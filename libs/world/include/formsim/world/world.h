@@ -28,6 +28,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,6 +75,25 @@ struct WorldParams {
   /// and grid() gains a one-cell occupied frame (so MRPT ray casting, which
   /// reports "no hit" when a ray leaves the grid, sees the border).
   bool border_walls = true;
+  /// Budget: the largest map accepted, in cells (pixels of an image, cells
+  /// of a gridmap or of the empty rectangle), checked from the image or grid
+  /// header before anything is allocated (the world keeps ~10 bytes per
+  /// cell; 25 million cells is ~250 MB).
+  std::int64_t max_cells = 25000000;
+  /// Budget: the most wall boxes (after merging occupied cells into
+  /// rectangles) accepted: each becomes a physics body and a 3-D scene box
+  /// (a 2000 x 2000 checkerboard would be 2 million of them).
+  std::int64_t max_wall_boxes = 100000;
+
+  /// Sane range of resolution_m (and of the resolution of a gridmap or ROS
+  /// map) [m]: MRPT asserts on cells far smaller or larger.
+  static constexpr double kMinResolution_m = 1e-3;
+  static constexpr double kMaxResolution_m = 10.0;
+  /// Map edges (origin, centre +- extent/2, gridmap and ROS limits) lie
+  /// within +-kMaxCoordinate_m of W's origin and within kMaxCoordinateCells
+  /// cells of it (MRPT keeps grid limits as float).
+  static constexpr double kMaxCoordinate_m = 1e4;
+  static constexpr double kMaxCoordinateCells = 1e6;
 
   void visit(params::Visitor& v);
 
