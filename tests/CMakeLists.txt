@@ -93,3 +93,7 @@ endforeach()
 formsim_test(test_robustness SOURCES test_robustness.cpp
              LIBS formsim::sim formsim::config formsim::physics
              LABELS robustness)
+
+# The scenario safety checks (libs/sim checks.cpp), on their own.
+formsim_test(test_checks SOURCES test_checks.cpp
+             LIBS formsim::sim formsim::sweep formsim::config LABELS unit)

@@ -1,5 +1,5 @@
 formsim_add_library(NAME sim
-  SOURCES src/scenario.cpp src/simulation.cpp src/faults.cpp
+  SOURCES src/scenario.cpp src/simulation.cpp src/faults.cpp src/checks.cpp
   DEPS_PUBLIC formsim::formation formsim::follower formsim::nav formsim::config
               formsim::physics formsim::sensors
   DEPS_PRIVATE formsim::world)

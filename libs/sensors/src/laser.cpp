@@ -25,10 +25,12 @@ void LaserParams::visit(params::Visitor& v) {
          params::Range::open(0.0, 6.283185307179587));
   v.real("range_min_m", range_min_m, "m", "closer hits are invalid",
          params::Range::nonNegative());
-  v.real("range_max_m", range_max_m, "m", "farther is no return",
-         params::Range::positive());
+  v.real("range_max_m", range_max_m, "m",
+         "farther is no return (at most 100 m: MRPT's ray casting asserts on "
+         "far larger ranges)",
+         params::Range{0.0, 100.0, true, false});
   v.real("range_noise_m", range_noise_m, "m", "std dev of the range noise",
-         params::Range::nonNegative());
+         params::Range::closed(0.0, 100.0));
   v.real("mount_x_m", mount_x_m, "m", "sensor ahead of the wheel axle");
   v.real("mount_y_m", mount_y_m, "m", "sensor left of the robot's centre line");
   v.real("mount_z_m", mount_z_m, "m", "sensor height above ground",
