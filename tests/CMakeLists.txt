@@ -78,6 +78,9 @@ add_dependencies(test_maps formsim)
 # formsim-sweep: the library (study, stats, CSV) and the app end to end.
 formsim_test(test_sweep SOURCES test_sweep.cpp
              LIBS formsim::sweep formsim::config LABELS unit robustness)
+target_compile_definitions(test_sweep PRIVATE
+  FORMSIM_SWEEP_APP="$<TARGET_FILE:formsim-sweep>")
+add_dependencies(test_sweep formsim-sweep)
 set(_sweep_mpiexec "")
 if(FORMSIM_WITH_MPI)
   set(_sweep_mpiexec "${MPIEXEC_EXECUTABLE}")

@@ -1,6 +1,9 @@
 // formsim-sweep's library: study parsing and its errors, grid expansion
 // order, run ids, the statistics, results.csv and the run records.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -27,10 +30,11 @@ namespace {
 class StudyFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("formsim_sweep_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
+    // A unique directory per test (and per process): mkdtemp.
+    std::string t =
+        (fs::temp_directory_path() / "formsim_test_sweep.XXXXXX").string();
+    ASSERT_NE(::mkdtemp(t.data()), nullptr);
+    dir_ = t;
     fs::create_directories(dir_ / "scen");
     write("scen/base.ini", R"([scenario]
 duration_s = 5
@@ -41,7 +45,10 @@ x_m = -1
 x_m = -2
 )");
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
   std::string write(const std::string& name, const std::string& text) {
     std::ofstream(dir_ / name, std::ios::binary) << text;
     return (dir_ / name).string();
@@ -398,4 +405,104 @@ TEST(SweepReference, ShippedStudiesParse) {
   // loader (loss, latency + jitter, blackout windows, an empty one too).
   for (const char* file : {"packet_loss.ini", "latency.ini", "blackout.ini"})
     EXPECT_GT(loadStudy(dir + file).runs.size(), 0u) << file;
+}
+
+TEST_F(StudyFiles, StudyNameIsConfinedToTheOutputRoot) {
+  for (const char* bad : {"../../x", "/tmp/x", "a/b", ".hidden", "..", "a b",
+                          "x;y", "caf\xc3\xa9"}) {
+    const auto e = errorOf(study(std::string("name = ") + bad +
+                                 "\nseeds = 1\n[grid]\nlink.rate_hz = 10\n"));
+    EXPECT_EQ(e.section(), "study") << e.what();
+    EXPECT_EQ(e.key(), "name") << e.what();
+    EXPECT_NE(std::string(e.what()).find("[A-Za-z0-9_.-]"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(loadStudy(study("name = ok_name-1.2\nseeds = 1\n")).study.name,
+            "ok_name-1.2");
+  EXPECT_TRUE(validStudyName("a.b"));
+  EXPECT_FALSE(validStudyName(""));
+  EXPECT_FALSE(validStudyName(std::string(101, 'a')));
+}
+
+TEST_F(StudyFiles, BaseMustBeABoundedRegularFile) {
+  for (const char* dev : {"/dev/zero", "/dev/null"}) {
+    const auto e = errorOf(write(
+        "dev.ini", std::string("[study]\nbase = ") + dev + "\nseeds = 1\n"));
+    EXPECT_EQ(e.key(), "base") << e.what();
+    EXPECT_NE(std::string(e.what()).find(dev), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("regular"), std::string::npos)
+        << e.what();
+  }
+  ASSERT_EQ(::mkfifo((dir_ / "fifo.ini").c_str(), 0600), 0);
+  const auto e =
+      errorOf(write("f.ini", "[study]\nbase = fifo.ini\nseeds = 1\n"));
+  EXPECT_EQ(e.key(), "base") << e.what();
+  // The study file itself too.
+  const auto e2 = errorOf("/dev/zero");
+  EXPECT_NE(std::string(e2.what()).find("/dev/zero"), std::string::npos);
+}
+
+TEST_F(StudyFiles, ChildrenDieWithTheParent) {
+  // A parent running a slow study with 2 jobs is SIGKILLed: its children
+  // (PR_SET_PDEATHSIG) must be gone shortly after.
+  write("scen/slow.ini",
+        "[scenario]\nduration_s = 100000\nfollowers = fa\n[fa]\n"
+        "x_m = -1\n");
+  const std::string st =
+      write("slow_study.ini",
+            "[study]\nbase = scen/slow.ini\nseeds = 1..2\n[report]\n"
+            "plots = false\n");
+  const std::string out = (dir_ / "out").string();
+  const pid_t parent = fork();
+  ASSERT_GE(parent, 0);
+  if (parent == 0) {
+    const std::string app = FORMSIM_SWEEP_APP;
+    std::vector<char*> argv{
+        const_cast<char*>(app.c_str()), const_cast<char*>(st.c_str()),
+        const_cast<char*>("--jobs"),    const_cast<char*>("2"),
+        const_cast<char*>("--quiet"),   const_cast<char*>("--out"),
+        const_cast<char*>(out.c_str()), nullptr};
+    execv(app.c_str(), argv.data());
+    _exit(127);
+  }
+  // Wait for the two children to exist.
+  const auto childrenOf = [](pid_t p) {
+    std::vector<pid_t> kids;
+    for (const auto& e : fs::directory_iterator("/proc")) {
+      const std::string n = e.path().filename().string();
+      if (n.find_first_not_of("0123456789") != std::string::npos) continue;
+      std::ifstream f(e.path() / "stat");
+      std::string stat((std::istreambuf_iterator<char>(f)), {});
+      const auto rp = stat.rfind(')');
+      if (rp == std::string::npos) continue;
+      std::istringstream is(stat.substr(rp + 2));
+      char state;
+      pid_t ppid = 0;
+      is >> state >> ppid;
+      if (ppid == p && state != 'Z') kids.push_back(std::stoi(n));
+    }
+    return kids;
+  };
+  std::vector<pid_t> kids;
+  for (int i = 0; i < 200 && kids.size() < 2; ++i) {
+    ::usleep(50000);
+    kids = childrenOf(parent);
+  }
+  ASSERT_EQ(kids.size(), 2u) << "the sweep did not start its runs";
+  ASSERT_EQ(::kill(parent, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(parent, &status, 0), parent);
+  bool gone = false;
+  for (int i = 0; i < 100 && !gone; ++i) {
+    gone = true;
+    for (pid_t k : kids) {
+      std::ifstream f("/proc/" + std::to_string(k) + "/stat");
+      std::string stat((std::istreambuf_iterator<char>(f)), {});
+      const auto rp = stat.rfind(')');
+      if (f && rp != std::string::npos && stat[rp + 2] != 'Z') gone = false;
+    }
+    if (!gone) ::usleep(50000);
+  }
+  EXPECT_TRUE(gone) << "children outlived the killed parent";
+  for (pid_t k : kids) ::kill(k, SIGKILL);  // never leave them running
 }

@@ -7,7 +7,9 @@
 //   formsim-sweep --write-reference FILE
 //
 // Exit codes: 0 success, 1 a run failed (the others are kept: run again to
-// retry), 2 bad input, 130 interrupted (finished runs are kept).
+// retry), 2 bad input, 130/143/129 interrupted by SIGINT/SIGTERM/SIGHUP
+// (children killed and reaped, finished runs kept). Children die with the
+// parent even when it is killed with SIGKILL (PR_SET_PDEATHSIG).
 #include <tclap/CmdLine.h>
 
 #include <chrono>
@@ -89,7 +91,7 @@ struct Comm {
   void finish(int code) const {
 #ifdef FORMSIM_WITH_MPI
     if (mpi) {
-      if (code == 130) MPI_Abort(MPI_COMM_WORLD, code);
+      if (code > 128) MPI_Abort(MPI_COMM_WORLD, code);
       MPI_Finalize();
     }
 #endif
@@ -323,10 +325,10 @@ int main(int argc, char** argv) {
     if (comm.rank == 0)
       std::cerr << "formsim-sweep: error: " << e.what() << "\n";
     code = 2;
-  } catch (const sweep::Interrupted&) {
+  } catch (const sweep::Interrupted& e) {
     std::cerr << "formsim-sweep: interrupted; finished runs are kept, run "
                  "again to resume\n";
-    code = 130;
+    code = 128 + e.signal;  // 130 SIGINT, 143 SIGTERM, 129 SIGHUP
   } catch (const std::exception& e) {
     std::cerr << "formsim-sweep: failure: " << e.what() << "\n";
     code = 1;

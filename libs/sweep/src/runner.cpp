@@ -1,6 +1,7 @@
 #include "formsim/sweep/runner.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -181,8 +182,8 @@ std::string describeRun(const Study& st, const Run& run) {
 
 namespace {
 
-volatile sig_atomic_t g_stop = 0;
-extern "C" void onStopSignal(int) { g_stop = 1; }
+volatile sig_atomic_t g_stop = 0;  // the signal received, 0: none
+extern "C" void onStopSignal(int sig) { g_stop = sig; }
 
 /// Installs the stop handlers for the scope (no SA_RESTART: waitpid must
 /// return on a signal) and restores the old ones.
@@ -250,7 +251,7 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
   if (!opt.fork) {
     StopSignals guard;
     for (const auto i : pending) {
-      if (g_stop) throw Interrupted();
+      if (g_stop) throw Interrupted(g_stop);
       try {
         finished(i, executeRun(st, st.runs[i], out_dir));
       } catch (const InputError& e) {
@@ -261,7 +262,7 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
         failed(i, e.what());
       }
     }
-    if (g_stop) throw Interrupted();
+    if (g_stop) throw Interrupted(g_stop);
     return stats;
   }
 
@@ -283,12 +284,18 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
            children.size() < jobs) {
       const std::size_t i = pending[next++];
       std::fflush(nullptr);
+      const pid_t parent = getpid();
       const pid_t pid = fork();
       if (pid < 0) {
         stopAll();
         throw std::runtime_error("fork failed");
       }
       if (pid == 0) {
+        // Killed when the parent dies, however it dies (even SIGKILL); if
+        // it died between fork() and prctl(), the child is already
+        // orphaned: getppid() is no longer the parent.
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent) _exit(1);
         StopSignals::resetInChild();
         int code = 0;
         try {
@@ -309,7 +316,7 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
     }
     if (g_stop) {
       stopAll();
-      throw Interrupted();
+      throw Interrupted(g_stop);
     }
     if (children.empty()) break;  // stopped early on an input error
     int status = 0;

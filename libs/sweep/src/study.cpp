@@ -1,6 +1,7 @@
 #include "formsim/sweep/study.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
@@ -18,8 +19,9 @@ namespace formsim::sweep {
 
 void StudyParams::visit(params::Visitor& v) {
   v.text("name", name,
-         "study name (report title); empty: the study file's name without "
-         ".ini");
+         "study name (report title, output directory out/<name>): "
+         "characters [A-Za-z0-9_.-], not starting with '.'; empty: the study "
+         "file's name without .ini");
   v.text("base", base,
          "required: the base scenario .ini, relative to this study file");
   v.text("seeds", seeds,
@@ -173,6 +175,15 @@ struct Override {
 
 }  // namespace
 
+bool validStudyName(const std::string& name) {
+  if (name.empty() || name.size() > 100 || name[0] == '.') return false;
+  for (const char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' ||
+          c == '-'))
+      return false;
+  return true;
+}
+
 Study loadStudy(const std::string& path) {
   Study st;
   st.source = path;
@@ -240,18 +251,27 @@ Study loadStudy(const std::string& path) {
     st.base_path = b.lexically_normal().string();
   }
   std::string base_bytes;
-  {
-    std::error_code ec;
-    std::ifstream f(st.base_path, std::ios::binary);
-    if (!f || fs::is_directory(st.base_path, ec))
-      throw InputError(
-          path, "study", "base", st.study.base,
-          "a readable scenario .ini (cannot read " + st.base_path + ")");
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    base_bytes = ss.str();
+  try {
+    base_bytes = config::readConfigText(st.base_path);
+  } catch (const InputError& e) {
+    throw InputError(path, "study", "base", st.study.base,
+                     "a readable scenario .ini (" + st.base_path + ": " +
+                         e.expected() + ")");
   }
-  if (st.study.name.empty()) st.study.name = fs::path(path).stem().string();
+  {
+    // The name becomes a directory under the output root (out/<name>):
+    // confined to a plain file name.
+    const bool from_file = st.study.name.empty();
+    if (from_file) st.study.name = fs::path(path).stem().string();
+    if (!validStudyName(st.study.name))
+      throw InputError(path, "study", "name", st.study.name,
+                       std::string("a study name of 1 to 100 characters "
+                                   "from [A-Za-z0-9_.-], not starting with "
+                                   "'.' (it names the output directory)") +
+                           (from_file ? "; the default is the study file's "
+                                        "name, so set [study] name"
+                                      : ""));
+  }
 
   // Report axes.
   const auto findAxis = [&](const std::string& key, const char* what) {

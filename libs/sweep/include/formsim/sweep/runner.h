@@ -78,10 +78,13 @@ struct ExecStats {
   bool input_error = false;  ///< a run failed on bad input: stopped early
 };
 
-/// Thrown when SIGINT/SIGTERM/SIGHUP stopped the runs (children killed;
-/// finished runs are kept).
+/// Thrown when SIGINT/SIGTERM/SIGHUP stopped the runs (children killed and
+/// reaped; finished runs are kept). `signal` is the one received; the app
+/// exits 128 + signal (130, 143, 129).
 struct Interrupted : std::runtime_error {
-  Interrupted() : std::runtime_error("interrupted") {}
+  explicit Interrupted(int sig = 2)
+      : std::runtime_error("interrupted"), signal(sig) {}
+  int signal;
 };
 
 /// Executes the runs `which` (indices into st.runs) that have not finished,

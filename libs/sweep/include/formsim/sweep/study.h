@@ -86,6 +86,11 @@ struct Study {
   std::size_t line_axis = npos;  ///< npos: one line
 };
 
+/// Whether `name` may be a study name: 1 to 100 characters from
+/// [A-Za-z0-9_.-], not starting with '.' (no '/', no "..": the name is a
+/// directory under the output root).
+bool validStudyName(const std::string& name);
+
 /// Reads and validates a study: every cell's overrides are applied to the
 /// base scenario and checked by the scenario loader before anything runs.
 /// Throws InputError naming the study file, section and key.
