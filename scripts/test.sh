@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the whole test suite with ctest:
 #  1. Release build: every test (unit, e2e, ...);
-#  2. AddressSanitizer + UndefinedBehaviorSanitizer build: the unit tests.
+#  2. AddressSanitizer + UndefinedBehaviorSanitizer build: the unit tests
+#     and the fuzz label (fewer fuzz cases: FORMSIM_FUZZ_CASES, default 25).
 # Exits non-zero if anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,10 +13,11 @@ echo "== Release build and full test suite"
 bash scripts/build.sh
 (cd build && ctest --output-on-failure -j"$JOBS" --timeout 900)
 
-echo "== ASan + UBSan build: unit tests"
+echo "== ASan + UBSan build: unit and fuzz tests"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DFORMSIM_SANITIZE=ON -DFORMSIM_BUILD_BENCHMARKS=OFF
 cmake --build build-asan -j"$JOBS"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-(cd build-asan && ctest --output-on-failure -j"$JOBS" -L unit --timeout 900)
+export FORMSIM_FUZZ_CASES=${FORMSIM_FUZZ_CASES_ASAN:-25}
+(cd build-asan && ctest --output-on-failure -j"$JOBS" -L 'unit|fuzz' --timeout 900)

@@ -100,3 +100,12 @@ formsim_test(test_robustness SOURCES test_robustness.cpp
 # The scenario safety checks (libs/sim checks.cpp), on their own.
 formsim_test(test_checks SOURCES test_checks.cpp
              LIBS formsim::sim formsim::sweep formsim::config LABELS unit)
+
+# Fuzz label: mutated configs, worlds, studies and extreme --set values run
+# by the built apps (fork/execv), each bounded in time and memory.
+# FORMSIM_FUZZ_CASES caps the cases per test (default 100).
+formsim_test(test_fuzz SOURCES test_fuzz.cpp
+             LIBS nlohmann_json::nlohmann_json LABELS fuzz)
+target_compile_definitions(test_fuzz PRIVATE
+  FORMSIM_SWEEP_APP="$<TARGET_FILE:formsim-sweep>")
+add_dependencies(test_fuzz formsim formsim-sweep)
