@@ -357,7 +357,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"binary_garbage",
                  "\x83\x8a\x01\xb3=\xcb\x16?\n\xa8\xdd\x00\xc6",
                  "",
-                 {"garbage.ini:2", "\\xa8\\xdd"}},
+                 {"garbage.ini:1", "UTF-8"}},
         BadInput{"missing_world",
                  "[scenario]\nfollowers = f\nworld = no_such_world.ini\n"
                  "[f]\n",

@@ -217,9 +217,9 @@ std::string readConfigText(const std::string& path) {
   // bounded size is read.
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
-    throw InputError(
-        path, "", "", "",
-        std::string("a readable .ini file (") + std::strerror(errno) + ")");
+    throw InputError(path, "", "", "",
+                     std::string("a readable .ini file (cannot open it: ") +
+                         std::strerror(errno) + ")");
   if (S_ISDIR(st.st_mode))
     throw InputError(path, "", "", "",
                      "a readable .ini file (this is a directory)");
