@@ -58,7 +58,9 @@ formsim_test(test_odometry SOURCES test_odometry.cpp
              LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)
 formsim_test(test_link SOURCES test_link.cpp
              LIBS formsim::sensors formsim::formation LABELS unit robustness)
-formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world LABELS unit)
+find_package(ZLIB REQUIRED)
+formsim_test(test_world SOURCES test_world.cpp LIBS formsim::world ZLIB::ZLIB
+             LABELS unit)
 formsim_test(test_laser SOURCES test_laser.cpp
              LIBS formsim::sensors formsim::world LABELS unit)
 formsim_test(test_rawlog SOURCES test_rawlog.cpp LIBS formsim::core mrpt::obs
@@ -78,6 +80,9 @@ add_dependencies(test_maps formsim)
 # formsim-sweep: the library (study, stats, CSV) and the app end to end.
 formsim_test(test_sweep SOURCES test_sweep.cpp
              LIBS formsim::sweep formsim::config LABELS unit robustness)
+target_compile_definitions(test_sweep PRIVATE
+  FORMSIM_SWEEP_APP="$<TARGET_FILE:formsim-sweep>")
+add_dependencies(test_sweep formsim-sweep)
 set(_sweep_mpiexec "")
 if(FORMSIM_WITH_MPI)
   set(_sweep_mpiexec "${MPIEXEC_EXECUTABLE}")
@@ -97,3 +102,16 @@ formsim_test(test_process SOURCES test_process.cpp LIBS formsim::core
              LABELS unit)
 formsim_test(test_control_laws SOURCES test_control_laws.cpp
              LIBS formsim::formation LABELS unit)
+
+# The scenario safety checks (libs/sim checks.cpp), on their own.
+formsim_test(test_checks SOURCES test_checks.cpp
+             LIBS formsim::sim formsim::sweep formsim::config LABELS unit)
+
+# Fuzz label: mutated configs, worlds, studies and extreme --set values run
+# by the built apps (fork/execv), each bounded in time and memory.
+# FORMSIM_FUZZ_CASES caps the cases per test (default 100).
+formsim_test(test_fuzz SOURCES test_fuzz.cpp
+             LIBS nlohmann_json::nlohmann_json LABELS fuzz)
+target_compile_definitions(test_fuzz PRIVATE
+  FORMSIM_SWEEP_APP="$<TARGET_FILE:formsim-sweep>")
+add_dependencies(test_fuzz formsim formsim-sweep)

@@ -46,7 +46,7 @@ void OutputParams::visit(params::Visitor& v) {
          "write map.bt (OctoMap) built from the scans");
   v.real("map_resolution_m", maps.resolution_m, "m",
          "cell size of the built grid map and OctoMap",
-         params::Range::positive());
+         params::Range::closed(0.01, 10.0));
   v.real("map_scan_rate_hz", maps.scan_rate_hz, "Hz",
          "scans per second of each laser that go into run.simplemap, the "
          "grid map and the OctoMap (the rawlog keeps every scan)",
@@ -70,8 +70,20 @@ RunConfig loadRunConfig(const std::string& path,
   auto doc = config::IniDocument::fromFile(path);
   for (const auto& o : overrides) doc.applyOverride(o);
   RunConfig cfg;
-  cfg.scenario = sim::loadScenario(doc);
+  cfg.scenario = sim::loadScenario(doc, {"output"});
   config::load(doc, "output", cfg.output);
+  // Rates sampled on the control clock: at most the control rate.
+  const double control = cfg.scenario.scenario.control_rate_hz;
+  for (const auto& [key, rate] :
+       {std::pair<const char*, double>{"rawlog_rate_hz",
+                                       cfg.output.rawlog_rate_hz},
+        {"map_scan_rate_hz", cfg.output.maps.scan_rate_hz}})
+    if (rate > control)
+      throw InputError(doc.originOf("output", key), "output", key,
+                       config::formatReal(rate),
+                       "at most [scenario] control_rate_hz = " +
+                           config::formatReal(control) +
+                           " Hz (it is sampled on the control clock)");
   std::vector<std::string> known = sim::scenarioSections();
   known.push_back("output");
   for (const auto& f : cfg.scenario.followers) known.push_back(f.name);

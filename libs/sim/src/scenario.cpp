@@ -1,5 +1,7 @@
 #include "formsim/sim/scenario.h"
 
+#include "formsim/sim/checks.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -443,6 +445,7 @@ Scenario loadScenario(config::IniDocument& doc,
              sc.scenario.backend +
              " backend does not model ([scenario] backend = ode has it)");
   }
+  checkScenarioSafety(sc, doc);
   return sc;
 }
 
