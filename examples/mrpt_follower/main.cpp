@@ -21,6 +21,7 @@
 #include <random>
 
 #include <formsim/follower/follower_component.h>
+#include <formsim/formation/registry.h>
 
 namespace {
 
@@ -51,11 +52,14 @@ int main() {
   follower::FollowerConfig cfg;
   cfg.slot.separation_m = 1.0;
   cfg.slot.bearing_rad = 0.75 * kPi;  // behind, to the left
-  formation::EstimatorParams ep;
-  formation::ControllerParams cp;
+  // Components by name from formsim's registries, with their default
+  // parameters (a ParamBook); the Burger limits as the one command filter.
+  const formation::ParamBook params;
+  follower::CommandFilters filters;
+  filters.push_back(formation::commandFilters().make("saturation", params));
   follower::FollowerComponent follower(
-      robot, cfg, formation::makeEstimator("svsf", ep),
-      formation::makeController("lyapunov", cp));
+      robot, cfg, formation::estimators().make("svsf", params),
+      formation::controllers().make("lyapunov", params), std::move(filters));
 
   const double v_L = 0.15, w_L = v_L / 4.0, dt = 0.01;
   std::mt19937 gen(7);
