@@ -1,6 +1,6 @@
 // What the outputs cost: config/office_nav.ini (the leader on MRPT's
 // reactive navigator, 3 followers, ODE, 300 s) run the way the app runs it
-// (io::runScenario, everything written to disk), with
+// (run::runScenario, everything written to disk), with
 //   - no output at all (summary.json only),
 //   - the logs: metrics.csv, trajectories.csv, run.rawlog, and the maps
 //     built from the scans (run.simplemap, map.gridmap.gz/png, map.bt),
@@ -15,14 +15,14 @@
 #include <filesystem>
 #include <string>
 
-#include "formsim/io/run.h"
+#include "formsim/run/run.h"
 
 using namespace formsim;
 
 namespace {
 
-double bestWall(const io::RunConfig& cfg, int reps, const char* tag) {
-  io::RunOptions opt;
+double bestWall(const run::RunConfig& cfg, int reps, const char* tag) {
+  run::RunOptions opt;
   opt.out_dir =
       (std::filesystem::temp_directory_path() / "formsim_bench_logging" / tag)
           .string();
@@ -31,7 +31,7 @@ double bestWall(const io::RunConfig& cfg, int reps, const char* tag) {
   for (int r = 0; r < reps; ++r) {
     std::filesystem::remove_all(opt.out_dir);
     const auto t0 = std::chrono::steady_clock::now();
-    io::runScenario(cfg, opt);
+    run::runScenario(cfg, opt);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
             .count();
@@ -46,19 +46,19 @@ int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   const std::string path =
       std::string(FORMSIM_SOURCE_DIR) + "/config/office_nav.ini";
-  const io::RunConfig base = io::loadRunConfig(path, {}, nullptr);
+  const run::RunConfig base = run::loadRunConfig(path, {}, nullptr);
   const double sim_s = base.scenario.scenario.duration_s;
 
-  io::RunConfig none = base;
+  run::RunConfig none = base;
   io::OutputParams& n = none.output;
   n.metrics_csv = n.trajectories_csv = n.plots = n.rawlog = false;
   n.maps.simplemap = n.maps.gridmap = n.maps.octomap = false;
   n.scene3d = n.animation = false;
-  io::RunConfig logs = none;
+  run::RunConfig logs = none;
   io::OutputParams& l = logs.output;
   l.metrics_csv = l.trajectories_csv = l.rawlog = true;
   l.maps.simplemap = l.maps.gridmap = l.maps.octomap = true;
-  const io::RunConfig& all = base;  // office_nav.ini turns nothing off
+  const run::RunConfig& all = base;  // office_nav.ini turns nothing off
 
   std::printf(
       "formsim output cost: office_nav.ini, %.0f s simulated, best of "

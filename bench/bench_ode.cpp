@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "formsim/io/run.h"
+#include "formsim/run/run.h"
 #include "formsim/sim/simulation.h"
 
 using namespace formsim;
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   const int reps = quick ? 1 : 3;
   const std::string cfg_path =
       std::string(FORMSIM_SOURCE_DIR) + "/config/seed_rounded_lyapunov.ini";
-  io::RunConfig cfg = io::loadRunConfig(
+  run::RunConfig cfg = run::loadRunConfig(
       cfg_path, {"scenario.backend=ode", "scenario.duration_s=60"}, nullptr);
 
   std::printf("formsim ODE benchmark (physics step %.0f ms, control %.0f Hz)\n",
@@ -78,15 +78,15 @@ int main(int argc, char** argv) {
   {
     // The whole run as the app does it: CSV, plots off (gnuplot is a
     // separate process), summary.
-    io::RunConfig c = cfg;
+    run::RunConfig c = cfg;
     c.output.plots = false;
-    io::RunOptions opt;
+    run::RunOptions opt;
     opt.out_dir =
         (std::filesystem::temp_directory_path() / "formsim_bench").string();
     opt.quiet = true;
     double best = 0.0;
     for (int r = 0; r < reps; ++r)
-      best = std::max(best, io::runScenario(c, opt).real_time_factor);
+      best = std::max(best, run::runScenario(c, opt).real_time_factor);
     std::printf("%-44s %9.0fx\n", "seed_rounded_lyapunov, 60 s, lean, CSV out",
                 best);
   }

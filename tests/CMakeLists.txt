@@ -38,9 +38,9 @@ formsim_test(test_nav SOURCES test_nav.cpp
                   mrpt::kinematics mrpt::maps
              LABELS unit)
 formsim_test(test_config SOURCES test_config.cpp
-             LIBS formsim::config formsim::sim formsim::io LABELS unit)
+             LIBS formsim::config formsim::sim formsim::run LABELS unit)
 formsim_test(test_sim SOURCES test_sim.cpp
-             LIBS formsim::sim formsim::physics formsim::io LABELS unit)
+             LIBS formsim::sim formsim::physics formsim::run LABELS unit)
 formsim_test(test_app SOURCES test_app.cpp
              LIBS formsim::core nlohmann_json::nlohmann_json LABELS e2e)
 add_dependencies(test_app formsim)

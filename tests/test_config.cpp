@@ -13,7 +13,7 @@
 #include "formsim/config/ini.h"
 #include "formsim/formation/controller.h"
 #include "formsim/core/error.h"
-#include "formsim/io/run.h"
+#include "formsim/run/run.h"
 #include "formsim/sim/scenario.h"
 
 using formsim::InputError;
@@ -240,7 +240,7 @@ TEST(Config, FormatRealRoundTrips) {
 
 TEST(ReferenceConfig, IsCurrentAndLoads) {
   std::ostringstream os;
-  formsim::io::writeReferenceConfig(os);
+  formsim::run::writeReferenceConfig(os);
   std::ifstream f(std::string(FORMSIM_SOURCE_DIR) + "/config/reference.ini");
   ASSERT_TRUE(f) << "config/reference.ini missing";
   std::stringstream committed;
@@ -249,7 +249,7 @@ TEST(ReferenceConfig, IsCurrentAndLoads) {
       << "config/reference.ini is stale: regenerate it with\n"
          "  formsim --write-reference config/reference.ini";
   // It documents every key with a unit and default and loads as a scenario.
-  const auto cfg = formsim::io::loadRunConfig(
+  const auto cfg = formsim::run::loadRunConfig(
       std::string(FORMSIM_SOURCE_DIR) + "/config/reference.ini", {}, nullptr);
   EXPECT_EQ(cfg.scenario.followers.size(), 1u);
   std::istringstream is(os.str());

@@ -250,7 +250,8 @@ bool namesSomething(const std::string& err) {
 void checkSummary(const nlohmann::json& j, const std::string& where,
                   std::vector<std::string>& problems) {
   static const std::set<std::string> may_be_null{
-      "settle_time_s", "steady_rms_error_m", "min_clearance_m"};
+      "settle_time_s", "steady_rms_error_m", "steady_rms_heading_error_rad",
+      "min_clearance_m"};
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (it->is_null() && !may_be_null.count(it.key()))

@@ -323,9 +323,22 @@ RunRecord record(std::optional<double> s1, std::optional<double> s2) {
   r.collisions = 1;
   r.sim_time_s = 10;
   r.wall_time_s = 0.25;
-  r.followers.push_back({"a", s1, 0.3, 0.01, 2.0, 0.02, 1.5});
-  r.followers.push_back(
-      {"b", s2, 0.4, 0.02, 3.0, 0.01, std::numeric_limits<double>::infinity()});
+  const auto follower = [](const char* name, std::optional<double> settle,
+                           double rms, double steady, double max, double fin,
+                           double clearance) {
+    formsim::sim::FollowerResult f;
+    f.name = name;
+    f.settle_time_s = settle;
+    f.rms_error_m = rms;
+    f.steady_rms_error_m = steady;
+    f.max_error_m = max;
+    f.final_error_m = fin;
+    f.min_clearance_m = clearance;
+    return f;
+  };
+  r.followers.push_back(follower("a", s1, 0.3, 0.01, 2.0, 0.02, 1.5));
+  r.followers.push_back(follower("b", s2, 0.4, 0.02, 3.0, 0.01,
+                                 std::numeric_limits<double>::infinity()));
   if (!s1) r.followers[0].steady_rms_error_m = std::nan("");
   return r;
 }

@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "formsim/core/error.h"
-#include "formsim/io/run.h"
+#include "formsim/run/run.h"
 
 #ifndef FORMSIM_VERSION
 #define FORMSIM_VERSION "0.0.0"
@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
 
     if (write_ref.isSet()) {
       std::ostringstream os;
-      formsim::io::writeReferenceConfig(os);
+      formsim::run::writeReferenceConfig(os);
       if (write_ref.getValue() == "-") {
         std::cout << os.str();
       } else {
@@ -65,13 +65,13 @@ int main(int argc, char** argv) {
 
     const std::int64_t seed_value = seed.getValue();
     const auto cfg =
-        formsim::io::loadRunConfig(config.getValue(), set.getValue(),
-                                   seed.isSet() ? &seed_value : nullptr);
-    formsim::io::RunOptions opt;
+        formsim::run::loadRunConfig(config.getValue(), set.getValue(),
+                                    seed.isSet() ? &seed_value : nullptr);
+    formsim::run::RunOptions opt;
     opt.out_dir = out.getValue();
     opt.quiet = quiet.getValue();
     opt.progress = true;
-    const auto r = formsim::io::runScenario(cfg, opt);
+    const auto r = formsim::run::runScenario(cfg, opt);
 
     if (!opt.quiet) {
       std::printf("formsim: %s: %.1f s simulated in %.3f s (%.0fx real time)\n",

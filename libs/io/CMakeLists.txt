@@ -6,8 +6,9 @@ find_package(octomap REQUIRED)
 find_package(mrpt-opengl REQUIRED)
 find_package(mrpt-img REQUIRED)
 formsim_add_library(NAME io
-  SOURCES src/run.cpp src/rawlog.cpp src/maps.cpp src/mrpt_obs.cpp src/scene.cpp
-  DEPS_PUBLIC formsim::sim
-  DEPS_PRIVATE formsim::config formsim::world nlohmann_json::nlohmann_json mrpt::obs
+  SOURCES src/output.cpp src/plots.cpp src/summary.cpp src/rawlog.cpp src/maps.cpp
+          src/mrpt_obs.cpp src/scene.cpp
+  DEPS_PUBLIC formsim::sim nlohmann_json::nlohmann_json
+  DEPS_PRIVATE formsim::config formsim::world mrpt::obs
                mrpt::io mrpt::maps mrpt::serialization mrpt::opengl mrpt::img ${OCTOMAP_LIBRARIES})
 target_include_directories(formsim_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

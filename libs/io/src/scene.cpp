@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <cstdlib>
 
-#include "formsim/io/run.h"
+#include "formsim/io/plots.h"
 #include "formsim/world/world.h"
 #include "palette.h"
 

@@ -19,7 +19,8 @@
 #include <sstream>
 
 #include "formsim/core/error.h"
-#include "formsim/io/run.h"
+#include "formsim/io/summary.h"
+#include "formsim/run/run.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -56,18 +57,7 @@ std::string recordToJson(const RunRecord& r) {
   j["sim_time_s"] = number(r.sim_time_s);
   j["wall_time_s"] = number(r.wall_time_s);
   nlohmann::ordered_json fol = nlohmann::ordered_json::array();
-  for (const auto& f : r.followers) {
-    nlohmann::ordered_json o;
-    o["name"] = f.name;
-    o["settle_time_s"] =
-        f.settle_time_s ? number(*f.settle_time_s) : nlohmann::ordered_json();
-    o["rms_error_m"] = number(f.rms_error_m);
-    o["steady_rms_error_m"] = number(f.steady_rms_error_m);
-    o["max_error_m"] = number(f.max_error_m);
-    o["final_error_m"] = number(f.final_error_m);
-    o["min_clearance_m"] = number(f.min_clearance_m);
-    fol.push_back(o);
-  }
+  for (const auto& f : r.followers) fol.push_back(io::followerToJson(f));
   j["followers"] = fol;
   j["key"] = r.key;
   return j.dump(1) + "\n";
@@ -83,20 +73,8 @@ RunRecord recordFromJson(const std::string& text, const std::string& source) {
     r.collisions = j.at("collisions").get<std::uint64_t>();
     r.sim_time_s = toNumber(j.at("sim_time_s"), source, "sim_time_s");
     r.wall_time_s = toNumber(j.at("wall_time_s"), source, "wall_time_s");
-    for (const auto& o : j.at("followers")) {
-      FollowerFigures f;
-      f.name = o.at("name").get<std::string>();
-      if (!o.at("settle_time_s").is_null())
-        f.settle_time_s = toNumber(o.at("settle_time_s"), source, "settle");
-      f.rms_error_m = toNumber(o.at("rms_error_m"), source, "rms_error_m");
-      f.steady_rms_error_m =
-          toNumber(o.at("steady_rms_error_m"), source, "steady_rms_error_m");
-      f.max_error_m = toNumber(o.at("max_error_m"), source, "max_error_m");
-      f.final_error_m = toNumber(o.at("final_error_m"), source, "final");
-      f.min_clearance_m =
-          toNumber(o.at("min_clearance_m"), source, "min_clearance_m");
-      r.followers.push_back(std::move(f));
-    }
+    for (const auto& o : j.at("followers"))
+      r.followers.push_back(io::followerFromJson(o));
   } catch (const json::exception& e) {
     throw std::runtime_error(source + ": not a run record (" + e.what() + ")");
   }
@@ -144,12 +122,12 @@ void saveRecord(const std::string& out_dir, const RunRecord& r) {
 RunRecord executeRun(const Study& st, const Run& run,
                      const std::string& out_dir) {
   const auto cfg =
-      io::loadRunConfig(st.base_path, st.cells[run.cell].overrides, &run.seed);
-  io::RunOptions opt;
+      run::loadRunConfig(st.base_path, st.cells[run.cell].overrides, &run.seed);
+  run::RunOptions opt;
   opt.out_dir = runDir(out_dir, run);
   opt.quiet = true;
   opt.progress = false;
-  const sim::Result res = io::runScenario(cfg, opt);
+  const sim::Result res = run::runScenario(cfg, opt);
   RunRecord r;
   r.id = run.id;
   r.key = run.key;
@@ -157,17 +135,7 @@ RunRecord executeRun(const Study& st, const Run& run,
   r.collisions = res.collisions;
   r.sim_time_s = res.sim_time_s;
   r.wall_time_s = res.wall_time_s;
-  for (const auto& f : res.followers) {
-    FollowerFigures o;
-    o.name = f.name;
-    o.settle_time_s = f.settle_time_s;
-    o.rms_error_m = f.rms_error_m;
-    o.steady_rms_error_m = f.steady_rms_error_m;
-    o.max_error_m = f.max_error_m;
-    o.final_error_m = f.final_error_m;
-    o.min_clearance_m = f.min_clearance_m;
-    r.followers.push_back(o);
-  }
+  r.followers = res.followers;
   saveRecord(out_dir, r);
   return r;
 }

@@ -11,7 +11,7 @@
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
-#include "formsim/io/run.h"
+#include "formsim/run/run.h"
 
 namespace fs = std::filesystem;
 
@@ -368,7 +368,7 @@ Study loadStudy(const std::string& path) {
         plain.push_back(spec(o));
     std::vector<std::string> names;
     try {
-      const auto cfg = io::loadRunConfig(st.base_path, plain, nullptr);
+      const auto cfg = run::loadRunConfig(st.base_path, plain, nullptr);
       for (const auto& f : cfg.scenario.followers) names.push_back(f.name);
     } catch (const InputError& err) {
       rethrow(err, ovs);
@@ -406,7 +406,7 @@ Study loadStudy(const std::string& path) {
     for (const auto& o : expanded) cell.overrides.push_back(spec(o));
     try {
       const std::int64_t seed0 = st.seeds.front();
-      (void)io::loadRunConfig(st.base_path, cell.overrides, &seed0);
+      (void)run::loadRunConfig(st.base_path, cell.overrides, &seed0);
     } catch (const InputError& err) {
       rethrow(err, expanded);
     }

@@ -21,19 +21,14 @@
 #include <string>
 #include <vector>
 
+#include "formsim/sim/simulation.h"
 #include "formsim/sweep/study.h"
 
 namespace formsim::sweep {
 
-struct FollowerFigures {
-  std::string name;
-  std::optional<double> settle_time_s;  ///< none: never settled
-  double rms_error_m = 0.0;
-  double steady_rms_error_m = 0.0;  ///< NaN if never settled
-  double max_error_m = 0.0;
-  double final_error_m = 0.0;
-  double min_clearance_m = 0.0;  ///< +inf: nothing within reach
-};
+/// A follower's figures in a run: the simulator's own record (serialised
+/// as in summary.json).
+using FollowerFigures = sim::FollowerResult;
 
 /// What one finished run leaves in result.json.
 struct RunRecord {

@@ -1,0 +1,84 @@
+// formsim io: what a run writes into its output directory.
+//
+// Every output is a writer in one table (outputWriters()), keyed by the
+// [output] flag that turns it on: it observes the run tick by tick and
+// writes its files when the run ends. summary.json is written after all of
+// them (writeSummary, summary.h): its presence means the run completed.
+//
+// Output directory contents:
+//   metrics.csv       one row per follower per control tick (ground truth
+//                     errors, command, the follower's leader estimate)
+//   trajectories.csv  one row per robot per control tick (ground truth pose
+//                     and twist), for plots and external tools
+//   trajectories.png, tracking_errors.png, linear_velocity.png,
+//   angular_velocity.png   the thesis's four plots (gnuplot)
+//   overview.png, formation.gif   the run over the world map, and animated
+//   run.3Dscene       MRPT 3-D scene: walls, trajectories
+//   run.rawlog        MRPT rawlog: odometry, ground truth, laser scans
+//   run.simplemap, map.png, map.gridmap.gz, map.bt   maps from the scans
+//   nav_events.csv    the leader navigator's events (driver = reactive_nav)
+//   summary.json      per-follower settle time and errors, real-time factor
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formsim/core/params.h"
+#include "formsim/io/maps.h"
+#include "formsim/sim/scenario.h"
+#include "formsim/sim/simulation.h"
+
+namespace formsim::world {
+class OccupancyWorld;
+}
+
+namespace formsim::io {
+
+struct OutputParams {
+  bool metrics_csv = true;
+  bool trajectories_csv = true;
+  bool plots = true;
+  bool rawlog = true;
+  double rawlog_rate_hz = 10.0;
+  MapOutputs maps;
+  std::int64_t plot_width_px = 1000;
+  std::int64_t plot_height_px = 750;
+  bool scene3d = true;
+  bool animation = true;
+  std::int64_t animation_frames = 50;
+  void visit(params::Visitor& v);
+};
+
+/// What a writer knows about the run it writes.
+struct OutputContext {
+  std::string out_dir;
+  const sim::Scenario* scenario = nullptr;
+  const OutputParams* output = nullptr;
+  std::vector<std::string> robot_names;          ///< indexed by sim::RobotId
+  const world::OccupancyWorld* world = nullptr;  ///< or null
+  bool quiet = false;  ///< nothing on stderr but warnings
+};
+
+/// One output of a run.
+class OutputWriter {
+ public:
+  virtual ~OutputWriter() = default;
+  /// What observes the ticks (null: it needs only the result).
+  virtual sim::Observer* observer() { return nullptr; }
+  /// Writes its files once the run has ended.
+  virtual void finish(const sim::Result& r) = 0;
+};
+
+/// One row of the table: the writer, the [output] flag that turns it on.
+struct OutputSpec {
+  const char* name;  ///< [output] flag, or what switches it on
+  bool (*enabled)(const OutputParams&, const sim::Scenario&);
+  std::unique_ptr<OutputWriter> (*make)(const OutputContext&);
+};
+
+/// Every output formsim writes, in the order they finish.
+const std::vector<OutputSpec>& outputWriters();
+
+}  // namespace formsim::io

@@ -1,0 +1,24 @@
+// formsim io: summary.json, and the one JSON form of a follower's figures
+// (summary.json and formsim-sweep's run records share it).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "formsim/sim/scenario.h"
+#include "formsim/sim/simulation.h"
+
+namespace formsim::io {
+
+/// A follower's figures as JSON: non-finite figures are null (a steady RMS
+/// that was never reached, a clearance with nothing in reach).
+nlohmann::ordered_json followerToJson(const sim::FollowerResult& f);
+/// Back from that JSON (null steady RMS -> NaN, null clearance -> +inf);
+/// throws nlohmann::json::exception if a field is missing or mistyped.
+sim::FollowerResult followerFromJson(const nlohmann::json& j);
+
+/// Writes summary.json for a finished run (atomic: temp file + rename).
+void writeSummary(const std::string& path, const sim::Scenario& sc,
+                  const sim::Result& r);
+
+}  // namespace formsim::io

@@ -1,0 +1,322 @@
+#include "formsim/io/output.h"
+
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "formsim/config/ini.h"
+#include "formsim/io/plots.h"
+#include "formsim/io/rawlog.h"
+#include "formsim/io/scene.h"
+#include "formsim/nav/simulated_robot.h"
+#include "formsim/nav/trajectory.h"
+
+namespace fs = std::filesystem;
+
+namespace formsim::io {
+
+void OutputParams::visit(params::Visitor& v) {
+  v.flag("metrics_csv", metrics_csv, "write metrics.csv");
+  v.flag("trajectories_csv", trajectories_csv, "write trajectories.csv");
+  v.flag("plots", plots, "write the four PNG plots (needs gnuplot)");
+  v.flag("rawlog", rawlog,
+         "write run.rawlog (MRPT observations: odometry, ground truth, "
+         "scans)");
+  v.real("rawlog_rate_hz", rawlog_rate_hz, "Hz",
+         "rate of the odometry and ground-truth entries in run.rawlog",
+         params::Range::positive());
+  v.flag("simplemap", maps.simplemap,
+         "write run.simplemap (ground-truth poses + scans)");
+  v.flag("gridmap", maps.gridmap,
+         "write map.png and map.gridmap.gz built from the scans");
+  v.flag("octomap", maps.octomap,
+         "write map.bt (OctoMap) built from the scans");
+  v.real("map_resolution_m", maps.resolution_m, "m",
+         "cell size of the built grid map and OctoMap",
+         params::Range::closed(0.01, 10.0));
+  v.real("map_scan_rate_hz", maps.scan_rate_hz, "Hz",
+         "scans per second of each laser that go into run.simplemap, the "
+         "grid map and the OctoMap (the rawlog keeps every scan)",
+         params::Range::positive());
+  v.integer("plot_width_px", plot_width_px, "px", "plot width",
+            params::Range::closed(200, 8000));
+  v.integer("plot_height_px", plot_height_px, "px", "plot height",
+            params::Range::closed(200, 8000));
+  v.flag("scene3d", scene3d,
+         "write run.3Dscene (walls, trajectories; MRPT SceneViewer3D)");
+  v.flag("animation", animation,
+         "write formation.gif, the formation moving (with plots)");
+  v.integer("animation_frames", animation_frames, "-",
+            "frames of formation.gif (0.08 s each)",
+            params::Range::closed(2, 2000));
+}
+
+namespace {
+
+/// A CSV file written as <name>.part and renamed into place on close(), so
+/// that a crashed run never leaves a truncated file under the final name.
+class CsvFile {
+ public:
+  CsvFile(const fs::path& path, const char* header) : path_(path) {
+    part_ = path;
+    part_ += ".part";
+    f_ = std::fopen(part_.c_str(), "wb");
+    if (!f_) throw std::runtime_error("cannot write " + part_.string());
+    std::fputs(header, f_);
+  }
+  ~CsvFile() {
+    if (f_) {
+      std::fclose(f_);
+      std::error_code ec;
+      fs::remove(part_, ec);
+    }
+  }
+  FILE* get() { return f_; }
+  void close() {
+    const bool ok = std::fflush(f_) == 0 && !std::ferror(f_);
+    std::fclose(f_);
+    f_ = nullptr;
+    if (!ok) throw std::runtime_error("write failed: " + part_.string());
+    fs::rename(part_, path_);
+  }
+
+ private:
+  fs::path path_, part_;
+  FILE* f_ = nullptr;
+};
+
+/// Builds CSV lines with std::to_chars: several times faster than printf,
+/// which dominated the cost of a run with outputs on (measured).
+class Line {
+ public:
+  Line& time(double t) { return put(t, std::chars_format::fixed, 6); }
+  Line& num(double v) { return put(v, std::chars_format::general, 9); }
+  Line& text(const std::string& s) {
+    sep();
+    buf_ += s;
+    return *this;
+  }
+  Line& integer(int v) {
+    sep();
+    buf_ += std::to_string(v);
+    return *this;
+  }
+  void write(FILE* f) {
+    buf_ += '\n';
+    std::fwrite(buf_.data(), 1, buf_.size(), f);
+    buf_.clear();
+    first_ = true;
+  }
+
+ private:
+  void sep() {
+    if (!first_) buf_ += ',';
+    first_ = false;
+  }
+  Line& put(double v, std::chars_format fmt, int prec) {
+    sep();
+    char tmp[64];
+    const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, fmt, prec);
+    buf_.append(tmp, r.ptr);
+    return *this;
+  }
+  std::string buf_;
+  bool first_ = true;
+};
+
+class MetricsWriter final : public sim::Observer {
+ public:
+  MetricsWriter(const fs::path& path, const sim::Scenario& sc)
+      : file_(path,
+              "t_s,robot,leader,x_e_m,y_e_m,error_m,theta_e_rad,separation_m,"
+              "bearing_rad,"
+              "v_mps,w_radps,x_m,y_m,theta_rad,est_valid,est_x_m,est_y_m,"
+              "est_theta_rad,est_v_mps,est_w_radps\n"),
+        sc_(sc) {}
+  void onTick(const sim::TickView& tick) override {
+    for (const auto& s : *tick.followers) {
+      const auto& fp = sc_.followers[s.follower];
+      const Pose2& p = (*tick.poses)[s.robot.index];
+      const auto& e = s.estimate;
+      line_.time(tick.t_s).text(fp.name).text(fp.leader);
+      line_.num(s.x_e_m).num(s.y_e_m).num(s.error_m).num(s.theta_e_rad);
+      line_.num(s.separation_m).num(s.bearing_rad);
+      line_.num(s.command.v).num(s.command.w).num(p.x).num(p.y).num(p.theta);
+      line_.integer(s.estimate_valid ? 1 : 0);
+      line_.num(e.pose.x).num(e.pose.y).num(e.pose.theta);
+      line_.num(e.twist.v).num(e.twist.w).write(file_.get());
+    }
+  }
+  void close() { file_.close(); }
+
+ private:
+  CsvFile file_;
+  const sim::Scenario& sc_;
+  Line line_;
+};
+
+class TrajectoryWriter final : public sim::Observer {
+ public:
+  TrajectoryWriter(const fs::path& path, std::vector<std::string> names)
+      : file_(path, "t_s,robot,x_m,y_m,theta_rad,v_mps,w_radps\n"),
+        names_(std::move(names)) {}
+  void onTick(const sim::TickView& tick) override {
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      const Pose2& p = (*tick.poses)[i];
+      const Twist2& u = (*tick.twists)[i];
+      line_.time(tick.t_s).text(names_[i]).num(p.x).num(p.y).num(p.theta);
+      line_.num(u.v).num(u.w).write(file_.get());
+    }
+  }
+  void close() { file_.close(); }
+
+ private:
+  CsvFile file_;
+  std::vector<std::string> names_;
+  Line line_;
+};
+
+/// nav_events.csv: the leader navigator's events in order (and on stderr).
+void writeNavEvents(const std::string& path,
+                    const std::vector<nav::NavEvent>& events, bool quiet) {
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << "t_s,event,waypoint\n";
+    for (const auto& e : events) {
+      f << config::formatReal(e.t_s) << ',' << nav::toString(e.type) << ','
+        << e.waypoint << '\n';
+      // Logged as they come in the run's timeline; new targets are
+      // implied by the reached ones and not worth a line.
+      if (!quiet && e.type != nav::NavEvent::Type::new_waypoint_target)
+        std::fprintf(
+            stderr, "[%8.2f s] leader: %s%s\n", e.t_s, nav::toString(e.type),
+            e.waypoint >= 0 ? (" #" + std::to_string(e.waypoint)).c_str() : "");
+    }
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+// ------------------------------------------------------------ the table --
+
+/// A writer that is an observer with a close step.
+template <class W>
+class Observing final : public OutputWriter {
+ public:
+  template <class... A>
+  explicit Observing(A&&... a) : w_(std::forward<A>(a)...) {}
+  sim::Observer* observer() override { return &w_; }
+  void finish(const sim::Result&) override { w_.close(); }
+
+ private:
+  W w_;
+};
+
+class MapsOutput final : public OutputWriter {
+ public:
+  explicit MapsOutput(const OutputContext& c)
+      : dir_(c.out_dir), b_(*c.scenario, c.robot_names, c.output->maps) {}
+  sim::Observer* observer() override { return &b_; }
+  void finish(const sim::Result&) override { b_.write(dir_); }
+
+ private:
+  std::string dir_;
+  MapBuilder b_;
+};
+
+class PlotsOutput final : public OutputWriter {
+ public:
+  explicit PlotsOutput(const OutputContext& c)
+      : c_(c), rec_(*c.scenario, c.robot_names) {}
+  sim::Observer* observer() override { return &rec_; }
+  void finish(const sim::Result&) override {
+    writePlots(c_.out_dir, *c_.output, rec_, c_.world);
+  }
+
+ private:
+  OutputContext c_;
+  PlotRecorder rec_;
+};
+
+class SceneOutput final : public OutputWriter {
+ public:
+  explicit SceneOutput(const OutputContext& c)
+      : c_(c), rec_(*c.scenario, c.robot_names) {}
+  sim::Observer* observer() override { return &rec_; }
+  void finish(const sim::Result&) override {
+    const auto& b = c_.scenario->burger;
+    if (!write3DScene((fs::path(c_.out_dir) / "run.3Dscene").string(), rec_,
+                      c_.world, b.length_m, b.width_m, b.height_m))
+      throw std::runtime_error("cannot write run.3Dscene");
+  }
+
+ private:
+  OutputContext c_;
+  PlotRecorder rec_;
+};
+
+class NavEventsOutput final : public OutputWriter {
+ public:
+  explicit NavEventsOutput(const OutputContext& c) : c_(c) {}
+  void finish(const sim::Result& r) override {
+    writeNavEvents((fs::path(c_.out_dir) / "nav_events.csv").string(),
+                   r.leader.events, c_.quiet);
+  }
+
+ private:
+  OutputContext c_;
+};
+
+}  // namespace
+
+const std::vector<OutputSpec>& outputWriters() {
+  using S = sim::Scenario;
+  static const std::vector<OutputSpec> table{
+      {"metrics_csv",
+       [](const OutputParams& o, const S&) { return o.metrics_csv; },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<Observing<MetricsWriter>>(
+             fs::path(c.out_dir) / "metrics.csv", *c.scenario);
+       }},
+      {"trajectories_csv",
+       [](const OutputParams& o, const S&) { return o.trajectories_csv; },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<Observing<TrajectoryWriter>>(
+             fs::path(c.out_dir) / "trajectories.csv", c.robot_names);
+       }},
+      {"rawlog", [](const OutputParams& o, const S&) { return o.rawlog; },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<Observing<RawlogWriter>>(
+             (fs::path(c.out_dir) / "run.rawlog").string(), *c.scenario,
+             c.robot_names, c.output->rawlog_rate_hz);
+       }},
+      {"simplemap gridmap octomap",
+       [](const OutputParams& o, const S&) {
+         return o.maps.simplemap || o.maps.gridmap || o.maps.octomap;
+       },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<MapsOutput>(c);
+       }},
+      {"plots", [](const OutputParams& o, const S&) { return o.plots; },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<PlotsOutput>(c);
+       }},
+      {"scene3d", [](const OutputParams& o, const S&) { return o.scene3d; },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<SceneOutput>(c);
+       }},
+      {"driver = reactive_nav",
+       [](const OutputParams&, const S& sc) {
+         return sc.leader.trajectory.driver == nav::kReactiveNavDriver;
+       },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<NavEventsOutput>(c);
+       }},
+  };
+  return table;
+}
+
+}  // namespace formsim::io

@@ -1,0 +1,115 @@
+#include "formsim/io/summary.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include "formsim/nav/simulated_robot.h"
+#include "formsim/nav/trajectory.h"
+
+namespace fs = std::filesystem;
+
+namespace formsim::io {
+
+namespace {
+nlohmann::ordered_json finiteOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v)
+                          : nlohmann::ordered_json();
+}
+double numberOr(const nlohmann::json& j, double if_null) {
+  return j.is_null() ? if_null : j.get<double>();
+}
+}  // namespace
+
+nlohmann::ordered_json followerToJson(const sim::FollowerResult& f) {
+  nlohmann::ordered_json o;
+  o["name"] = f.name;
+  o["leader"] = f.leader;
+  o["controller"] = f.controller;
+  o["estimator"] = f.estimator;
+  o["settle_threshold_m"] = f.settle_threshold_m;
+  o["settle_time_s"] = f.settle_time_s
+                           ? nlohmann::ordered_json(*f.settle_time_s)
+                           : nlohmann::ordered_json();
+  o["rms_error_m"] = f.rms_error_m;
+  o["steady_rms_error_m"] = finiteOrNull(f.steady_rms_error_m);
+  o["max_error_m"] = f.max_error_m;
+  o["final_error_m"] = f.final_error_m;
+  o["rms_heading_error_rad"] = f.rms_heading_error_rad;
+  o["steady_rms_heading_error_rad"] =
+      finiteOrNull(f.steady_rms_heading_error_rad);
+  o["min_clearance_m"] = finiteOrNull(f.min_clearance_m);
+  return o;
+}
+
+sim::FollowerResult followerFromJson(const nlohmann::json& o) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  sim::FollowerResult f;
+  f.name = o.at("name").get<std::string>();
+  f.leader = o.at("leader").get<std::string>();
+  f.controller = o.at("controller").get<std::string>();
+  f.estimator = o.at("estimator").get<std::string>();
+  f.settle_threshold_m = o.at("settle_threshold_m").get<double>();
+  if (!o.at("settle_time_s").is_null())
+    f.settle_time_s = o.at("settle_time_s").get<double>();
+  f.rms_error_m = o.at("rms_error_m").get<double>();
+  f.steady_rms_error_m = numberOr(o.at("steady_rms_error_m"), nan);
+  f.max_error_m = o.at("max_error_m").get<double>();
+  f.final_error_m = o.at("final_error_m").get<double>();
+  f.rms_heading_error_rad = o.at("rms_heading_error_rad").get<double>();
+  f.steady_rms_heading_error_rad =
+      numberOr(o.at("steady_rms_heading_error_rad"), nan);
+  f.min_clearance_m = numberOr(o.at("min_clearance_m"),
+                               std::numeric_limits<double>::infinity());
+  return f;
+}
+
+void writeSummary(const std::string& path, const sim::Scenario& sc,
+                  const sim::Result& r) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["config"] = sc.source;
+  j["scenario"] = sc.scenario.name;
+  j["seed"] = sc.scenario.seed;
+  j["backend"] = sc.scenario.backend;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  j["real_time_factor"] = r.real_time_factor;
+  j["control_rate_hz"] = sc.scenario.control_rate_hz;
+  j["ticks"] = r.ticks;
+  j["collisions"] = r.collisions;
+  j["collisions_modelled"] = r.collisions_modelled;
+  ordered_json fol = ordered_json::array();
+  for (const auto& f : r.followers) fol.push_back(followerToJson(f));
+  j["followers"] = fol;
+  ordered_json lead;
+  lead["driver"] = r.leader.driver;
+  lead["path_length_m"] = r.leader.path_length_m;
+  lead["waypoints_reached"] = r.leader.waypoints_reached;
+  lead["waypoints_total"] = r.leader.waypoints_total;
+  if (r.leader.driver == nav::kReactiveNavDriver) {
+    lead["navigation_finished"] = r.leader.navigation_finished;
+    lead["navigation_failed"] = r.leader.navigation_failed;
+    // Every event type with its count (zeros included: a reader need not
+    // know which ones can happen).
+    ordered_json ev;
+    for (int t = 0;
+         t <= static_cast<int>(nav::NavEvent::Type::navigation_error); ++t) {
+      const auto type = static_cast<nav::NavEvent::Type>(t);
+      ev[nav::toString(type)] = nav::countEvents(r.leader.events, type);
+    }
+    lead["events"] = ev;
+  }
+  j["leader"] = lead;
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << j.dump(2) << "\n";
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace formsim::io

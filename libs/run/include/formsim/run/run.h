@@ -1,0 +1,51 @@
+// formsim run: a whole run from a config: assemble it, simulate, write.
+//
+// The layer between the simulator and what runs scenarios (the formsim app,
+// formsim-sweep, benchmarks): it loads and validates everything a run needs
+// before anything is written, then runs the scenario with every output of
+// io's table that the [output] flags turn on.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "formsim/io/output.h"
+#include "formsim/sim/scenario.h"
+#include "formsim/sim/simulation.h"
+
+namespace formsim::run {
+
+/// Everything a run needs, loaded and validated before anything is written.
+struct RunConfig {
+  sim::Scenario scenario;
+  io::OutputParams output;
+};
+
+/// The sections a run reads: the scenario's and [output].
+std::vector<std::string> runSections();
+
+/// Loads `path`, applies `overrides` ("SECTION.KEY=VALUE") and, if given,
+/// the seed; checks that no unknown section or key remains.
+/// Throws InputError on any problem.
+RunConfig loadRunConfig(const std::string& path,
+                        const std::vector<std::string>& overrides,
+                        const std::int64_t* seed_override);
+
+/// Writes config/reference.ini: every section and key with unit, default and
+/// doc. The result is itself a valid scenario.
+void writeReferenceConfig(std::ostream& os);
+
+struct RunOptions {
+  std::string out_dir = "out";
+  bool quiet = false;     ///< no progress line
+  bool progress = false;  ///< progress line on stderr (when it is a TTY)
+};
+
+/// Runs the scenario and writes every enabled output into out_dir (created
+/// if needed). summary.json is written last, atomically: its presence means
+/// the run completed. Returns the result.
+sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt);
+
+}  // namespace formsim::run
