@@ -115,3 +115,5 @@ formsim_test(test_fuzz SOURCES test_fuzz.cpp
 target_compile_definitions(test_fuzz PRIVATE
   FORMSIM_SWEEP_APP="$<TARGET_FILE:formsim-sweep>")
 add_dependencies(test_fuzz formsim formsim-sweep)
+formsim_test(test_registry SOURCES test_registry.cpp
+             LIBS formsim::run formsim::config LABELS unit)

@@ -2,6 +2,8 @@
 // codes, its error messages and its determinism.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -70,7 +72,8 @@ TEST(App, MatlabLyapunovReproducesTheThesis) {
   const json s = summaryOf(out);
   const json& f = s["followers"][0];
   EXPECT_EQ(f["controller"], "lyapunov");
-  // docs/control_laws.md: initial error 4.51 m, < 2 cm from about 0.54 s (thesis 0.53).
+  // docs/control_laws.md: initial error 4.51 m, < 2 cm from about 0.54 s
+  // (thesis 0.53).
   EXPECT_NEAR(f["max_error_m"].get<double>(), 4.51, 0.01);
   EXPECT_NEAR(f["settle_time_s"].get<double>(), 0.54, 0.04);
   EXPECT_LT(f["final_error_m"].get<double>(), 1e-6);
@@ -110,6 +113,78 @@ TEST(App, MatlabFeedbackLinearizationReproducesTheThesis) {
   // docs/control_laws.md: < 1 cm from about 6.1 s (thesis: "after 6 s").
   EXPECT_NEAR(f["settle_time_s"].get<double>(), 6.1, 0.2);
   EXPECT_NEAR(f["max_error_m"].get<double>(), 4.51, 0.01);
+}
+
+// The two laws added through the registry, on the MATLAB case's leader.
+TEST(App, MatlabKanayamaSettlesOnAnAbeamSlot) {
+  const fs::path out = scratch("matlab_kanayama");
+  const AppRun r = runApp(kSrc +
+                              "/config/seed_matlab_kanayama.ini --quiet "
+                              "--set output.plots=false --out " +
+                              out.string(),
+                          "matlab_kanayama");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  const json& f = s["followers"][0];
+  EXPECT_EQ(f["controller"], "kanayama");
+  EXPECT_NEAR(f["settle_time_s"].get<double>(), 0.86, 0.05);
+  EXPECT_LT(f["final_error_m"].get<double>(), 1e-5);
+  EXPECT_LT(f["steady_rms_heading_error_rad"].get<double>(), 0.05);
+  // On the thesis's slot (7 pi / 6) the slot pose is not a unicycle path:
+  // a residual stays (docs/control_laws.md).
+  const fs::path out2 = scratch("matlab_kanayama_behind");
+  ASSERT_EQ(runApp(kSrc +
+                       "/config/seed_matlab_kanayama.ini --quiet --set "
+                       "output.plots=false --set "
+                       "follower.bearing_rad=3.665191429188092 --out " +
+                       out2.string(),
+                   "matlab_kanayama_behind")
+                .code,
+            0);
+  const json s2 = summaryOf(out2);
+  const json& g = s2["followers"][0];
+  EXPECT_TRUE(g["settle_time_s"].is_null());
+  EXPECT_NEAR(g["final_error_m"].get<double>(), 0.073, 0.005);
+}
+
+TEST(App, MatlabTriangleWithAFollowerOnTwoLeaders) {
+  const fs::path out = scratch("matlab_ll");
+  const AppRun r = runApp(kSrc +
+                              "/config/seed_matlab_ll.ini --quiet --set "
+                              "output.plots=false --out " +
+                              out.string(),
+                          "matlab_ll");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  ASSERT_EQ(s["followers"].size(), 2u);
+  const json& ll = s["followers"][1];
+  EXPECT_EQ(ll["controller"], "separation_separation");
+  ASSERT_FALSE(ll["settle_time_s"].is_null());
+  EXPECT_LT(ll["settle_time_s"].get<double>(), 2.0);
+  EXPECT_LT(ll["final_error_m"].get<double>(), 1e-5);
+  // The distances themselves, from the trajectories at the end.
+  std::ifstream f(out / "trajectories.csv");
+  std::string line, last_leader, last_f1, last_f2;
+  while (std::getline(f, line)) {
+    if (line.find(",leader,") != std::string::npos) last_leader = line;
+    if (line.find(",fol1,") != std::string::npos) last_f1 = line;
+    if (line.find(",fol2,") != std::string::npos) last_f2 = line;
+  }
+  const auto pose = [](const std::string& l) {
+    std::stringstream ss(l);
+    std::string t, name, x, y, th;
+    std::getline(ss, t, ',');
+    std::getline(ss, name, ',');
+    std::getline(ss, x, ',');
+    std::getline(ss, y, ',');
+    std::getline(ss, th, ',');
+    return std::array<double, 3>{std::stod(x), std::stod(y), std::stod(th)};
+  };
+  const auto L = pose(last_leader), A = pose(last_f1), B = pose(last_f2);
+  const double px = B[0] + 0.2 * std::cos(B[2]),
+               py = B[1] + 0.2 * std::sin(B[2]);
+  EXPECT_NEAR(std::hypot(px - L[0], py - L[1]), 1.5, 1e-4);
+  EXPECT_NEAR(std::hypot(px - A[0], py - A[1]), 1.5, 1e-4);
 }
 
 TEST(App, MetricsCsvHasOneRowPerFollowerPerTick) {

@@ -1,5 +1,6 @@
 #include "metrics.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "formsim/core/sort.h"
@@ -54,36 +55,70 @@ TrueError trueError(const FollowerTarget& f, const physics::GroundTruth& gt) {
   return e;
 }
 
+namespace {
+/// Cell key of integer cell (cx, cy): x major, so that the cells of one
+/// column of x are contiguous and (cx, cy + 1) follows (cx, cy).
+inline std::int64_t cellKey(std::int64_t cx, std::int64_t cy) {
+  return (cx << 32) + cy;
+}
+}  // namespace
+
 void Clearance::update(const std::vector<Pose2>& poses,
                        const std::vector<std::size_t>& robots,
                        std::vector<double>& min_clearance) {
   const std::size_t n = poses.size();
   centres_.resize(n);
+  cell_.resize(n);
+  // Cells of kReach_m; positions are bounded (|x|, |y| <= 1e4 m plus what a
+  // run can drive), far inside 32-bit cell indices.
   for (std::size_t i = 0; i < n; ++i) {
     const Pose2& p = poses[i];
     centres_[i] = {p.x + chassis_x_ * std::cos(p.theta),
                    p.y + chassis_x_ * std::sin(p.theta)};
+    const double fx = std::floor(centres_[i].x / kReach_m);
+    const double fy = std::floor(centres_[i].y / kReach_m);
+    const auto clamp = [](double v) {
+      return static_cast<std::int64_t>(std::max(-1e9, std::min(1e9, v)));
+    };
+    cell_[i] = cellKey(clamp(fx), clamp(fy));
   }
-  if (by_x_.size() != n) {
-    by_x_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) by_x_[i] = i;
+  if (by_cell_.size() != n) {
+    by_cell_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) by_cell_[i] = i;
   }
-  insertionSortBy(by_x_, [this](std::size_t i) { return centres_[i].x; });
-  // Nearest other robot within reach, for every robot.
+  insertionSortBy(by_cell_, [this](std::size_t i) { return cell_[i]; });
+  sorted_keys_.resize(n);
+  for (std::size_t a = 0; a < n; ++a) sorted_keys_[a] = cell_[by_cell_[a]];
+
   nearest_.assign(n, std::numeric_limits<double>::infinity());
-  for (std::size_t a = 0; a < n; ++a) {
-    const std::size_t i = by_x_[a];
-    const Point2& ci = centres_[i];
-    for (std::size_t b = a + 1; b < n; ++b) {
-      const std::size_t j = by_x_[b];
-      const Point2& cj = centres_[j];
-      if (cj.x - ci.x > kReach_m) break;
-      const double dy = cj.y - ci.y;
-      if (std::abs(dy) > kReach_m) continue;
-      const double d2 = (cj.x - ci.x) * (cj.x - ci.x) + dy * dy;
-      nearest_[i] = std::min(nearest_[i], d2);
-      nearest_[j] = std::min(nearest_[j], d2);
+  const auto pair = [this](std::size_t i, std::size_t j) {
+    const double dx = centres_[j].x - centres_[i].x;
+    const double dy = centres_[j].y - centres_[i].y;
+    if (std::abs(dx) > kReach_m || std::abs(dy) > kReach_m) return;
+    const double d2 = dx * dx + dy * dy;
+    nearest_[i] = std::min(nearest_[i], d2);
+    nearest_[j] = std::min(nearest_[j], d2);
+  };
+  // Each cell meets itself and the four neighbours after it: (cx, cy + 1),
+  // (cx + 1, cy - 1 .. cy + 1); every pair of neighbouring cells once.
+  for (std::size_t a = 0; a < n;) {
+    const std::int64_t key = sorted_keys_[a];
+    std::size_t end = a;
+    while (end < n && sorted_keys_[end] == key) ++end;
+    for (std::size_t u = a; u < end; ++u)
+      for (std::size_t v = u + 1; v < end; ++v) pair(by_cell_[u], by_cell_[v]);
+    const std::int64_t others[4] = {key + 1, key + (std::int64_t{1} << 32) - 1,
+                                    key + (std::int64_t{1} << 32),
+                                    key + (std::int64_t{1} << 32) + 1};
+    for (const std::int64_t k : others) {
+      auto lo = std::lower_bound(sorted_keys_.begin() + end, sorted_keys_.end(),
+                                 k);
+      for (; lo != sorted_keys_.end() && *lo == k; ++lo) {
+        const std::size_t j = by_cell_[lo - sorted_keys_.begin()];
+        for (std::size_t u = a; u < end; ++u) pair(by_cell_[u], j);
+      }
     }
+    a = end;
   }
   for (std::size_t f = 0; f < robots.size(); ++f) {
     const Point2& c = centres_[robots[f]];

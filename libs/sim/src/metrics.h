@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -66,9 +67,11 @@ TrueError trueError(const FollowerTarget& f, const physics::GroundTruth& gt);
 
 /// Minimum clearances: from each follower's footprint circle to the
 /// nearest wall (the world's distance map) and to other robots' circles.
-/// Robots are swept along x and pairs farther apart than the reach are
-/// skipped, so the cost is linear in the number of robots for spread-out
-/// formations.
+/// Only pairs within the reach along both x and y count (farther robots
+/// cannot be the nearest that matters): the robots are binned in a grid of
+/// reach-sized cells, kept sorted by cell from one update to the next
+/// (they rarely change cells), and each cell meets only its neighbours, so
+/// the cost is linear in the number of robots however they stand.
 class Clearance {
  public:
   Clearance(const world::OccupancyWorld* world, double chassis_x_m,
@@ -84,7 +87,9 @@ class Clearance {
   const world::OccupancyWorld* world_;
   double chassis_x_, r_;
   std::vector<Point2> centres_;
-  std::vector<std::size_t> by_x_;
+  std::vector<std::int64_t> cell_;   ///< per robot: its cell's key
+  std::vector<std::size_t> by_cell_;  ///< robots sorted by cell key
+  std::vector<std::int64_t> sorted_keys_;
   std::vector<double> nearest_;
 };
 
