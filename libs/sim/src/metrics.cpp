@@ -63,9 +63,10 @@ inline std::int64_t cellKey(std::int64_t cx, std::int64_t cy) {
 }
 }  // namespace
 
-void Clearance::update(const std::vector<Pose2>& poses,
+void Clearance::update(const physics::GroundTruth& truth,
                        const std::vector<std::size_t>& robots,
                        std::vector<double>& min_clearance) {
+  const std::vector<Pose2>& poses = truth.pose;
   const std::size_t n = poses.size();
   centres_.resize(n);
   cell_.resize(n);
@@ -73,8 +74,8 @@ void Clearance::update(const std::vector<Pose2>& poses,
   // run can drive), far inside 32-bit cell indices.
   for (std::size_t i = 0; i < n; ++i) {
     const Pose2& p = poses[i];
-    centres_[i] = {p.x + chassis_x_ * std::cos(p.theta),
-                   p.y + chassis_x_ * std::sin(p.theta)};
+    centres_[i] = {p.x + chassis_x_ * truth.cos_th[i],
+                   p.y + chassis_x_ * truth.sin_th[i]};
     const double fx = std::floor(centres_[i].x / kReach_m);
     const double fy = std::floor(centres_[i].y / kReach_m);
     const auto clamp = [](double v) {
@@ -111,8 +112,8 @@ void Clearance::update(const std::vector<Pose2>& poses,
                                     key + (std::int64_t{1} << 32),
                                     key + (std::int64_t{1} << 32) + 1};
     for (const std::int64_t k : others) {
-      auto lo = std::lower_bound(sorted_keys_.begin() + end, sorted_keys_.end(),
-                                 k);
+      auto lo =
+          std::lower_bound(sorted_keys_.begin() + end, sorted_keys_.end(), k);
       for (; lo != sorted_keys_.end() && *lo == k; ++lo) {
         const std::size_t j = by_cell_[lo - sorted_keys_.begin()];
         for (std::size_t u = a; u < end; ++u) pair(by_cell_[u], j);

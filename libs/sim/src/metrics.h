@@ -78,7 +78,7 @@ class Clearance {
             double radius_m)
       : world_(world), chassis_x_(chassis_x_m), r_(radius_m) {}
   /// Updates `min_clearance[f]` of the followers at robots `robots[f]`.
-  void update(const std::vector<Pose2>& poses,
+  void update(const physics::GroundTruth& truth,
               const std::vector<std::size_t>& robots,
               std::vector<double>& min_clearance);
 
@@ -87,7 +87,7 @@ class Clearance {
   const world::OccupancyWorld* world_;
   double chassis_x_, r_;
   std::vector<Point2> centres_;
-  std::vector<std::int64_t> cell_;   ///< per robot: its cell's key
+  std::vector<std::int64_t> cell_;    ///< per robot: its cell's key
   std::vector<std::size_t> by_cell_;  ///< robots sorted by cell key
   std::vector<std::int64_t> sorted_keys_;
   std::vector<double> nearest_;

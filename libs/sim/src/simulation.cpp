@@ -331,7 +331,7 @@ Result Simulation::run() {
     }
 
     if (k % clearance_every == 0)
-      m.clearance->update(gt.pose, m.follower_robots, m.min_clearance);
+      m.clearance->update(gt, m.follower_robots, m.min_clearance);
 
     if (observed) {
       TickView view{t, &gt.pose, &gt.twist, &m.odometry.poses, &samples};
