@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "formsim/core/pose.h"
 #include "formsim/formation/slot.h"
@@ -24,6 +25,26 @@ struct LeaderEstimate {
   Pose2 pose;          ///< X_WL [m, m, rad]
   Twist2 twist;        ///< (v_L [m/s], w_L [rad/s])
   double cos_th = 1.0, sin_th = 0.0;  ///< of pose.theta
+};
+
+/// Another robot near a follower, as the follower knows it (from the link:
+/// its broadcast, with the link's noise, delay and loss; or from its scan).
+struct Neighbour {
+  Point2 p_W;             ///< its footprint centre in W [m]
+  Point2 v_W;             ///< its velocity in W [m/s] (0 if unknown)
+  double radius_m = 0.0;  ///< its footprint's circumscribed radius [m]
+};
+
+/// What a follower perceives around it, for the avoidance filters.
+struct Perception {
+  /// Obstacle points from its own laser scan (walls and robots alike) in
+  /// its frame B (origin on the wheel axle, x ahead) [m]; null: no scan.
+  const std::vector<Point2>* obstacles_B = nullptr;
+  /// Other robots near it; null: none known.
+  const std::vector<Neighbour>* neighbours = nullptr;
+  double own_radius_m = 0.0;  ///< its own footprint's circumscribed radius
+  /// Its own footprint centre in B: (chassis_x, 0) [m].
+  double centre_x_m = 0.0;
 };
 
 /// Everything a control law may use at one control period.
@@ -45,6 +66,8 @@ struct ControlInput {
   /// (valid when leader.valid). Its `alpha` = theta_L - theta_F is the
   /// heading error theta_e (the slot's desired heading is the leader's).
   TrackingError error;
+  /// Scan points and neighbours (avoidance filters; laws may ignore it).
+  Perception perception;
 };
 
 /// Fills `in.error` from `in.leader`, `in.pose` and the slot.
