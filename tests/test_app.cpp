@@ -187,6 +187,43 @@ TEST(App, MatlabTriangleWithAFollowerOnTwoLeaders) {
   EXPECT_NEAR(std::hypot(px - A[0], py - A[1]), 1.5, 1e-4);
 }
 
+// Collisions say who hit what: a leader driving at the corridor's end wall
+// and a follower driving into the leader.
+TEST(App, CollisionsSayWhoAndWhat) {
+  const fs::path dir = scratch("collide");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.ini";
+  std::ofstream(cfg) << "[scenario]\nbackend = ode\nduration_s = 20\n"
+                        "world = "
+                     << kSrc
+                     << "/worlds/corridor.ini\n"
+                        "followers = f\n"
+                        "[leader]\nx_m = 25\ny_m = 0\ntheta_rad = 0\n"
+                        "driver = constant\nv_mps = 0.2\nw_radps = 0\n"
+                        "[f]\nx_m = 23.5\ny_m = 0\nseparation_m = 0\n"
+                        "bearing_rad = 3.14159\npose_source = ground_truth\n";
+  const fs::path out = dir / "out";
+  const AppRun r = runApp({cfg.string(), "--quiet", "--out", out.string(),
+                           "--set", "output.plots=false"},
+                          "collide");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  ASSERT_GE(s["collisions"].get<int>(), 2);
+  EXPECT_GE(s["leader"]["collisions"].get<int>(), 2);  // the wall, then f
+  const json& f = s["followers"][0];
+  EXPECT_GE(f["collisions"].get<int>(), 1);
+  EXPECT_LT(f["min_robot_clearance_m"].get<double>(), 0.0);
+  EXPECT_GT(f["min_wall_clearance_m"].get<double>(), 0.0);
+  const std::string csv = slurp(out / "collisions.csv");
+  EXPECT_EQ(csv.rfind("t_s,robot,other,duration_s\n", 0), 0u) << csv;
+  EXPECT_NE(csv.find(",leader,wall,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",f,leader,"), std::string::npos) << csv;
+  // One row per collision in the summary's count.
+  std::size_t rows = 0;
+  for (char c : csv) rows += c == '\n';
+  EXPECT_EQ(rows - 1, s["collisions"].get<std::size_t>());
+}
+
 TEST(App, MetricsCsvHasOneRowPerFollowerPerTick) {
   const fs::path out = scratch("rows");
   const AppRun r = runApp(kSrc +

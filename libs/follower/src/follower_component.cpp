@@ -88,6 +88,18 @@ FollowerStep FollowerComponent::step(double t_s, Inbox leader, Inbox second) {
   }
   // curVelGlobal is in W; the twist is (v along the heading, w).
   in.twist = {vel.vx * in.cos_th + vel.vy * in.sin_th, vel.omega};
+  // (Pointers set here, not kept: the component may have moved.)
+  in.perception.obstacles_B = has_scan_ ? &scan_B_ : nullptr;
+  in.perception.neighbours = has_neighbours_ ? &neighbours_ : nullptr;
+  if (has_scan_) {
+    // The scan's points, fixed in the world, in the robot's current B.
+    scan_B_.resize(scan_W_.size());
+    const double c = in.cos_th, sn = in.sin_th;
+    for (std::size_t i = 0; i < scan_W_.size(); ++i) {
+      const double dx = scan_W_[i].x - in.pose.x, dy = scan_W_[i].y - in.pose.y;
+      scan_B_[i] = {c * dx + sn * dy, -sn * dx + c * dy};
+    }
+  }
   fill(in.leader, *estimator_, t_s);
   if (second_) fill(in.second, *second_, t_s);
   if (!out.estimate_valid) return out;  // nothing to follow yet
@@ -107,6 +119,28 @@ FollowerStep FollowerComponent::step(double t_s, Inbox leader, Inbox second) {
     out.robot_ok = false;
   }
   return out;
+}
+
+void FollowerComponent::setScan(const std::vector<Point2>& points_B,
+                                const Pose2& pose_at_scan) {
+  const double c = std::cos(pose_at_scan.theta),
+               sn = std::sin(pose_at_scan.theta);
+  scan_W_.resize(points_B.size());
+  for (std::size_t i = 0; i < points_B.size(); ++i)
+    scan_W_[i] = {pose_at_scan.x + c * points_B[i].x - sn * points_B[i].y,
+                  pose_at_scan.y + sn * points_B[i].x + c * points_B[i].y};
+  has_scan_ = true;
+}
+
+void FollowerComponent::setNeighbours(
+    const std::vector<formation::Neighbour>& neighbours) {
+  neighbours_ = neighbours;
+  has_neighbours_ = true;
+}
+
+void FollowerComponent::setFootprint(double radius_m, double centre_x_m) {
+  in_.perception.own_radius_m = radius_m;
+  in_.perception.centre_x_m = centre_x_m;
 }
 
 void FollowerComponent::stop() {

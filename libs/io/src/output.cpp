@@ -20,6 +20,9 @@ namespace formsim::io {
 void OutputParams::visit(params::Visitor& v) {
   v.flag("metrics_csv", metrics_csv, "write metrics.csv");
   v.flag("trajectories_csv", trajectories_csv, "write trajectories.csv");
+  v.flag("collisions_csv", collisions_csv,
+         "write collisions.csv: every collision, who hit what, how long "
+         "(backend = ode)");
   v.flag("plots", plots, "write the four PNG plots (needs gnuplot)");
   v.flag("rawlog", rawlog,
          "write run.rawlog (MRPT observations: odometry, ground truth, "
@@ -258,6 +261,28 @@ class SceneOutput final : public OutputWriter {
   PlotRecorder rec_;
 };
 
+/// collisions.csv: every collision in onset order.
+class CollisionsOutput final : public OutputWriter {
+ public:
+  explicit CollisionsOutput(const OutputContext& c) : c_(c) {}
+  void finish(const sim::Result& r) override {
+    CsvFile f(fs::path(c_.out_dir) / "collisions.csv",
+              "t_s,robot,other,duration_s\n");
+    Line line;
+    for (const auto& c : r.collision_log) {
+      line.time(c.t_s).text(c_.robot_names.at(c.robot));
+      line.text(c.other < 0
+                    ? std::string("wall")
+                    : c_.robot_names.at(static_cast<std::size_t>(c.other)));
+      line.time(c.duration_s).write(f.get());
+    }
+    f.close();
+  }
+
+ private:
+  OutputContext c_;
+};
+
 class NavEventsOutput final : public OutputWriter {
  public:
   explicit NavEventsOutput(const OutputContext& c) : c_(c) {}
@@ -307,6 +332,13 @@ const std::vector<OutputSpec>& outputWriters() {
       {"scene3d", [](const OutputParams& o, const S&) { return o.scene3d; },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<SceneOutput>(c);
+       }},
+      {"collisions_csv",
+       [](const OutputParams& o, const S& sc) {
+         return o.collisions_csv && sc.scenario.backend == "ode";
+       },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<CollisionsOutput>(c);
        }},
       {"driver = reactive_nav",
        [](const OutputParams&, const S& sc) {

@@ -41,6 +41,9 @@ nlohmann::ordered_json followerToJson(const sim::FollowerResult& f) {
   o["steady_rms_heading_error_rad"] =
       finiteOrNull(f.steady_rms_heading_error_rad);
   o["min_clearance_m"] = finiteOrNull(f.min_clearance_m);
+  o["min_wall_clearance_m"] = finiteOrNull(f.min_wall_clearance_m);
+  o["min_robot_clearance_m"] = finiteOrNull(f.min_robot_clearance_m);
+  o["collisions"] = f.collisions;
   return o;
 }
 
@@ -61,8 +64,11 @@ sim::FollowerResult followerFromJson(const nlohmann::json& o) {
   f.rms_heading_error_rad = o.at("rms_heading_error_rad").get<double>();
   f.steady_rms_heading_error_rad =
       numberOr(o.at("steady_rms_heading_error_rad"), nan);
-  f.min_clearance_m = numberOr(o.at("min_clearance_m"),
-                               std::numeric_limits<double>::infinity());
+  const double inf = std::numeric_limits<double>::infinity();
+  f.min_clearance_m = numberOr(o.at("min_clearance_m"), inf);
+  f.min_wall_clearance_m = numberOr(o.at("min_wall_clearance_m"), inf);
+  f.min_robot_clearance_m = numberOr(o.at("min_robot_clearance_m"), inf);
+  f.collisions = o.at("collisions").get<std::size_t>();
   return f;
 }
 
@@ -89,6 +95,7 @@ void writeSummary(const std::string& path, const sim::Scenario& sc,
   lead["path_length_m"] = r.leader.path_length_m;
   lead["waypoints_reached"] = r.leader.waypoints_reached;
   lead["waypoints_total"] = r.leader.waypoints_total;
+  lead["collisions"] = r.leader.collisions;
   if (r.leader.driver == nav::kReactiveNavDriver) {
     lead["navigation_finished"] = r.leader.navigation_finished;
     lead["navigation_failed"] = r.leader.navigation_failed;

@@ -140,16 +140,11 @@ bool SimulatedRobot::senseObstacles(mrpt::maps::CSimplePointsMap& obstacles,
                                     mrpt::system::TTimeStamp& timestamp) {
   obstacles.clear();
   if (!scan_ || !laser_) return false;
-  const std::size_t n = scan_->ranges.size();
-  obstacles.reserve(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!scan_->valid[k]) continue;
-    const double a = sensors::beamAngle(*laser_, k);
-    const double r = scan_->ranges[k];
-    obstacles.insertPointFast(
-        static_cast<float>(laser_->mount_x_m + r * std::cos(a)),
-        static_cast<float>(laser_->mount_y_m + r * std::sin(a)), 0.0f);
-  }
+  sensors::scanPointsB(*scan_, *laser_, points_);
+  obstacles.reserve(points_.size());
+  for (const Point2& q : points_)
+    obstacles.insertPointFast(static_cast<float>(q.x), static_cast<float>(q.y),
+                              0.0f);
   timestamp = simStamp(scan_->t_s);
   return true;
 }

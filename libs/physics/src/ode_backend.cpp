@@ -87,8 +87,14 @@ struct OdeBackend::Impl {
   std::vector<Robot> r;
   std::uint64_t steps = 0;
   std::size_t collisions = 0;
-  // Last contact time per pair (robot, other robot or kWall).
-  std::map<std::pair<std::intptr_t, std::intptr_t>, double> last_touch;
+  // Last contact time per pair (robot, other robot or kWall), and the
+  // pair's current collision in the log.
+  struct Touch {
+    double t = 0.0;
+    std::size_t log = 0;
+  };
+  std::map<std::pair<std::intptr_t, std::intptr_t>, Touch> last_touch;
+  std::vector<Collision> log;
   std::vector<std::pair<std::intptr_t, std::intptr_t>> touching;
 
   // Chassis centre of mass in frame B, and the caster ball centre.
@@ -281,14 +287,22 @@ struct OdeBackend::Impl {
     std::sort(touching.begin(), touching.end());
     touching.erase(std::unique(touching.begin(), touching.end()),
                    touching.end());
+    const auto onset =
+        [this, t](const std::pair<std::intptr_t, std::intptr_t>& pair) {
+          ++collisions;
+          log.push_back({t, static_cast<std::size_t>(pair.first),
+                         static_cast<long>(pair.second), 0.0});
+          return log.size() - 1;
+        };
     for (const auto& pair : touching) {
       auto it = last_touch.find(pair);
       if (it == last_touch.end()) {
-        ++collisions;
-        last_touch.emplace(pair, t);
+        last_touch.emplace(pair, Touch{t, onset(pair)});
       } else {
-        if (t - it->second > o.collision_debounce_s + 0.5 * dt) ++collisions;
-        it->second = t;
+        if (t - it->second.t > o.collision_debounce_s + 0.5 * dt)
+          it->second.log = onset(pair);
+        it->second.t = t;
+        log[it->second.log].duration_s = t - log[it->second.log].t_s;
       }
     }
     // Encoders: the lean servo turns the wheel at its commanded speed; the
@@ -483,6 +497,10 @@ bool OdeBackend::setWheelFriction(std::size_t i, double mu) {
 }
 
 std::size_t OdeBackend::collisions() const { return impl_->collisions; }
+
+const std::vector<Collision>& OdeBackend::collisionLog() const {
+  return impl_->log;
+}
 
 bool OdeBackend::inContact(std::size_t i) const { return impl_->r[i].contact; }
 

@@ -152,4 +152,17 @@ void LaserSimulator::scan(const Pose2& X_WB,
   }
 }
 
+void scanPointsB(const LaserScan& scan, const LaserParams& p,
+                 std::vector<Point2>& out) {
+  out.clear();
+  const std::size_t n = scan.ranges.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!scan.valid[k]) continue;
+    const double a = beamAngle(p, k);
+    const double r = scan.ranges[k];
+    out.push_back(
+        {p.mount_x_m + r * std::cos(a), p.mount_y_m + r * std::sin(a)});
+  }
+}
+
 }  // namespace formsim::sensors

@@ -6,6 +6,8 @@
 // robot(s) it follows. The agent owns those pieces and its statistics.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -17,6 +19,14 @@
 
 namespace formsim::sim::detail {
 
+/// What an avoiding follower hears of one other robot.
+struct NeighbourChannel {
+  std::size_t robot = 0;
+  std::unique_ptr<sensors::LeaderLink> link;
+  bool heard = false;
+  sensors::LinkMessage latest;  ///< its newest message
+};
+
 struct FollowerAgent {
   FollowerTarget target;  ///< robot, leader(s), slot
   std::unique_ptr<nav::SimulatedRobot> robot;
@@ -25,6 +35,13 @@ struct FollowerAgent {
   std::unique_ptr<sensors::LeaderLink> link2;  ///< from leader2, if any
   std::vector<sensors::LinkMessage> inbox, inbox2;
   ErrorStats stats;
+  // Avoidance: its laser (carrier index, or -1) and what it hears of the
+  // other robots (neighbours = link).
+  bool perceives = false;
+  int carrier = -1;
+  std::vector<NeighbourChannel> neighbours;
+  std::vector<formation::Neighbour> known;  ///< scratch
+  std::vector<Point2> scan_B;               ///< scratch
 
   /// One control period: the broadcasts due enter the links, every message
   /// arrived by t_s goes to the component, which steers the robot.
@@ -34,6 +51,7 @@ struct FollowerAgent {
       link->send(broadcasts.message(target.leader, t_s, truth));
       if (link2) link2->send(broadcasts.message(target.leader2, t_s, truth));
     }
+    if (!neighbours.empty()) hearNeighbours(t_s, broadcasts, truth);
     inbox.clear();
     link->receive(t_s, inbox);
     follower::Inbox second;
@@ -44,6 +62,36 @@ struct FollowerAgent {
     }
     return component->step(t_s, {inbox.data(), inbox.size()}, second);
   }
+
+  /// The other robots' broadcasts through their channels; each known one,
+  /// brought to t_s with the unicycle model, goes to the component.
+  void hearNeighbours(double t_s, const Broadcasts& broadcasts,
+                      const physics::GroundTruth& truth) {
+    known.clear();
+    for (NeighbourChannel& n : neighbours) {
+      if (broadcasts.due())
+        n.link->send(broadcasts.message(n.robot, t_s, truth));
+      inbox.clear();
+      n.link->receive(t_s, inbox);
+      for (const auto& m : inbox)
+        if (!n.heard || m.stamp_s >= n.latest.stamp_s) {
+          n.latest = m;
+          n.heard = true;
+        }
+      if (!n.heard) continue;
+      const formation::LeaderState s = formation::predictUnicycle(
+          n.latest.state, std::max(0.0, t_s - n.latest.stamp_s));
+      const double c = std::cos(s.pose.theta), sn = std::sin(s.pose.theta);
+      formation::Neighbour nb;
+      nb.p_W = {s.pose.x + footprint_centre_x * c,
+                s.pose.y + footprint_centre_x * sn};
+      nb.v_W = {s.twist.v * c, s.twist.v * sn};
+      nb.radius_m = footprint_radius;
+      known.push_back(nb);
+    }
+    component->setNeighbours(known);
+  }
+  double footprint_radius = 0.0, footprint_centre_x = 0.0;
 };
 
 }  // namespace formsim::sim::detail

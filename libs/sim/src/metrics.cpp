@@ -65,7 +65,8 @@ inline std::int64_t cellKey(std::int64_t cx, std::int64_t cy) {
 
 void Clearance::update(const physics::GroundTruth& truth,
                        const std::vector<std::size_t>& robots,
-                       std::vector<double>& min_clearance) {
+                       std::vector<double>& min_wall,
+                       std::vector<double>& min_robot) {
   const std::vector<Pose2>& poses = truth.pose;
   const std::size_t n = poses.size();
   centres_.resize(n);
@@ -123,9 +124,10 @@ void Clearance::update(const physics::GroundTruth& truth,
   }
   for (std::size_t f = 0; f < robots.size(); ++f) {
     const Point2& c = centres_[robots[f]];
-    double clear = std::sqrt(nearest_[robots[f]]) - 2.0 * r_;
-    if (world_) clear = std::min(clear, world_->clearance(c.x, c.y) - r_);
-    min_clearance[f] = std::min(min_clearance[f], clear);
+    min_robot[f] =
+        std::min(min_robot[f], std::sqrt(nearest_[robots[f]]) - 2.0 * r_);
+    if (world_)
+      min_wall[f] = std::min(min_wall[f], world_->clearance(c.x, c.y) - r_);
   }
 }
 

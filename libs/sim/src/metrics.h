@@ -77,10 +77,11 @@ class Clearance {
   Clearance(const world::OccupancyWorld* world, double chassis_x_m,
             double radius_m)
       : world_(world), chassis_x_(chassis_x_m), r_(radius_m) {}
-  /// Updates `min_clearance[f]` of the followers at robots `robots[f]`.
+  /// Updates the minimum clearances to walls and to robots of the
+  /// followers at robots `robots[f]`.
   void update(const physics::GroundTruth& truth,
               const std::vector<std::size_t>& robots,
-              std::vector<double>& min_clearance);
+              std::vector<double>& min_wall, std::vector<double>& min_robot);
 
  private:
   static constexpr double kReach_m = 1.0;

@@ -85,6 +85,10 @@ void FollowerParams::visit(params::Visitor& v) {
   v.choice("pose_source", pose_source, {"odometry", "ground_truth"},
            "the follower's own pose for control: its wheel odometry (as on "
            "the robots) or ground truth (metrics always use ground truth)");
+  v.choice("neighbours", neighbours, {"link", "scan"},
+           "how its avoidance filters know the other robots: their "
+           "broadcasts through a link to each ([link] noise, delay, loss) "
+           "or only as points of its own scan");
 }
 
 void MetricsParams::visit(params::Visitor& v) {
@@ -388,14 +392,20 @@ Scenario loadScenario(config::IniDocument& doc,
                " (only two-leader laws such as "
                "separation_separation use it)");
     }
-    for (const auto& filter : f.filters)
-      if (!formation::commandFilters().find(filter)) {
+    for (const auto& filter : f.filters) {
+      const auto* c = formation::commandFilters().find(filter);
+      if (!c) {
         std::string l;
         for (const auto& n : formation::commandFilters().names())
           l += (l.empty() ? "" : ", ") + n;
         fail(f.name, "filters", filter,
              "registered command filters (" + l + ")");
       }
+      if (c->perceives && !namesRobot(sc.laser.carriers, lower(f.name)))
+        fail("laser", "carriers", "",
+             "'" + f.name + "' among the carriers: its filter " + filter +
+                 " avoids what its own laser sees");
+    }
   }
   // Leaders before followers: a follower is placed once all the robots it
   // follows are; what cannot be placed is on a cycle.

@@ -60,6 +60,12 @@ class Lasers {
                  std::vector<sensors::LaserScan>& out);
   /// The newest scan of carrier c.
   const sensors::LaserScan& last(std::size_t c) const { return last_[c]; }
+  /// The carrier index of robot r, or -1 if it carries no laser.
+  int carrierOf(std::size_t r) const {
+    for (std::size_t c = 0; c < carriers_.size(); ++c)
+      if (carriers_[c] == r) return static_cast<int>(c);
+    return -1;
+  }
   const sensors::LaserParams& params() const { return p_; }
 
  private:

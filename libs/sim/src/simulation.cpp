@@ -42,10 +42,11 @@ struct Simulation::Impl {
   std::unique_ptr<nav::ReactiveLeader> leader_nav;
   std::vector<FollowerAgent> followers;
   std::vector<std::size_t> order;
+  bool perceiving = false;  ///< some follower runs an avoidance filter
   // Metrics and observers.
   std::unique_ptr<detail::Clearance> clearance;
   std::vector<std::size_t> follower_robots;  ///< per follower
-  std::vector<double> min_clearance;         ///< per follower
+  std::vector<double> min_wall, min_robot;   ///< per follower
   std::vector<Observer*> observers;
   std::function<void(double, double)> progress;
 };
@@ -183,11 +184,33 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
         std::move(filters),
         two ? formation::estimators().make(f.estimator, sc.components)
             : nullptr);
+    // Avoidance filters: their own laser and the other robots.
+    for (const auto& name_f : f.filters)
+      a.perceives =
+          a.perceives || formation::commandFilters().find(name_f)->perceives;
+    a.footprint_radius =
+        std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m);
+    a.footprint_centre_x = sc.burger.chassis_x_m;
+    a.component->setFootprint(a.footprint_radius, a.footprint_centre_x);
+    if (a.perceives && f.neighbours == "link")
+      for (std::size_t r = 0; r < n_robots; ++r) {
+        if (r == tg.robot) continue;
+        detail::NeighbourChannel ch;
+        ch.robot = r;
+        const std::string tag = "neighbour/" + name + "/" + robotName(sc, r);
+        ch.link = std::make_unique<sensors::LeaderLink>(
+            sc.link, Rng::stream(seed, tag),
+            Rng::stream(seed, tag + "/channel"), tolerance);
+        a.neighbours.push_back(std::move(ch));
+        m.broadcasts->add(r);
+        if (m.broadcasts->fromOdometry()) m.odometry.needed[r] = 1;
+      }
     m.follower_robots.push_back(tg.robot);
     m.followers.push_back(std::move(a));
   }
-  m.min_clearance.assign(m.followers.size(),
-                         std::numeric_limits<double>::infinity());
+  m.min_wall.assign(m.followers.size(),
+                    std::numeric_limits<double>::infinity());
+  m.min_robot = m.min_wall;
   m.clearance = std::make_unique<detail::Clearance>(
       m.world.get(), sc.burger.chassis_x_m,
       std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m));
@@ -204,6 +227,11 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   m.lasers = std::make_unique<detail::Lasers>(
       sc.laser, m.world.get(), std::move(carriers), std::move(laser_rng),
       sc.burger.length_m, sc.burger.width_m, sc.burger.chassis_x_m, tolerance);
+  for (FollowerAgent& a : m.followers)
+    if (a.perceives) {
+      a.carrier = m.lasers->carrierOf(a.target.robot);
+      m.perceiving = true;
+    }
 
   // The leader's navigator: MRPT's reactive navigation on the leader's
   // odometry and laser (the loader checked that it carries one, carrier 0).
@@ -269,7 +297,8 @@ Result Simulation::run() {
   const bool any_odometry = m.odometry.any();
   const bool navigating = m.leader_nav != nullptr;
   // Scans are taken only when something reads them.
-  const bool need_scans = !m.lasers->empty() && (observed || navigating);
+  const bool need_scans =
+      !m.lasers->empty() && (observed || navigating || m.perceiving);
   std::vector<sensors::LaserScan> scans;
   std::vector<FollowerSample> samples(m.followers.size());
   physics::GroundTruth& gt = m.truth;
@@ -290,9 +319,22 @@ Result Simulation::run() {
     if (any_odometry) m.odometry.update(k, backend, control_dt);
     m.broadcasts->tick(t, m.odometry.odometry, m.odometry.poses);
     scans.clear();
-    if (need_scans && m.lasers->scanIfDue(t, gt.pose, observed, scans) &&
-        navigating)
-      m.leader_robot->setScan(&m.lasers->last(0), &m.lasers->params());
+    if (need_scans && m.lasers->scanIfDue(t, gt.pose, observed, scans)) {
+      if (navigating)
+        m.leader_robot->setScan(&m.lasers->last(0), &m.lasers->params());
+      // Each avoiding follower's own scan, with the pose it believes it
+      // had when it was taken.
+      for (FollowerAgent& a : m.followers) {
+        if (a.carrier < 0) continue;
+        sensors::scanPointsB(
+            m.lasers->last(static_cast<std::size_t>(a.carrier)),
+            m.lasers->params(), a.scan_B);
+        const std::size_t r = a.target.robot;
+        const bool odo =
+            a.component->config().pose_source == PoseSource::odometry;
+        a.component->setScan(a.scan_B, odo ? m.odometry.poses[r] : gt.pose[r]);
+      }
+    }
 
     // The leader's driver; its twist as commanded for [t_k, t_k+1).
     if (navigating)
@@ -331,7 +373,7 @@ Result Simulation::run() {
     }
 
     if (k % clearance_every == 0)
-      m.clearance->update(gt, m.follower_robots, m.min_clearance);
+      m.clearance->update(gt, m.follower_robots, m.min_wall, m.min_robot);
 
     if (observed) {
       TickView view{t, &gt.pose, &gt.twist, &m.odometry.poses, &samples};
@@ -357,6 +399,14 @@ Result Simulation::run() {
                                   : std::numeric_limits<double>::infinity();
   r.collisions = backend.collisions();
   r.collisions_modelled = backend.modelsContacts();
+  r.collision_log = backend.collisionLog();
+  const auto involved = [&r](std::size_t robot) {
+    std::size_t n = 0;
+    for (const auto& c : r.collision_log)
+      n += c.robot == robot || c.other == static_cast<long>(robot);
+    return n;
+  };
+  r.leader.collisions = involved(0);
   r.leader.driver = sc.leader.trajectory.driver;
   r.leader.path_length_m = leader_path;
   if (m.leader_nav) {
@@ -374,7 +424,11 @@ Result Simulation::run() {
     fr.controller = fp.controller;
     fr.estimator = fp.estimator;
     m.followers[i].stats.fill(fr);
-    fr.min_clearance_m = m.min_clearance[i];
+    fr.min_wall_clearance_m = m.min_wall[i];
+    fr.min_robot_clearance_m = m.min_robot[i];
+    fr.min_clearance_m =
+        std::min(fr.min_wall_clearance_m, fr.min_robot_clearance_m);
+    fr.collisions = involved(robotOf(i).index);
     r.followers.push_back(fr);
   }
   return r;

@@ -105,6 +105,18 @@ class FollowerComponent {
     return step(t_s, Inbox{msg, msg ? 1u : 0u});
   }
 
+  /// Its newest laser scan for the avoidance filters: hit points in its
+  /// frame B when the scan was taken, and its pose then (in the frame of
+  /// its pose source). Each step brings them into its current B with its
+  /// current pose, so the points stay where they were in the world while
+  /// the robot moves between scans. Until the first call: no scan.
+  void setScan(const std::vector<Point2>& points_B, const Pose2& pose_at_scan);
+  /// The other robots it knows of (in W), for the avoidance filters.
+  void setNeighbours(const std::vector<formation::Neighbour>& neighbours);
+  /// Its own footprint for the avoidance filters: circumscribed radius and
+  /// centre ahead of the axle [m].
+  void setFootprint(double radius_m, double centre_x_m);
+
   /// Stops the robot (normal stop, e.g. at the end of a mission).
   void stop();
 
@@ -126,6 +138,12 @@ class FollowerComponent {
   std::unique_ptr<formation::Controller> controller_;
   CommandFilters filters_;
   formation::ControlInput in_;  ///< kept: slot, p_L, previous time
+  // Perception: the scan's points in the pose source's frame, their
+  // current B, the neighbours.
+  std::vector<Point2> scan_W_, scan_B_;
+  bool has_scan_ = false;
+  std::vector<formation::Neighbour> neighbours_;
+  bool has_neighbours_ = false;
   /// The command object sent each step (reused: MRPT's allocates).
   std::unique_ptr<mrpt::kinematics::CVehicleVelCmd_DiffDriven> vel_cmd_;
   const HeadingHint* hint_ = nullptr;  ///< the robot's, if it offers one

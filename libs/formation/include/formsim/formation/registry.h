@@ -95,7 +95,17 @@ struct Component {
   /// Controllers only: how many leaders the law follows (1, or 2 for
   /// separation-separation control).
   int leaders = 1;
+  /// Filters only: it reads ControlInput::perception (the follower's scan
+  /// and neighbours), so the simulator must feed it.
+  bool perceives = false;
 };
+
+/// `c`, marked as reading the follower's perception.
+template <class Product>
+Component<Product> perceiving(Component<Product> c) {
+  c.perceives = true;
+  return c;
+}
 
 /// An ordered set of components of one kind, looked up by name.
 template <class Product>

@@ -17,6 +17,8 @@
 //   run.rawlog        MRPT rawlog: odometry, ground truth, laser scans
 //   run.simplemap, map.png, map.gridmap.gz, map.bt   maps from the scans
 //   nav_events.csv    the leader navigator's events (driver = reactive_nav)
+//   collisions.csv    every collision: onset, robot, what it hit (a wall or
+//                     a robot), contact duration (backend = ode)
 //   summary.json      per-follower settle time and errors, real-time factor
 #pragma once
 
@@ -39,6 +41,7 @@ namespace formsim::io {
 struct OutputParams {
   bool metrics_csv = true;
   bool trajectories_csv = true;
+  bool collisions_csv = true;
   bool plots = true;
   bool rawlog = true;
   double rawlog_rate_hz = 10.0;

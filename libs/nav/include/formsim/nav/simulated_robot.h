@@ -128,6 +128,7 @@ class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface,
   double c_ = 1.0, s_ = 0.0;  ///< cos/sin of the last reported curPose
   double nav_timer_start_s_ = 0.0;
   std::vector<NavEvent> events_;
+  std::vector<Point2> points_;  ///< scratch: the scan's hits in B
 };
 
 }  // namespace formsim::nav

@@ -22,6 +22,15 @@ struct WheelAngles {
   double right_rad = 0.0;
 };
 
+/// One collision: a contact onset (robot-robot or robot-wall) and how long
+/// the contact lasted (contact again within the debounce gap continues it).
+struct Collision {
+  double t_s = 0.0;         ///< onset [s]
+  std::size_t robot = 0;    ///< the robot (for a pair: the higher index)
+  long other = -1;          ///< the other robot's index, or -1: a wall
+  double duration_s = 0.0;  ///< last touch - onset [s]
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -67,6 +76,11 @@ class Backend {
   virtual bool modelsContacts() const = 0;
   /// Number of contact onsets so far (robot-robot and robot-wall).
   virtual std::size_t collisions() const = 0;
+  /// Every collision so far, in onset order (empty without contacts).
+  virtual const std::vector<Collision>& collisionLog() const {
+    static const std::vector<Collision> none;
+    return none;
+  }
   /// Whether robot i touched a wall or a robot during the last advance().
   virtual bool inContact(std::size_t i) const = 0;
 };

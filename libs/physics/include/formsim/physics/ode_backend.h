@@ -69,6 +69,7 @@ class OdeBackend final : public Backend {
   bool setWheelFriction(std::size_t i, double mu) override;
   bool modelsContacts() const override { return true; }
   std::size_t collisions() const override;
+  const std::vector<Collision>& collisionLog() const override;
   bool inContact(std::size_t i) const override;
 
   /// Sim time integrated so far [s].

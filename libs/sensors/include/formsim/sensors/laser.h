@@ -63,6 +63,11 @@ struct LaserScan {
   std::vector<char> valid;
 };
 
+/// The hits of `scan` (valid beams) as points in the carrier's frame B
+/// (the sensor's mount offset applied) [m], replacing `out`'s contents.
+void scanPointsB(const LaserScan& scan, const LaserParams& p,
+                 std::vector<Point2>& out);
+
 class LaserSimulator {
  public:
   /// `world` may be null (no walls: only robots can be hit).

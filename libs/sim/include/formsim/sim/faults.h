@@ -108,6 +108,9 @@ class FaultyBackend final : public physics::Backend {
   }
   bool modelsContacts() const override { return plant_->modelsContacts(); }
   std::size_t collisions() const override { return plant_->collisions(); }
+  const std::vector<physics::Collision>& collisionLog() const override {
+    return plant_->collisionLog();
+  }
   bool inContact(std::size_t i) const override { return plant_->inContact(i); }
 
  private:

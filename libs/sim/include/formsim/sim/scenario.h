@@ -81,6 +81,10 @@ struct FollowerParams {
   /// Where the follower's own pose for control comes from: odometry (its
   /// wheel odometry, as on the robots) | ground_truth.
   std::string pose_source = "odometry";
+  /// How an avoidance filter learns of the other robots: link (their
+  /// broadcasts, through a link of its own to each, with [link]'s noise,
+  /// delay and loss) | scan (only as points of its own scan).
+  std::string neighbours = "link";
   void visit(params::Visitor& v);
 };
 

@@ -30,13 +30,15 @@
 
 #include "formsim/formation/estimator.h"
 #include "formsim/nav/simulated_robot.h"
+#include "formsim/physics/backend.h"
 #include "formsim/sensors/laser.h"
 #include "formsim/sensors/odometry.h"
 #include "formsim/sim/scenario.h"
 
 namespace formsim::physics {
 class Backend;
-}
+struct Collision;
+}  // namespace formsim::physics
 namespace formsim::world {
 class OccupancyWorld;
 }
@@ -96,8 +98,11 @@ struct FollowerResult {
   /// Smallest distance from the footprint's circumscribed circle to a wall
   /// or another robot's circle over the run [m], sampled at [metrics]
   /// clearance_rate_hz; +inf (null in JSON) if no robot came within 1 m and
-  /// there are no walls.
+  /// there are no walls. The smaller of the two below.
   double min_clearance_m = 0.0;
+  double min_wall_clearance_m = 0.0;   ///< to walls (+inf: none)
+  double min_robot_clearance_m = 0.0;  ///< to robots within 1 m (+inf: none)
+  std::size_t collisions = 0;  ///< collisions it took part in (backend = ode)
 };
 
 /// What the leader did.
@@ -108,6 +113,7 @@ struct LeaderResult {
   std::size_t waypoints_reached = 0;  ///< reactive_nav: physically reached
   bool navigation_finished = false;   ///< reactive_nav: sequence done
   bool navigation_failed = false;     ///< reactive_nav: ended in error
+  std::size_t collisions = 0;         ///< collisions it took part in
   std::vector<nav::NavEvent> events;  ///< reactive_nav: MRPT's events
 };
 
@@ -118,6 +124,8 @@ struct Result {
   std::size_t ticks = 0;
   std::size_t collisions = 0;
   bool collisions_modelled = false;
+  /// Every collision: onset, who, what (a wall or a robot), how long.
+  std::vector<physics::Collision> collision_log;
   std::vector<FollowerResult> followers;
   LeaderResult leader;
 };
