@@ -224,6 +224,79 @@ TEST(App, CollisionsSayWhoAndWhat) {
   EXPECT_EQ(rows - 1, s["collisions"].get<std::size_t>());
 }
 
+// A formation changing shape on a schedule: a wedge, then a column; the
+// slots move smoothly over transition_s and the switches are logged.
+TEST(App, FormationChangesShapeOnItsSchedule) {
+  const fs::path dir = scratch("shapes");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.ini";
+  std::ofstream(cfg)
+      << "[scenario]\nduration_s = 40\nfollowers = a b\n"
+         "[leader]\ndriver = constant\nv_mps = 0.1\nw_radps = 0\n"
+         "[a]\nx_m = -0.9\ny_m = 0.7\nseparation_m = 1\n"
+         "bearing_rad = 2.356\npose_source = ground_truth\n"
+         "[b]\nx_m = -0.9\ny_m = -0.7\nseparation_m = 1\n"
+         "bearing_rad = 3.927\npose_source = ground_truth\n"
+         "[formation]\nshapes = column\nschedule = 10:column\n"
+         "transition_s = 5\n"
+         "[column]\na = 0.8 3.14159265\nb = 1.6 3.14159265\n";
+  const fs::path out = dir / "out";
+  const AppRun r = runApp(
+      {cfg.string(), "--out", out.string(), "--set", "output.plots=false"},
+      "shapes");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("formation: (own slots) -> column"), std::string::npos)
+      << r.err;
+  const std::string ev = slurp(out / "formation_events.csv");
+  EXPECT_NE(ev.find("10.000000,shape_switch,,column"), std::string::npos) << ev;
+  // Separation of b from metrics.csv: 1 m before the switch, 1.6 m after
+  // the transition, in between and monotone during it.
+  std::ifstream f(out / "metrics.csv");
+  std::string line;
+  std::getline(f, line);
+  double prev = 0.0, at9 = 0, at12 = 0, at30 = 0;
+  bool monotone = true;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> c;
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    if (c[1] != "b") continue;
+    const double t = std::stod(c[0]), sep = std::stod(c[7]);
+    if (t > 10.0 && t < 15.0) monotone = monotone && sep >= prev - 1e-3;
+    prev = sep;
+    if (std::abs(t - 9.0) < 1e-9) at9 = sep;
+    if (std::abs(t - 12.5) < 1e-9) at12 = sep;
+    if (std::abs(t - 30.0) < 1e-9) at30 = sep;
+  }
+  EXPECT_NEAR(at9, 1.0, 0.02);
+  EXPECT_GT(at12, 1.05);
+  EXPECT_LT(at12, 1.55);
+  EXPECT_NEAR(at30, 1.6, 0.02);
+  EXPECT_TRUE(monotone);
+  const json s = summaryOf(out);
+  EXPECT_LT(s["followers"][1]["final_error_m"].get<double>(), 0.01);
+}
+
+TEST(App, ShapeErrorsNameTheirKey) {
+  const fs::path dir = scratch("shape_err");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.ini";
+  std::ofstream(cfg) << "[scenario]\nfollowers = a\n[a]\n"
+                        "[formation]\nshapes = column\nschedule = 5:wedge\n"
+                        "[column]\na = 1 3.14\n";
+  AppRun r = runApp({cfg.string(), "--quiet", "--out", (dir / "out").string()},
+                    "shape_err");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("[formation] schedule"), std::string::npos) << r.err;
+  std::ofstream(cfg) << "[scenario]\nfollowers = a\n[a]\n"
+                        "[formation]\nshapes = column\n[column]\nz = 1 3\n";
+  r = runApp({cfg.string(), "--quiet", "--out", (dir / "out").string()},
+             "shape_err2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("[column] z"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(App, MetricsCsvHasOneRowPerFollowerPerTick) {
   const fs::path out = scratch("rows");
   const AppRun r = runApp(kSrc +

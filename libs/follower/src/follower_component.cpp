@@ -132,6 +132,12 @@ void FollowerComponent::setScan(const std::vector<Point2>& points_B,
   has_scan_ = true;
 }
 
+void FollowerComponent::setSlot(const formation::Slot& slot) {
+  config_.slot = slot;
+  in_.slot = slot;
+  in_.p_L = slot.p_L();
+}
+
 void FollowerComponent::setNeighbours(
     const std::vector<formation::Neighbour>& neighbours) {
   neighbours_ = neighbours;

@@ -283,6 +283,29 @@ class CollisionsOutput final : public OutputWriter {
   OutputContext c_;
 };
 
+/// formation_events.csv: the formation's shape switches (and on stderr).
+class ShapeEventsOutput final : public OutputWriter {
+ public:
+  explicit ShapeEventsOutput(const OutputContext& c) : c_(c) {}
+  void finish(const sim::Result& r) override {
+    CsvFile f(fs::path(c_.out_dir) / "formation_events.csv",
+              "t_s,event,from,to\n");
+    Line line;
+    for (const auto& e : r.shape_events) {
+      line.time(e.t_s).text("shape_switch").text(e.from).text(e.to);
+      line.write(f.get());
+      if (!c_.quiet)
+        std::fprintf(stderr, "[%8.2f s] formation: %s -> %s\n", e.t_s,
+                     e.from.empty() ? "(own slots)" : e.from.c_str(),
+                     e.to.c_str());
+    }
+    f.close();
+  }
+
+ private:
+  OutputContext c_;
+};
+
 class NavEventsOutput final : public OutputWriter {
  public:
   explicit NavEventsOutput(const OutputContext& c) : c_(c) {}
@@ -339,6 +362,11 @@ const std::vector<OutputSpec>& outputWriters() {
        },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<CollisionsOutput>(c);
+       }},
+      {"[formation] schedule",
+       [](const OutputParams&, const S& sc) { return !sc.schedule.empty(); },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<ShapeEventsOutput>(c);
        }},
       {"driver = reactive_nav",
        [](const OutputParams&, const S& sc) {

@@ -43,6 +43,7 @@ RunConfig loadRunConfig(const std::string& path,
                            " Hz (it is sampled on the control clock)");
   std::vector<std::string> known = runSections();
   for (const auto& f : cfg.scenario.followers) known.push_back(f.name);
+  for (const auto& sh : cfg.scenario.shapes) known.push_back(sh.name);
   doc.checkAllConsumed(known);
   if (seed_override) {
     if (*seed_override < 0)

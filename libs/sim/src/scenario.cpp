@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "formsim/config/ini.h"
@@ -91,6 +92,18 @@ void FollowerParams::visit(params::Visitor& v) {
            "or only as points of its own scan");
 }
 
+void FormationParams::visit(params::Visitor& v) {
+  v.textList("shapes", shapes,
+             "named formation shapes, each a section [NAME] with one "
+             "'FOLLOWER = separation_m bearing_rad' line per follower");
+  v.text("schedule", schedule,
+         "shape switches by time, 't_s:shape, t_s:shape' (increasing); "
+         "empty: the followers keep their own slots");
+  v.real("transition_s", transition_s, "s",
+         "slots move smoothly from the old shape to the new over this",
+         params::Range::positive());
+}
+
 void MetricsParams::visit(params::Visitor& v) {
   v.real("settle_threshold_m", settle_threshold_m, "m",
          "settled once the error stays below this to the end",
@@ -134,6 +147,11 @@ const FixedSection kFixedSections[] = {
      "place, commands ignored, in a window). Robot lists: names,\n"
      "'leader', 'all'.",
      [](Scenario& s, params::Visitor& v) { s.faults.visit(v); }},
+    {"formation",
+     "Formations that change shape: named shapes (a section each, a slot\n"
+     "per follower) and a schedule of switches by time; slots move\n"
+     "smoothly over transition_s and every switch is logged.",
+     [](Scenario& s, params::Visitor& v) { s.formation.visit(v); }},
     {"metrics", "Formation metrics (always on ground truth).",
      [](Scenario& s, params::Visitor& v) { s.metrics.visit(v); }},
     {"burger",
@@ -352,6 +370,77 @@ Scenario loadScenario(config::IniDocument& doc,
     f.name = name;
     config::load(doc, name, f);
     sc.followers.push_back(f);
+  }
+  // Formation shapes: sections of their own, one slot per follower named.
+  for (const auto& shape : sc.formation.shapes) {
+    const std::string ls = lower(shape);
+    if (!isValidRobotName(shape))
+      fail("formation", "shapes", shape,
+           "a shape name of 1 to 32 characters: a letter, then letters, "
+           "digits, '_' or '-'");
+    if (reserved.count(ls) || names.count(ls) || ls == kLeaderName)
+      fail("formation", "shapes", shape,
+           "a shape name that is not a robot's nor a section's");
+    for (const auto& other : sc.shapes)
+      if (lower(other.name) == ls)
+        fail("formation", "shapes", shape, "unique shape names");
+    if (!doc.hasSection(shape))
+      fail(shape, "", "",
+           "a section [" + shape + "] for shape '" + shape +
+               "' listed in [formation] shapes");
+    doc.markKnown(shape);
+    Shape sh;
+    sh.name = shape;
+    sh.slots.resize(sc.followers.size());
+    for (const auto& key : doc.keys(shape)) {
+      const auto value = doc.take(shape, key);
+      std::size_t fi = sc.followers.size();
+      for (std::size_t i = 0; i < sc.followers.size(); ++i)
+        if (lower(sc.followers[i].name) == lower(key)) fi = i;
+      if (fi == sc.followers.size())
+        fail(shape, key, value.value_or(""),
+             "a follower listed in [scenario] followers");
+      std::istringstream is(value.value_or(""));
+      std::string a, b, extra;
+      double sep = 0.0, bearing = 0.0;
+      if (!(is >> a >> b) || (is >> extra) || !config::parseReal(a, sep) ||
+          !config::parseReal(b, bearing) || !(sep >= 0.0) ||
+          !(std::abs(bearing) <= 100.0))
+        fail(shape, key, value.value_or(""),
+             "'separation_m bearing_rad': two numbers, separation >= 0");
+      formation::Slot slot = sc.followers[fi].slot;
+      slot.separation_m = sep;
+      slot.bearing_rad = bearing;
+      sh.slots[fi] = slot;
+    }
+    sc.shapes.push_back(sh);
+  }
+  {
+    std::istringstream is(sc.formation.schedule);
+    std::string tok;
+    while (std::getline(is, tok, ',')) {
+      tok = config::trim(tok);
+      if (tok.empty()) continue;
+      const auto colon = tok.find(':');
+      ShapeSwitch sw;
+      const std::string name =
+          colon == std::string::npos ? "" : config::trim(tok.substr(colon + 1));
+      bool found = false;
+      for (std::size_t k = 0; k < sc.shapes.size(); ++k)
+        if (lower(sc.shapes[k].name) == lower(name)) {
+          sw.shape = k;
+          found = true;
+        }
+      if (colon == std::string::npos ||
+          !config::parseReal(config::trim(tok.substr(0, colon)), sw.t_s) ||
+          !(sw.t_s >= 0.0) || !found ||
+          (!sc.schedule.empty() && !(sw.t_s > sc.schedule.back().t_s)))
+        fail("formation", "schedule", sc.formation.schedule,
+             "'t_s:shape, t_s:shape' with increasing times >= 0 and shapes "
+             "listed in [formation] shapes ('" +
+                 tok + "' is not)");
+      sc.schedule.push_back(sw);
+    }
   }
   // Laser carriers name robots.
   for (const auto& c : sc.laser.carriers) {

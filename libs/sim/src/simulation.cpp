@@ -43,6 +43,14 @@ struct Simulation::Impl {
   std::vector<FollowerAgent> followers;
   std::vector<std::size_t> order;
   bool perceiving = false;  ///< some follower runs an avoidance filter
+  // Formation shapes: per follower the slot moving from `from` to `to`
+  // since `t_switch`; the next switch of the schedule.
+  std::vector<formation::Slot> slot_from, slot_to, slot_now;
+  double t_switch = 0.0;
+  std::size_t next_switch = 0;
+  std::string shape_now;
+  std::vector<ShapeEvent> shape_events;
+  void updateShapes(double t_s, double tolerance_s);
   // Metrics and observers.
   std::unique_ptr<detail::Clearance> clearance;
   std::vector<std::size_t> follower_robots;  ///< per follower
@@ -50,6 +58,44 @@ struct Simulation::Impl {
   std::vector<Observer*> observers;
   std::function<void(double, double)> progress;
 };
+
+namespace {
+/// Slot a + s (b - a), bearings along the shorter way round.
+formation::Slot blend(const formation::Slot& a, const formation::Slot& b,
+                      double s) {
+  formation::Slot o = b;
+  o.separation_m = a.separation_m + s * (b.separation_m - a.separation_m);
+  o.bearing_rad = a.bearing_rad + s * wrapToPi(b.bearing_rad - a.bearing_rad);
+  return o;
+}
+}  // namespace
+
+void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
+  while (next_switch < sc.schedule.size() &&
+         sc.schedule[next_switch].t_s <= t_s + tolerance_s) {
+    const Shape& shape = sc.shapes[sc.schedule[next_switch].shape];
+    for (std::size_t i = 0; i < followers.size(); ++i) {
+      slot_from[i] = slot_now[i];
+      if (shape.slots[i]) slot_to[i] = *shape.slots[i];
+    }
+    t_switch = sc.schedule[next_switch].t_s;
+    shape_events.push_back({t_s, shape_now, shape.name});
+    shape_now = shape.name;
+    ++next_switch;
+  }
+  // Smoothstep from the old slots to the new over transition_s.
+  const double u =
+      std::clamp((t_s - t_switch) / sc.formation.transition_s, 0.0, 1.0);
+  const double s = u * u * (3.0 - 2.0 * u);
+  for (std::size_t i = 0; i < followers.size(); ++i) {
+    const formation::Slot slot = blend(slot_from[i], slot_to[i], s);
+    slot_now[i] = slot;
+    FollowerAgent& a = followers[i];
+    a.component->setSlot(slot);
+    a.target.p_L = slot.p_L();
+    a.target.separation_m = slot.separation_m;
+  }
+}
 
 namespace {
 /// Lower-case name of robot r ("leader" or the follower's).
@@ -208,6 +254,8 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     m.follower_robots.push_back(tg.robot);
     m.followers.push_back(std::move(a));
   }
+  for (const auto& f : sc.followers) m.slot_now.push_back(f.slot);
+  m.slot_from = m.slot_to = m.slot_now;
   m.min_wall.assign(m.followers.size(),
                     std::numeric_limits<double>::infinity());
   m.min_robot = m.min_wall;
@@ -336,6 +384,8 @@ Result Simulation::run() {
       }
     }
 
+    if (!sc.schedule.empty()) m.updateShapes(t, 1e-9 * control_dt);
+
     // The leader's driver; its twist as commanded for [t_k, t_k+1).
     if (navigating)
       m.leader_nav->tick(t);
@@ -400,6 +450,7 @@ Result Simulation::run() {
   r.collisions = backend.collisions();
   r.collisions_modelled = backend.modelsContacts();
   r.collision_log = backend.collisionLog();
+  r.shape_events = m.shape_events;
   const auto involved = [&r](std::size_t robot) {
     std::size_t n = 0;
     for (const auto& c : r.collision_log)

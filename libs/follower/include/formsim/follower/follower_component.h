@@ -105,6 +105,9 @@ class FollowerComponent {
     return step(t_s, Inbox{msg, msg ? 1u : 0u});
   }
 
+  /// A new slot from the next step on (formations that change shape).
+  void setSlot(const formation::Slot& slot);
+
   /// Its newest laser scan for the avoidance filters: hit points in its
   /// frame B when the scan was taken, and its pose then (in the frame of
   /// its pose source). Each step brings them into its current B with its

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,31 @@ struct FollowerParams {
 /// (formsim/sensors/link.h).
 using LinkParams = sensors::LinkParams;
 
+/// Formations that change shape: named shapes (a slot per follower) and a
+/// schedule of switches.
+struct FormationParams {
+  /// Named shapes; each is a section of its own: [NAME] with one key per
+  /// follower, `FOLLOWER = separation_m bearing_rad`.
+  std::vector<std::string> shapes;
+  /// Switches by time, "t_s:shape, t_s:shape" (t increasing); empty: the
+  /// followers keep their own slots.
+  std::string schedule;
+  double transition_s = 5.0;  ///< slots move from old to new over this [s]
+  void visit(params::Visitor& v);
+};
+
+/// One named shape: the slot (separation, bearing) of the followers it
+/// names, indexed like Scenario::followers (unset: keeps its slot).
+struct Shape {
+  std::string name;
+  std::vector<std::optional<formation::Slot>> slots;
+};
+
+struct ShapeSwitch {
+  double t_s = 0.0;
+  std::size_t shape = 0;  ///< index into Scenario::shapes
+};
+
 struct MetricsParams {
   double settle_threshold_m = 0.05;
   double clearance_rate_hz = 10.0;
@@ -111,6 +137,9 @@ struct Scenario {
   formation::ParamBook components;
   LinkParams link;
   FaultParams faults;
+  FormationParams formation;
+  std::vector<Shape> shapes;
+  std::vector<ShapeSwitch> schedule;  ///< in time order
   MetricsParams metrics;
   physics::BurgerParams burger;
   physics::OdeParams ode;  ///< step_s is taken from scenario.physics_dt_s

@@ -105,6 +105,12 @@ struct FollowerResult {
   std::size_t collisions = 0;  ///< collisions it took part in (backend = ode)
 };
 
+/// A formation switching shape.
+struct ShapeEvent {
+  double t_s = 0.0;
+  std::string from, to;  ///< shape names ("" = the followers' own slots)
+};
+
 /// What the leader did.
 struct LeaderResult {
   std::string driver;                 ///< [leader] driver
@@ -124,6 +130,7 @@ struct Result {
   std::size_t ticks = 0;
   std::size_t collisions = 0;
   bool collisions_modelled = false;
+  std::vector<ShapeEvent> shape_events;  ///< [formation] schedule switches
   /// Every collision: onset, who, what (a wall or a robot), how long.
   std::vector<physics::Collision> collision_log;
   std::vector<FollowerResult> followers;
