@@ -15,6 +15,8 @@
 
 #include "formsim/core/rng.h"
 #include "formsim/core/unicycle.h"
+#include "formsim/formation/apf.h"
+#include "formsim/formation/cbf.h"
 #include "formsim/formation/controller.h"
 #include "formsim/formation/estimator.h"
 #include "formsim/formation/slot.h"
@@ -232,6 +234,87 @@ void BM_IntegrateUnicycle(benchmark::State& state) {
   setPerFollower(state, 1);
 }
 BENCHMARK(BM_IntegrateUnicycle);
+
+// -------------------------------------------------------- avoidance ----
+
+/// One follower tick's avoidance input: a 360-beam scan (1 deg, 0.12-3.5 m,
+/// as the LDS-01) of a 3 x 2.2 m room from a pose inside it, three
+/// neighbours around it, and the law's command.
+struct AvoidanceSample {
+  Pose2 X_WF;
+  std::vector<Point2> scan_B;
+  std::vector<Neighbour> neighbours;
+  Twist2 u;
+};
+
+const std::vector<AvoidanceSample>& avoidanceSamples() {
+  static const std::vector<AvoidanceSample> s = [] {
+    constexpr std::size_t n = 64;
+    std::vector<AvoidanceSample> out(n);
+    Rng rng(2);
+    const double x0 = -1.2, x1 = 1.8, y0 = -0.9, y1 = 1.3;  // the room
+    for (std::size_t k = 0; k < n; ++k) {
+      AvoidanceSample& a = out[k];
+      a.X_WF = {rng.uniform(x0 + 0.3, x1 - 0.3),
+                rng.uniform(y0 + 0.3, y1 - 0.3), rng.uniform(-kPi, kPi)};
+      for (int b = 0; b < 360; ++b) {
+        const double phi = b * kPi / 180.0;
+        const double dx = std::cos(a.X_WF.theta + phi),
+                     dy = std::sin(a.X_WF.theta + phi);
+        double t = 1e9;
+        if (dx > 0) t = std::min(t, (x1 - a.X_WF.x) / dx);
+        if (dx < 0) t = std::min(t, (x0 - a.X_WF.x) / dx);
+        if (dy > 0) t = std::min(t, (y1 - a.X_WF.y) / dy);
+        if (dy < 0) t = std::min(t, (y0 - a.X_WF.y) / dy);
+        if (t < 0.12 || t > 3.5) continue;
+        a.scan_B.push_back({t * std::cos(phi), t * std::sin(phi)});
+      }
+      for (int j = 0; j < 3; ++j) {
+        const double ang = rng.uniform(-kPi, kPi), r = rng.uniform(0.4, 1.0);
+        a.neighbours.push_back(
+            {{a.X_WF.x + r * std::cos(ang), a.X_WF.y + r * std::sin(ang)},
+             {rng.normal(0.0, 0.1), rng.normal(0.0, 0.1)},
+             0.113});
+      }
+      a.u = {rng.uniform(0.0, 0.22), rng.uniform(-1.5, 1.5)};
+    }
+    return out;
+  }();
+  return s;
+}
+
+template <class Filter>
+void avoidanceFilter(benchmark::State& state) {
+  const std::vector<AvoidanceSample>& in = avoidanceSamples();
+  std::vector<ControlInput> inputs(in.size());
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    ControlInput& c = inputs[k];
+    c.dt_s = kControlDt;
+    c.pose = in[k].X_WF;
+    c.cos_th = std::cos(c.pose.theta);
+    c.sin_th = std::sin(c.pose.theta);
+    c.slot = {1.5, 7 * kPi / 6, 0.2};
+    c.perception.obstacles_B = &in[k].scan_B;
+    c.perception.neighbours = &in[k].neighbours;
+    c.perception.own_radius_m = 0.113;
+    c.perception.centre_x_m = -0.032;
+  }
+  Filter f;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t i = k++ & (in.size() - 1);
+    benchmark::DoNotOptimize(f.filter(inputs[i], in[i].u));
+  }
+  setPerFollower(state, 1);
+}
+void BM_CbfFilter(benchmark::State& state) {
+  avoidanceFilter<CbfFilter>(state);
+}
+void BM_ApfFilter(benchmark::State& state) {
+  avoidanceFilter<ApfFilter>(state);
+}
+BENCHMARK(BM_CbfFilter);
+BENCHMARK(BM_ApfFilter);
 
 }  // namespace
 

@@ -117,3 +117,4 @@ target_compile_definitions(test_fuzz PRIVATE
 add_dependencies(test_fuzz formsim formsim-sweep)
 formsim_test(test_registry SOURCES test_registry.cpp
              LIBS formsim::run formsim::config LABELS unit)
+formsim_test(test_avoidance SOURCES test_avoidance.cpp LIBS formsim::formation LABELS unit)

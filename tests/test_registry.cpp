@@ -79,9 +79,8 @@ TEST(Registry, ARobotNamedLikeAnySectionIsRejected) {
   for (const auto& s : formsim::run::runSections()) {
     // (A follower section [scenario] would be a duplicate section, an
     // error of its own.)
-    const std::string err =
-        errorOf("[scenario]\nfollowers = " + s + "\n" +
-                (s == "scenario" ? "" : "[" + s + "]\n"));
+    const std::string err = errorOf("[scenario]\nfollowers = " + s + "\n" +
+                                    (s == "scenario" ? "" : "[" + s + "]\n"));
     EXPECT_NE(err.find("[scenario] followers = '" + s + "'"), std::string::npos)
         << s << ": " << err;
     EXPECT_NE(err.find("not 'leader' nor a section name"), std::string::npos)
@@ -104,11 +103,15 @@ TEST(Registry, RegisteredSectionsAreLoaded) {
 
 TEST(Registry, PerFollowerNamesAreCheckedAgainstTheRegistries) {
   std::string err =
-      errorOf("[scenario]\nfollowers = f\n[f]\nfilters = saturation cbf\n");
-  EXPECT_NE(err.find("[f] filters = 'cbf'"), std::string::npos) << err;
-  EXPECT_NE(err.find("registered command filters (saturation)"),
+      errorOf("[scenario]\nfollowers = f\n[f]\nfilters = saturation pid\n");
+  EXPECT_NE(err.find("[f] filters = 'pid'"), std::string::npos) << err;
+  EXPECT_NE(err.find("registered command filters (saturation, cbf, apf)"),
             std::string::npos)
       << err;
+  // An avoidance filter needs its follower's own laser.
+  err = errorOf("[scenario]\nfollowers = f\n[f]\nfilters = cbf\n");
+  EXPECT_NE(err.find("[laser] carriers = 'leader'"), std::string::npos) << err;
+  EXPECT_NE(err.find("'f' among the carriers"), std::string::npos) << err;
   err = errorOf("[scenario]\nfollowers = f\n[f]\ncontroller = pid\n");
   for (const auto& n : formation::controllers().names())
     EXPECT_NE(err.find(n), std::string::npos) << n << ": " << err;

@@ -3,6 +3,8 @@
 // line here (docs/extending.md).
 #include "formsim/formation/registry.h"
 
+#include "formsim/formation/apf.h"
+#include "formsim/formation/cbf.h"
 #include "formsim/formation/controller.h"
 #include "formsim/formation/estimator.h"
 #include "formsim/formation/kanayama.h"
@@ -59,6 +61,14 @@ const Registry<CommandFilter>& commandFilters() {
               "saturation", "saturation",
               "Burger command limits; one common scale factor keeps the "
               "commanded curvature"),
+          perceiving(component<CommandFilter, CbfFilter, CbfParams>(
+              "cbf", "cbf",
+              "control-barrier safety filter on the control point (exact 2-D "
+              "QP, Burger limits)")),
+          perceiving(component<CommandFilter, ApfFilter, ApfParams>(
+              "apf", "apf",
+              "Khatib potential field blended with the formation by a fuzzy "
+              "weight")),
       });
   return r;
 }

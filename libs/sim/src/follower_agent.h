@@ -85,7 +85,9 @@ struct FollowerAgent {
       formation::Neighbour nb;
       nb.p_W = {s.pose.x + footprint_centre_x * c,
                 s.pose.y + footprint_centre_x * sn};
-      nb.v_W = {s.twist.v * c, s.twist.v * sn};
+      // The centre's velocity: the axle's plus the turn about it.
+      nb.v_W = {s.twist.v * c - footprint_centre_x * s.twist.w * sn,
+                s.twist.v * sn + footprint_centre_x * s.twist.w * c};
       nb.radius_m = footprint_radius;
       known.push_back(nb);
     }

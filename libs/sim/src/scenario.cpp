@@ -491,9 +491,16 @@ Scenario loadScenario(config::IniDocument& doc,
              "registered command filters (" + l + ")");
       }
       if (c->perceives && !namesRobot(sc.laser.carriers, lower(f.name)))
-        fail("laser", "carriers", "",
-             "'" + f.name + "' among the carriers: its filter " + filter +
-                 " avoids what its own laser sees");
+        fail(
+            "laser", "carriers",
+            [&sc] {
+              std::string l;
+              for (const auto& n : sc.laser.carriers)
+                l += (l.empty() ? "" : " ") + n;
+              return l;
+            }(),
+            "'" + f.name + "' among the carriers: its filter " + filter +
+                " avoids what its own laser sees");
     }
   }
   // Leaders before followers: a follower is placed once all the robots it

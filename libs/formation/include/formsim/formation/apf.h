@@ -1,0 +1,84 @@
+// formsim formation: the artificial-potential-field filter `apf` (Khatib
+// 1986) with a fuzzy switch between formation keeping and avoidance (the
+// thesis's prospect: "artificial potential and ... a switching algorithm
+// between formation tracking and obstacle avoidance using the Fuzzy Logic
+// control"). docs/avoidance.md gives the equations; in short:
+//
+// Clearance. rho = |c - q| - R for a scan cluster q (c = (centre_x, 0) the
+// footprint centre in B, R = own_radius_m), rho = |c - c_j| - R - r_j for a
+// neighbour: the distance between the footprint and the obstacle.
+// Field. Each obstacle with rho < rho0 = influence_m pushes the control point
+// along n = (c - q)/|c - q| with the gradient of U = eta/2 (1/rho - 1/rho0)^2:
+//   u_rep += eta (1/rho - 1/rho0) / rho^2 n   (rho clamped to min_rho_m),
+// |u_rep| capped at max_repulsion_mps.
+// Fuzzy switch. mu_far(rho_min) = smootherstep((rho_min - danger)/(safe -
+// danger)) (1 above safe_m, 0 below danger_m, C^2, monotone), mu_near = 1 -
+// mu_far. Rules: FAR -> u_form = u_nom; NEAR -> u_avoid = u_nom without its
+// component towards the nearest obstacle, plus u_rep. Weighted-average
+// (Sugeno) defuzzification: u = mu_far u_form + mu_near u_avoid.
+// Mapping back through the control point (as the FL law): v = u_x,
+// w = u_y / d. The limits are left to `saturation` after it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "formsim/core/params.h"
+#include "formsim/core/pose.h"
+#include "formsim/formation/cbf.h"
+#include "formsim/formation/control.h"
+
+namespace formsim::formation {
+
+struct ApfParams {
+  double eta = 1.5e-3;        ///< field gain eta [m^4/s], > 0
+  double influence_m = 0.40;  ///< rho0: no repulsion beyond this clearance
+  double min_rho_m = 0.01;    ///< clearance clamp in the field [m], > 0
+  double max_repulsion_mps = 0.30;  ///< cap on |u_rep| [m/s]
+  double danger_m = 0.05;           ///< clearance below which mu_far = 0 [m]
+  double safe_m = 0.35;             ///< clearance above which mu_far = 1 [m]
+  double sector_deg = 10.0;         ///< clustering sector [deg], in [1, 180]
+  bool use_scan = true;
+  bool use_neighbours = true;
+  StuckParams stuck;
+  bool escape = true;              ///< deterministic tangential term when stuck
+  double escape_speed_mps = 0.15;  ///< its magnitude [m/s]
+  double escape_release = 0.9;     ///< as CbfParams::escape_release
+  void visit(params::Visitor& v);
+};
+
+/// mu_far(rho): 0 for rho <= danger, 1 for rho >= safe, the quintic
+/// smootherstep 6x^5 - 15x^4 + 10x^3 of x = (rho - danger)/(safe - danger)
+/// in between (C^2, strictly increasing). +inf (nothing seen) gives 1.
+double apfFarWeight(double rho_m, const ApfParams& p);
+
+/// |gradient| of the potential at clearance rho: eta (1/rho - 1/rho0)/rho^2
+/// for rho < rho0 (rho clamped to min_rho_m), else 0 (not capped).
+double apfRepulsion(double rho_m, const ApfParams& p);
+
+class ApfFilter final : public CommandFilter {
+ public:
+  explicit ApfFilter(const ApfParams& p = {});
+  Twist2 filter(const ControlInput& in, const Twist2& u) override;
+  const char* name() const override { return "apf"; }
+
+  const ApfParams& params() const { return p_; }
+  bool stuck() const { return stuck_.stuck(); }
+  bool escaping() const { return escaping_; }
+  const StuckDetector& stuckDetector() const { return stuck_; }
+  const AvoidanceStats& stats() const { return stats_; }
+  /// Of the last call: the nearest clearance [m] and the weight mu_far.
+  double nearestClearance() const { return rho_min_; }
+  double farWeight() const { return mu_far_; }
+
+ private:
+  ApfParams p_;
+  StuckDetector stuck_;
+  bool escaping_ = false;
+  AvoidanceStats stats_;
+  double rho_min_ = 0.0, mu_far_ = 1.0;
+  std::vector<ObstacleCluster> clusters_;
+  std::vector<std::int32_t> scratch_;
+};
+
+}  // namespace formsim::formation

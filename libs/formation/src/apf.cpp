@@ -1,0 +1,159 @@
+// The apf filter: Khatib's repulsive field with a fuzzy switch to the
+// formation command. docs/avoidance.md derives the equations.
+#include "formsim/formation/apf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace formsim::formation {
+
+void ApfParams::visit(params::Visitor& v) {
+  v.real("eta", eta, "m^4/s",
+         "field gain: u_rep = eta (1/rho - 1/rho0) / rho^2 per obstacle",
+         params::Range::positive());
+  v.real("influence_m", influence_m, "m",
+         "rho0: obstacles at a larger clearance do not repel",
+         params::Range::positive());
+  v.real("min_rho_m", min_rho_m, "m", "clearance clamp inside the field",
+         params::Range::positive());
+  v.real("max_repulsion_mps", max_repulsion_mps, "m/s",
+         "cap on the summed repulsive point velocity",
+         params::Range::positive());
+  v.real("danger_m", danger_m, "m",
+         "fuzzy switch: avoidance only below this clearance",
+         params::Range::nonNegative());
+  v.real("safe_m", safe_m, "m",
+         "fuzzy switch: formation command only above this clearance (> "
+         "danger_m)",
+         params::Range::positive());
+  v.real("sector_deg", sector_deg, "deg",
+         "clustering: the nearest scan point per sector of this width",
+         params::Range::closed(1.0, 180.0));
+  v.flag("use_scan", use_scan, "repulsion from the follower's scan points");
+  v.flag("use_neighbours", use_neighbours,
+         "repulsion from the known neighbours");
+  stuck.visit(v);
+  v.flag("escape", escape,
+         "when stuck, add a tangential term (right-hand rule)");
+  v.real("escape_speed_mps", escape_speed_mps, "m/s",
+         "magnitude of the escape's tangential term",
+         params::Range::nonNegative());
+  v.real("escape_release", escape_release, "-",
+         "escape ends when the unbiased command keeps this fraction of the "
+         "nominal",
+         {0.0, 1.0, true, false});
+}
+
+double apfFarWeight(double rho_m, const ApfParams& p) {
+  if (!(rho_m > p.danger_m)) return 0.0;
+  if (rho_m >= p.safe_m) return 1.0;
+  const double x = (rho_m - p.danger_m) / (p.safe_m - p.danger_m);
+  return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
+}
+
+double apfRepulsion(double rho_m, const ApfParams& p) {
+  if (!(rho_m < p.influence_m)) return 0.0;
+  const double r = std::max(rho_m, p.min_rho_m);
+  return p.eta * (1.0 / r - 1.0 / p.influence_m) / (r * r);
+}
+
+ApfFilter::ApfFilter(const ApfParams& p) : p_(p), stuck_(p.stuck) {
+  if (!(p_.safe_m > p_.danger_m))
+    throw std::invalid_argument("apf: safe_m must exceed danger_m");
+  clusters_.reserve(64);
+}
+
+Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
+  ++stats_.calls;
+  const double d = std::max(in.slot.offset_m, 1e-3);
+  const Point2 u0{cmd.v, d * cmd.w};
+  const Perception& per = in.perception;
+  const double cx = per.centre_x_m, R = per.own_radius_m;
+
+  Point2 rep{0.0, 0.0}, n_min{0.0, 0.0};
+  double rho_min = std::numeric_limits<double>::infinity();
+  const auto push = [&](double nx, double ny, double dist, double rho) {
+    if (dist <= 0.0) return;
+    nx /= dist;
+    ny /= dist;
+    const double m = apfRepulsion(rho, p_);
+    rep.x += m * nx;
+    rep.y += m * ny;
+    if (rho < rho_min) {
+      rho_min = rho;
+      n_min = {nx, ny};
+    }
+  };
+  if (p_.use_scan && per.obstacles_B) {
+    const int sectors =
+        std::max(1, static_cast<int>(std::lround(360.0 / p_.sector_deg)));
+    const double reach = R + std::max(p_.influence_m, p_.safe_m);
+    clusterNearest(*per.obstacles_B, cx, reach, sectors, clusters_, scratch_);
+    for (const ObstacleCluster& c : clusters_)
+      push(cx - c.q_B.x, -c.q_B.y, c.dist_m, c.dist_m - R);
+  }
+  if (p_.use_neighbours && per.neighbours) {
+    const double ct = in.cos_th, st = in.sin_th;
+    for (const Neighbour& nb : *per.neighbours) {
+      // Footprint centre of this robot in W, then the neighbour in B.
+      const double wx = nb.p_W.x - in.pose.x, wy = nb.p_W.y - in.pose.y;
+      const double bx = ct * wx + st * wy, by = -st * wx + ct * wy;
+      const double nx = cx - bx, ny = -by;
+      const double dist = std::sqrt(nx * nx + ny * ny);
+      push(nx, ny, dist, dist - R - nb.radius_m);
+    }
+  }
+  const double rn = std::hypot(rep.x, rep.y);
+  if (rn > p_.max_repulsion_mps) {
+    rep.x *= p_.max_repulsion_mps / rn;
+    rep.y *= p_.max_repulsion_mps / rn;
+  }
+
+  const double mu_far = apfFarWeight(rho_min, p_), mu_near = 1.0 - mu_far;
+  rho_min_ = rho_min;
+  mu_far_ = mu_far;
+  stats_.min_h = rho_min;
+
+  // NEAR rule: the nominal without its approach to the nearest obstacle,
+  // plus the field. Weighted-average defuzzification with FAR (u_nom).
+  const auto blend = [&](const Point2& un) {
+    const double approach = std::max(0.0, -(un.x * n_min.x + un.y * n_min.y));
+    const Point2 avoid{un.x + approach * n_min.x + rep.x,
+                       un.y + approach * n_min.y + rep.y};
+    return Point2{mu_far * un.x + mu_near * avoid.x,
+                  mu_far * un.y + mu_near * avoid.y};
+  };
+  Point2 u = blend(u0);
+
+  if (escaping_) {
+    const double n2 = u0.x * u0.x + u0.y * u0.y;
+    if (mu_near == 0.0 || n2 < 1e-12 ||
+        u.x * u0.x + u.y * u0.y >= p_.escape_release * n2) {
+      escaping_ = false;
+    } else {
+      // Escape: the formation command loses its approach to the nearest
+      // obstacle in both rules (u = P(u_nom) + mu_near u_rep), and the
+      // tangent of the right-hand rule is added at escape_speed_mps.
+      const Point2 t = rightHandTangent(n_min);
+      const double approach = std::max(0.0, -(u0.x * n_min.x + u0.y * n_min.y));
+      u = {u0.x + approach * n_min.x + mu_near * rep.x +
+               p_.escape_speed_mps * t.x,
+           u0.y + approach * n_min.y + mu_near * rep.y +
+               p_.escape_speed_mps * t.y};
+    }
+  }
+  if (mu_near > 0.0) ++stats_.constrained;
+
+  stuck_.update(in.dt_s, u0.x, u.x);
+  if (p_.escape && stuck_.stuck() && !escaping_ && mu_near > 0.0) {
+    escaping_ = true;
+    ++stats_.escapes;
+  }
+  stats_.stuck_episodes = stuck_.episodes();
+  stats_.stuck_time_s = stuck_.stuckTime();
+  return {u.x, u.y / d};
+}
+
+}  // namespace formsim::formation
