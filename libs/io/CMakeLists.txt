@@ -5,10 +5,12 @@ find_package(mrpt-serialization REQUIRED)
 find_package(octomap REQUIRED)
 find_package(mrpt-opengl REQUIRED)
 find_package(mrpt-img REQUIRED)
+find_package(ZLIB REQUIRED)
 formsim_add_library(NAME io
   SOURCES src/output.cpp src/plots.cpp src/summary.cpp src/rawlog.cpp src/maps.cpp
-          src/mrpt_obs.cpp src/scene.cpp
+          src/mrpt_obs.cpp src/scene.cpp src/gz_file.cpp src/png.cpp
   DEPS_PUBLIC formsim::sim nlohmann_json::nlohmann_json
   DEPS_PRIVATE formsim::config formsim::world mrpt::obs
-               mrpt::io mrpt::maps mrpt::serialization mrpt::opengl mrpt::img ${OCTOMAP_LIBRARIES})
+               mrpt::io mrpt::maps mrpt::serialization mrpt::opengl mrpt::img ZLIB::ZLIB
+               ${OCTOMAP_LIBRARIES})
 target_include_directories(formsim_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

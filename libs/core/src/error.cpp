@@ -9,10 +9,10 @@ namespace {
 /// A value, key or section as shown in messages: non-printable bytes as
 /// \xNN, cut after 80 characters with an ellipsis, so a binary file or a
 /// megabyte-long key cannot garble or flood the terminal.
-std::string printable(const std::string& v) {
+std::string printable(const std::string& v, std::size_t max = 80) {
   std::string out;
   for (unsigned char c : v) {
-    if (out.size() >= 80) {
+    if (out.size() >= max) {
       out += "\u2026";
       break;
     }
@@ -56,6 +56,13 @@ InputError::InputError(std::string where, std::string section, std::string key,
 
 InputError::InputError(const std::string& message)
     : std::runtime_error(message) {}
+
+OutputError::OutputError(std::string path, std::string reason,
+                         const std::string& verb)
+    : std::runtime_error("cannot " + verb + " " + printable(path, 4096) + ": " +
+                         reason),
+      path_(std::move(path)),
+      reason_(std::move(reason)) {}
 
 namespace detail {
 void checkFailed(const char* cond, const std::string& msg, const char* file,

@@ -2,7 +2,7 @@
 
 #include "formsim/core/schedule.h"
 
-#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/img/CImage.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/obs/CSensoryFrame.h>
@@ -17,9 +17,13 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 
+#include "formsim/core/files.h"
+#include "gz_file.h"
 #include "mrpt_obs.h"
+#include "png.h"
 
 namespace fs = std::filesystem;
 
@@ -102,15 +106,22 @@ void MapBuilder::onTick(const sim::TickView& tick) {
 std::size_t MapBuilder::write(const std::string& out_dir) {
   Impl& m = *impl_;
   const fs::path dir(out_dir);
-  if (m.what.simplemap &&
-      !m.simplemap.saveToFile((dir / "run.simplemap").string()))
-    throw std::runtime_error("cannot write run.simplemap");
+  // Each as MRPT's saveToFile / saveAsBitmapFile and OctoMap's writeBinary
+  // write it, but through formsim's checked writers (temporary + rename).
+  if (m.what.simplemap) {
+    detail::GzFile f((dir / "run.simplemap").string());
+    auto arch = mrpt::serialization::archiveFrom(f);
+    arch << m.simplemap;
+    f.commit();
+  }
   if (m.what.gridmap) {
-    if (!m.grid.saveAsBitmapFile((dir / "map.png").string()))
-      throw std::runtime_error("cannot write map.png");
-    mrpt::io::CFileGZOutputStream f((dir / "map.gridmap.gz").string());
+    mrpt::img::CImage img;
+    m.grid.getAsImage(img);
+    writeFileAtomic((dir / "map.png").string(), detail::encodePng(img));
+    detail::GzFile f((dir / "map.gridmap.gz").string());
     auto arch = mrpt::serialization::archiveFrom(f);
     arch << m.grid;
+    f.commit();
   }
   if (m.what.octomap) {
     // OctoMap prints its progress ("done.") with fprintf(stderr): silence
@@ -120,14 +131,16 @@ std::size_t MapBuilder::write(const std::string& out_dir) {
     const int null_fd = ::open("/dev/null", O_WRONLY);
     if (null_fd >= 0) ::dup2(null_fd, 2);
     m.octo.updateInnerOccupancy();
-    const bool ok = m.octo.writeBinary((dir / "map.bt").string());
+    std::ostringstream bt;
+    const bool ok = m.octo.writeBinary(bt);
     std::fflush(stderr);
     if (saved >= 0) {
       ::dup2(saved, 2);
       ::close(saved);
     }
     if (null_fd >= 0) ::close(null_fd);
-    if (!ok) throw std::runtime_error("cannot write map.bt");
+    if (!ok) throw std::runtime_error("OctoMap could not serialise map.bt");
+    writeFileAtomic((dir / "map.bt").string(), bt.str());
   }
   return m.scans;
 }

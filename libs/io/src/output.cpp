@@ -3,10 +3,10 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
 #include "formsim/config/ini.h"
+#include "formsim/core/files.h"
 #include "formsim/io/plots.h"
 #include "formsim/io/rawlog.h"
 #include "formsim/io/scene.h"
@@ -56,35 +56,18 @@ void OutputParams::visit(params::Visitor& v) {
 namespace {
 
 /// A CSV file written as <name>.part and renamed into place on close(), so
-/// that a crashed run never leaves a truncated file under the final name.
+/// that a failed or interrupted run never leaves a truncated file under the
+/// final name (formsim/core/files.h).
 class CsvFile {
  public:
-  CsvFile(const fs::path& path, const char* header) : path_(path) {
-    part_ = path;
-    part_ += ".part";
-    f_ = std::fopen(part_.c_str(), "wb");
-    if (!f_) throw std::runtime_error("cannot write " + part_.string());
-    std::fputs(header, f_);
+  CsvFile(const fs::path& path, const char* header) : f_(path.string()) {
+    f_.write(header);
   }
-  ~CsvFile() {
-    if (f_) {
-      std::fclose(f_);
-      std::error_code ec;
-      fs::remove(part_, ec);
-    }
-  }
-  FILE* get() { return f_; }
-  void close() {
-    const bool ok = std::fflush(f_) == 0 && !std::ferror(f_);
-    std::fclose(f_);
-    f_ = nullptr;
-    if (!ok) throw std::runtime_error("write failed: " + part_.string());
-    fs::rename(part_, path_);
-  }
+  OutputFile& get() { return f_; }
+  void close() { f_.commit(); }
 
  private:
-  fs::path path_, part_;
-  FILE* f_ = nullptr;
+  OutputFile f_;
 };
 
 /// Builds CSV lines with std::to_chars: several times faster than printf,
@@ -103,9 +86,9 @@ class Line {
     buf_ += std::to_string(v);
     return *this;
   }
-  void write(FILE* f) {
+  void write(OutputFile& f) {
     buf_ += '\n';
-    std::fwrite(buf_.data(), 1, buf_.size(), f);
+    f.write(buf_);
     buf_.clear();
     first_ = true;
   }
@@ -181,13 +164,11 @@ class TrajectoryWriter final : public sim::Observer {
 /// nav_events.csv: the leader navigator's events in order (and on stderr).
 void writeNavEvents(const std::string& path,
                     const std::vector<nav::NavEvent>& events, bool quiet) {
-  const std::string tmp = path + ".part";
+  std::string csv = "t_s,event,waypoint\n";
   {
-    std::ofstream f(tmp, std::ios::binary);
-    f << "t_s,event,waypoint\n";
     for (const auto& e : events) {
-      f << config::formatReal(e.t_s) << ',' << nav::toString(e.type) << ','
-        << e.waypoint << '\n';
+      csv += config::formatReal(e.t_s) + ',' + nav::toString(e.type) + ',' +
+             std::to_string(e.waypoint) + '\n';
       // Logged as they come in the run's timeline; new targets are
       // implied by the reached ones and not worth a line.
       if (!quiet && e.type != nav::NavEvent::Type::new_waypoint_target)
@@ -195,9 +176,8 @@ void writeNavEvents(const std::string& path,
             stderr, "[%8.2f s] leader: %s%s\n", e.t_s, nav::toString(e.type),
             e.waypoint >= 0 ? (" #" + std::to_string(e.waypoint)).c_str() : "");
     }
-    if (!f) throw std::runtime_error("cannot write " + tmp);
   }
-  fs::rename(tmp, path);
+  writeFileAtomic(path, csv);
 }
 
 // ------------------------------------------------------------ the table --
@@ -248,9 +228,8 @@ class SceneOutput final : public OutputWriter {
   sim::Observer* observer() override { return &rec_; }
   void finish(const sim::Result&) override {
     const auto& b = c_.scenario->burger;
-    if (!write3DScene((fs::path(c_.out_dir) / "run.3Dscene").string(), rec_,
-                      c_.world, b.length_m, b.width_m, b.height_m))
-      throw std::runtime_error("cannot write run.3Dscene");
+    write3DScene((fs::path(c_.out_dir) / "run.3Dscene").string(), rec_,
+                 c_.world, b.length_m, b.width_m, b.height_m);
   }
 
  private:
@@ -317,6 +296,37 @@ const std::vector<OutputSpec>& outputWriters() {
        }},
   };
   return table;
+}
+
+const std::vector<std::string>& outputFileNames() {
+  static const std::vector<std::string> names{"metrics.csv",
+                                              "trajectories.csv",
+                                              "summary.json",
+                                              "plots.gp",
+                                              "trajectories.png",
+                                              "tracking_errors.png",
+                                              "linear_velocity.png",
+                                              "angular_velocity.png",
+                                              "overview.png",
+                                              "world_map.png",
+                                              "formation.gif",
+                                              "run.rawlog",
+                                              "run.simplemap",
+                                              "run.3Dscene",
+                                              "map.png",
+                                              "map.gridmap.gz",
+                                              "map.bt",
+                                              "nav_events.csv",
+                                              kPlotsStagingDir};
+  return names;
+}
+
+void cleanOutputDir(const std::string& dir) {
+  for (const std::string& n : outputFileNames()) {
+    const std::string p = (fs::path(dir) / n).string();
+    removeOutput(p);
+    removeOutput(partPath(p));
+  }
 }
 
 }  // namespace formsim::io

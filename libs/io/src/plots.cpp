@@ -2,6 +2,11 @@
 
 #include <mrpt/img/CImage.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,10 +14,13 @@
 #include <iostream>
 #include <sstream>
 
+#include "formsim/core/error.h"
+#include "formsim/core/files.h"
 #include "formsim/core/process.h"
 #include "formsim/io/output.h"
 #include "formsim/world/world.h"
 #include "palette.h"
+#include "png.h"
 
 namespace fs = std::filesystem;
 
@@ -50,8 +58,64 @@ void PlotRecorder::onTick(const sim::TickView& tick) {
   }
 }
 
+namespace {
+
+/// True if `p` is a complete PNG (ends with its IEND chunk) or GIF (ends
+/// with its trailer byte): what gnuplot writes on a full disk is cut short
+/// although it exits 0.
+bool completeImage(const fs::path& p) {
+  std::error_code ec;
+  const auto size = fs::file_size(p, ec);
+  if (ec || size < 12) return false;
+  std::ifstream f(p, std::ios::binary);
+  char tail[12];
+  f.seekg(-12, std::ios::end);
+  if (!f.read(tail, sizeof tail)) return false;
+  if (p.extension() == ".gif") return tail[11] == 0x3b;
+  static const char iend[12] = {0,   0,   0,      0,      'I',    'E',
+                                'N', 'D', '\xae', '\x42', '\x60', '\x82'};
+  return std::equal(tail, tail + 12, iend);
+}
+
+/// Why nothing more can be written in `dir`, as an errno (0: up to 4 MiB
+/// could be written): tells a full disk from gnuplot's own failures.
+int probeWrite(const fs::path& dir) {
+  const std::string probe = (dir / "probe").string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) return errno;
+  static const std::string block(64 * 1024, '\0');
+  int e = 0;
+  for (int i = 0; i < 64 && e == 0; ++i)
+    if (::write(fd, block.data(), block.size()) < 0) e = errno;
+  if (e == 0 && ::fsync(fd) != 0 && errno != EINVAL) e = errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return e;
+}
+
+/// Removes the plots' temporary directory on every way out.
+struct Staging {
+  fs::path dir;
+  ~Staging() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+}  // namespace
+
 bool writePlots(const std::string& out_dir, const OutputParams& out,
                 const PlotRecorder& rec, const world::OccupancyWorld* world) {
+  // gnuplot and formsim write into plots.part/; each file is renamed into
+  // out_dir once complete.
+  const fs::path dir(out_dir);
+  const Staging stage{dir / kPlotsStagingDir};
+  removeOutput(stage.dir.string());
+  {
+    std::error_code ec;
+    fs::create_directory(stage.dir, ec);
+    if (ec) throw OutputError(stage.dir.string(), ec.message());
+  }
   const auto colour = detail::robotColourHex;
   const auto& names = rec.names();
   const auto& series = rec.series();
@@ -168,13 +232,13 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
         const double x = vx0 + (c + 0.5) * px, y = vy0 + (h - r - 0.5) * px;
         *img(c, r) = world->occupied(x, y) ? 0 : 250;
       }
-    if (img.saveToFile((fs::path(out_dir) / "world_map.png").string())) {
-      std::snprintf(buf, sizeof buf,
-                    "'world_map.png' binary filetype=png origin=(%.9g,%.9g) "
-                    "dx=%.9g dy=%.9g with rgbimage notitle, ",
-                    vx0, vy0, px, px);
-      map_layer = buf;
-    }
+    writeFileAtomic((stage.dir / "world_map.png").string(),
+                    detail::encodePng(img));
+    std::snprintf(buf, sizeof buf,
+                  "'world_map.png' binary filetype=png origin=(%.9g,%.9g) "
+                  "dx=%.9g dy=%.9g with rgbimage notitle, ",
+                  vx0, vy0, px, px);
+    map_layer = buf;
   }
   std::snprintf(buf, sizeof buf,
                 "set xrange [%.6g:%.6g]\nset yrange [%.6g:%.6g]\n", x0 - margin,
@@ -204,8 +268,12 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   }
   gp << "\nset size noratio\nset autoscale\n";
 
+  std::vector<std::string> images{"trajectories.png", "tracking_errors.png",
+                                  "linear_velocity.png", "angular_velocity.png",
+                                  "overview.png"};
   // 6. The formation moving, as an animated GIF (small: 640 x 480).
   if (out.animation && !series.empty() && series[0].t.size() > 1) {
+    images.push_back("formation.gif");
     const std::size_t n = series[0].t.size();
     const auto frames = static_cast<std::size_t>(out.animation_frames);
     gp << "set terminal gif animate delay 8 size 640,480 optimize\n"
@@ -255,19 +323,32 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   }
   gp << "unset output\n";
 
-  const fs::path script = fs::path(out_dir) / "plots.gp";
-  {
-    std::ofstream f(script, std::ios::binary);
-    f << gp.str();
-    if (!f) {
-      std::cerr << "formsim: cannot write " << script << "\n";
-      return false;
+  writeFileAtomic((stage.dir / "plots.gp").string(), gp.str());
+  const ProcessResult rc =
+      runProcess({"gnuplot", "plots.gp"}, stage.dir.string());
+  // The first image gnuplot did not make complete, if any.
+  std::string bad;
+  for (const auto& im : images)
+    if (!completeImage(stage.dir / im)) {
+      bad = im;
+      break;
     }
-  }
-  const ProcessResult rc = runProcess({"gnuplot", "plots.gp"}, out_dir);
-  if (!rc.ok()) {
-    std::cerr << "formsim: warning: gnuplot " << rc.describe()
-              << "; plots not made";
+  if (rc.started && !bad.empty())
+    if (const int e = probeWrite(stage.dir))
+      throwOutputError((dir / bad).string(), e);
+  // The script and its map go into place in any case: gnuplot plots.gp in
+  // out_dir makes the plots again.
+  commitFile((stage.dir / "plots.gp").string(), (dir / "plots.gp").string());
+  if (world)
+    commitFile((stage.dir / "world_map.png").string(),
+               (dir / "world_map.png").string());
+  if (!rc.ok() || !bad.empty()) {
+    std::cerr << "formsim: warning: gnuplot ";
+    if (rc.ok())
+      std::cerr << "made no complete " << bad;
+    else
+      std::cerr << rc.describe();
+    std::cerr << "; plots not made";
     if (!rc.started)
       std::cerr << " (install gnuplot-nox, then run gnuplot plots.gp in "
                 << out_dir << ")";
@@ -275,6 +356,8 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
     if (!rc.output.empty()) std::cerr << rc.output;
     return false;
   }
+  for (const auto& im : images)
+    commitFile((stage.dir / im).string(), (dir / im).string());
   return true;
 }
 

@@ -1,6 +1,5 @@
 #include "formsim/io/rawlog.h"
 
-#include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationRobotPose.h>
@@ -12,24 +11,24 @@
 #include <stdexcept>
 #include "formsim/core/schedule.h"
 #include "formsim/nav/sim_clock.h"
+#include "gz_file.h"
 #include "mrpt_obs.h"
 
 namespace formsim::io {
 
 struct RawlogWriter::Impl {
-  mrpt::io::CFileGZOutputStream f;
+  detail::GzFile f;  ///< run.rawlog.part until close()
   const sim::Scenario& sc;
   std::vector<std::string> names;
   PeriodicSchedule log_due{1.0, 0.0};  // set in the constructor
   std::vector<std::int64_t> last_ticks_l, last_ticks_r;
-  Impl(const sim::Scenario& s) : sc(s) {}
+  Impl(const std::string& path, const sim::Scenario& s) : f(path), sc(s) {}
 };
 
 RawlogWriter::RawlogWriter(const std::string& path, const sim::Scenario& sc,
                            std::vector<std::string> robot_names, double rate_hz)
-    : impl_(std::make_unique<Impl>(sc)) {
+    : impl_(std::make_unique<Impl>(path, sc)) {
   Impl& m = *impl_;
-  if (!m.f.open(path)) throw std::runtime_error("cannot write " + path);
   m.names = std::move(robot_names);
   m.log_due = PeriodicSchedule(1.0 / rate_hz, 1e-9 / rate_hz);
   m.last_ticks_l.assign(m.names.size(), 0);
@@ -88,6 +87,6 @@ void RawlogWriter::onTick(const sim::TickView& tick) {
   }
 }
 
-void RawlogWriter::close() { impl_->f.close(); }
+void RawlogWriter::close() { impl_->f.commit(); }
 
 }  // namespace formsim::io

@@ -4,6 +4,7 @@
 #include <mrpt/opengl/CGridPlaneXY.h>
 #include <mrpt/opengl/COpenGLScene.h>
 #include <mrpt/opengl/CSetOfLines.h>
+#include <mrpt/serialization/CArchive.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "formsim/io/plots.h"
 #include "formsim/world/world.h"
+#include "gz_file.h"
 #include "palette.h"
 
 namespace formsim::io {
@@ -26,7 +28,7 @@ mrpt::img::TColor colourOf(std::size_t i) {
 }
 }  // namespace
 
-bool write3DScene(const std::string& path, const PlotRecorder& rec,
+void write3DScene(const std::string& path, const PlotRecorder& rec,
                   const world::OccupancyWorld* world, double length_m,
                   double width_m, double height_m) {
   mrpt::opengl::COpenGLScene scene;
@@ -80,7 +82,12 @@ bool write3DScene(const std::string& path, const PlotRecorder& rec,
     robot->setName(rec.names()[i] + "_final");
     scene.insert(robot);
   }
-  return scene.saveToFile(path);
+  // As COpenGLScene::saveToFile writes it (gzip), through formsim's checked
+  // writer.
+  detail::GzFile f(path);
+  auto arch = mrpt::serialization::archiveFrom(f);
+  arch << scene;
+  f.commit();
 }
 
 }  // namespace formsim::io

@@ -1,5 +1,7 @@
 #include "formsim/sweep/report.h"
 
+#include "formsim/core/files.h"
+
 #include "formsim/core/process.h"
 
 #include <unistd.h>
@@ -208,14 +210,9 @@ std::vector<CellStat> cellStats(const Study& st,
 }
 
 void writeFileAtomic(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".part." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
+  // A temporary of this process's own: another process (an MPI rank) may
+  // write the same file.
+  formsim::writeFileAtomic(path, text, ".part." + std::to_string(::getpid()));
 }
 
 bool writeReport(const Study& st, const std::vector<RunRecord>& recs,

@@ -1,9 +1,13 @@
-// formsim core: the single error type for bad user input.
+// formsim core: the error types apps map to exit codes.
 //
 // Every problem caused by what a user gave us (config file, --set override,
 // world file, command line) is reported by throwing InputError, whose message
 // names the file, section, key, the value seen and what was expected. Only
 // main() catches it; apps map it to exit code 2.
+//
+// An output that cannot be written (full disk, read-only file system, no
+// permission) is an OutputError naming the file and the system's reason;
+// apps map it to exit code 1 with that one line.
 #pragma once
 
 #include <stdexcept>
@@ -29,6 +33,20 @@ class InputError : public std::runtime_error {
 
  private:
   std::string where_, section_, key_, value_, expected_;
+};
+
+/// An output file could not be written (or an old one removed): what() is
+/// "cannot <verb> <path>: <reason>", e.g. "cannot write out/metrics.csv: No
+/// space left on device".
+class OutputError : public std::runtime_error {
+ public:
+  OutputError(std::string path, std::string reason,
+              const std::string& verb = "write");
+  const std::string& path() const { return path_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string path_, reason_;
 };
 
 /// Always-on invariant check (not an assert: stays in release builds).

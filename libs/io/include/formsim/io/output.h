@@ -18,6 +18,12 @@
 //   run.simplemap, map.png, map.gridmap.gz, map.bt   maps from the scans
 //   nav_events.csv    the leader navigator's events (driver = reactive_nav)
 //   summary.json      per-follower settle time and errors, real-time factor
+//
+// Each file is written under a temporary name (<name>.part; the plots in a
+// plots.part/ directory) and renamed only once complete and on disk
+// (formsim/core/files.h). Before a run, cleanOutputDir removes these names
+// from the directory, so no file of an earlier run stays beside the new
+// ones; nothing else in the directory is touched.
 #pragma once
 
 #include <cstdint>
@@ -80,5 +86,14 @@ struct OutputSpec {
 
 /// Every output formsim writes, in the order they finish.
 const std::vector<OutputSpec>& outputWriters();
+
+/// Every name formsim writes in an output directory (files, and the plots'
+/// temporary directory plots.part), without the ".part" temporaries.
+const std::vector<std::string>& outputFileNames();
+
+/// Removes from `dir` formsim's own files of an earlier run (each of
+/// outputFileNames() and its ".part" temporary), and nothing else. Throws
+/// OutputError if one exists and cannot be removed.
+void cleanOutputDir(const std::string& dir);
 
 }  // namespace formsim::io

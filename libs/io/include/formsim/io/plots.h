@@ -15,6 +15,9 @@ namespace formsim::io {
 
 struct OutputParams;
 
+/// The temporary directory (in the output directory) the plots are made in.
+inline constexpr const char* kPlotsStagingDir = "plots.part";
+
 /// Decimated time series of every robot, kept for the plots and the 3-D
 /// scene (at most about `max_points` samples per robot whatever the run
 /// length).
@@ -38,8 +41,11 @@ class PlotRecorder final : public sim::Observer {
 };
 
 /// Writes plots.gp (self-contained: the data is inlined) and runs gnuplot on
-/// it to make the four PNGs. Returns false, with a message on stderr, if
+/// it to make the four PNGs, all in out_dir/plots.part/; each file is moved
+/// into out_dir once complete. Returns false, with a message on stderr, if
 /// gnuplot is missing or fails; the script stays in out_dir either way.
+/// Throws OutputError if a file cannot be written (a gnuplot image cut
+/// short on a full disk included).
 /// Also writes overview.png (every trajectory over the world map, start and
 /// end poses) and, if enabled, formation.gif (the formation moving); the
 /// world map goes to world_map.png when there is a world.

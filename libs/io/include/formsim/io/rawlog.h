@@ -1,7 +1,9 @@
 // formsim io: the run as an MRPT rawlog ("observations" format).
 //
-// Written as a stream while the run goes (an interrupted run keeps what it
-// had), gzip-compressed as MRPT's own tools write them; opens in
+// Written as a stream while the run goes, as run.rawlog.part, and renamed
+// to run.rawlog when closed complete (an interrupted run that stops
+// cleanly closes it up to the stop; a killed one leaves only the .part),
+// gzip-compressed as MRPT's own tools write them; opens in
 // rawlog-edit, RawLogViewer and every MRPT program that reads rawlogs.
 // Per robot, at [output] rawlog_rate_hz:
 //   <robot>_odom  CObservationOdometry: odometry pose, encoder tick
@@ -27,7 +29,8 @@ class RawlogWriter final : public sim::Observer {
                std::vector<std::string> robot_names, double rate_hz);
   ~RawlogWriter() override;
   void onTick(const sim::TickView& tick) override;
-  /// Flushes and closes; counts what was written.
+  /// Ends the gzip stream, fsyncs and renames it into place (throws
+  /// OutputError if it cannot be written).
   void close();
   std::size_t observations() const { return count_; }
 

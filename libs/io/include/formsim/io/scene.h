@@ -13,9 +13,9 @@ namespace formsim::io {
 
 class PlotRecorder;
 
-/// Writes the scene; `world` may be null. Returns false if it cannot be
-/// written.
-bool write3DScene(const std::string& path, const PlotRecorder& rec,
+/// Writes the scene (as path.part, renamed when complete); `world` may be
+/// null. Throws OutputError if it cannot be written.
+void write3DScene(const std::string& path, const PlotRecorder& rec,
                   const world::OccupancyWorld* world, double footprint_length_m,
                   double footprint_width_m, double height_m);
 

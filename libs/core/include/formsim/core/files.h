@@ -1,0 +1,61 @@
+// formsim core: output files written honestly.
+//
+// Every file formsim writes goes under a temporary name (<path>.part) and is
+// renamed to its final name only once it is complete and on disk (flushed
+// and fsync'ed): a crash, a signal or a full disk never leaves a truncated
+// file under a final name. Every write is checked; a failure throws
+// OutputError ("cannot write <path>: <the system's reason>").
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace formsim {
+
+/// The temporary name of an output until it is complete: path + ".part".
+std::string partPath(const std::string& path);
+
+/// Throws OutputError naming `path` with errno `err`'s text.
+[[noreturn]] void throwOutputError(const std::string& path, int err);
+
+/// A file written as `path` + `suffix` (default ".part") through checked
+/// write(2) calls (buffered), made durable and renamed to `path` by
+/// commit(). Destroyed before commit() (an exception, a failed run), the
+/// temporary is removed. Every failure throws OutputError naming `path`.
+class OutputFile {
+ public:
+  explicit OutputFile(std::string path, const std::string& suffix = ".part");
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  void write(const void* data, std::size_t n);
+  void write(std::string_view s) { write(s.data(), s.size()); }
+  /// Flushes, fsyncs, closes and renames the file to its final name.
+  void commit();
+
+  const std::string& path() const { return path_; }
+  const std::string& tempPath() const { return tmp_; }
+
+ private:
+  void flushBuffer();
+  std::string path_, tmp_;
+  int fd_ = -1;
+  std::string buf_;
+};
+
+/// Writes `text` to `path` through an OutputFile (temporary + rename).
+void writeFileAtomic(const std::string& path, std::string_view text,
+                     const std::string& suffix = ".part");
+
+/// Puts a complete file `from` (one another program wrote) in place as
+/// `to`: fsync, then rename. Throws OutputError naming `to`.
+void commitFile(const std::string& from, const std::string& to);
+
+/// Removes `path` if it exists (a file, or a directory and its contents).
+/// Throws OutputError ("cannot remove <path>: ...") if it exists and cannot
+/// be removed.
+void removeOutput(const std::string& path);
+
+}  // namespace formsim

@@ -1,0 +1,126 @@
+#include "formsim/core/files.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+
+#include "formsim/core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace formsim {
+
+namespace {
+constexpr std::size_t kBufferSize = 64 * 1024;
+
+/// fsync's the file at `path`; returns 0 or the errno.
+int syncFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return errno;
+  int e = 0;
+  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) e = errno;
+  if (::close(fd) != 0 && e == 0) e = errno;
+  return e;
+}
+}  // namespace
+
+std::string partPath(const std::string& path) { return path + ".part"; }
+
+void throwOutputError(const std::string& path, int err) {
+  throw OutputError(path, std::strerror(err));
+}
+
+OutputFile::OutputFile(std::string path, const std::string& suffix)
+    : path_(std::move(path)), tmp_(path_ + suffix) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throwOutputError(path_, errno);
+  buf_.reserve(kBufferSize);
+}
+
+OutputFile::~OutputFile() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(tmp_.c_str());
+  }
+}
+
+void OutputFile::write(const void* data, std::size_t n) {
+  if (fd_ < 0) throw OutputError(path_, "written after it was closed");
+  if (buf_.size() + n > kBufferSize) flushBuffer();
+  if (n >= kBufferSize) {
+    // Large blocks go straight through.
+    const char* p = static_cast<const char*>(data);
+    while (n > 0) {
+      const ssize_t w = ::write(fd_, p, n);
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        throwOutputError(path_, errno);
+      }
+      p += w;
+      n -= static_cast<std::size_t>(w);
+    }
+    return;
+  }
+  buf_.append(static_cast<const char*>(data), n);
+}
+
+void OutputFile::flushBuffer() {
+  std::size_t done = 0;
+  while (done < buf_.size()) {
+    const ssize_t w = ::write(fd_, buf_.data() + done, buf_.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throwOutputError(path_, errno);
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  buf_.clear();
+}
+
+void OutputFile::commit() {
+  if (fd_ < 0) throw OutputError(path_, "committed twice");
+  flushBuffer();
+  if (::fsync(fd_) != 0 && errno != EINVAL) throwOutputError(path_, errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
+    const int e = errno;
+    ::unlink(tmp_.c_str());
+    throwOutputError(path_, e);
+  }
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp_.c_str());
+    throwOutputError(path_, e);
+  }
+}
+
+void writeFileAtomic(const std::string& path, std::string_view text,
+                     const std::string& suffix) {
+  OutputFile f(path, suffix);
+  f.write(text);
+  f.commit();
+}
+
+void commitFile(const std::string& from, const std::string& to) {
+  if (const int e = syncFile(from)) throwOutputError(to, e);
+  if (::rename(from.c_str(), to.c_str()) != 0) throwOutputError(to, errno);
+}
+
+void removeOutput(const std::string& path) {
+  std::error_code ec;
+  const auto st = fs::symlink_status(path, ec);
+  if (ec || !fs::exists(st)) return;
+  if (fs::is_directory(st))
+    fs::remove_all(path, ec);
+  else
+    fs::remove(path, ec);
+  if (ec) throw OutputError(path, ec.message(), "remove");
+}
+
+}  // namespace formsim

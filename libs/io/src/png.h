@@ -1,0 +1,16 @@
+// formsim io (private): an 8-bit image as PNG bytes in memory, so that the
+// file is written (and its write errors reported) by formsim::OutputFile
+// rather than inside MRPT's or OpenCV's file writer, which report neither
+// the reason nor a failed close.
+#pragma once
+
+#include <mrpt/img/CImage.h>
+
+#include <string>
+
+namespace formsim::io::detail {
+
+/// PNG bytes of `img` (grey, or colour as RGB), default zlib compression.
+std::string encodePng(const mrpt::img::CImage& img);
+
+}  // namespace formsim::io::detail
