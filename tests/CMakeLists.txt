@@ -115,3 +115,11 @@ formsim_test(test_fuzz SOURCES test_fuzz.cpp
 target_compile_definitions(test_fuzz PRIVATE
   FORMSIM_SWEEP_APP="$<TARGET_FILE:formsim-sweep>")
 add_dependencies(test_fuzz formsim formsim-sweep)
+
+# Honest exits and files: full / read-only / size-limited disks, signals,
+# the non-finite state check, the output directory's own files cleaned.
+formsim_test(test_outputs SOURCES test_outputs.cpp
+             LIBS formsim::core formsim::sim formsim::physics mrpt::obs
+                  nlohmann_json::nlohmann_json
+             LABELS e2e)
+add_dependencies(test_outputs formsim)

@@ -2,9 +2,15 @@
 // programs with an argument vector (no shell).
 #pragma once
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <stdlib.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -74,6 +80,69 @@ inline Run run(const std::vector<std::string>& argv, const std::string& tag) {
   r.err = slurp(e);
   return r;
 }
+
+/// A program started without waiting for it (fork + execv, no shell):
+/// signal it, then wait(). Killed and reaped if destroyed still running.
+class Child {
+ public:
+  /// Starts `argv` (argv[0] a path), stdout and stderr to files of `tag`.
+  /// `max_file_bytes` > 0: the child's RLIMIT_FSIZE (SIGXFSZ ignored, so a
+  /// write past it fails with EFBIG, as on a full disk).
+  Child(const std::vector<std::string>& argv, const std::string& tag,
+        rlim_t max_file_bytes = 0)
+      : out_(scratch(tag + ".stdout")), err_(scratch(tag + ".stderr")) {
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    pid_ = fork();
+    if (pid_ < 0) throw std::runtime_error("fork failed");
+    if (pid_ == 0) {
+      const int o = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int e = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int n = open("/dev/null", O_RDONLY);
+      if (o < 0 || e < 0 || n < 0) _exit(126);
+      dup2(n, 0);
+      dup2(o, 1);
+      dup2(e, 2);
+      for (int s : {SIGINT, SIGTERM, SIGHUP}) signal(s, SIG_DFL);
+      if (max_file_bytes > 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        const rlimit rl{max_file_bytes, max_file_bytes};
+        setrlimit(RLIMIT_FSIZE, &rl);
+      }
+      execv(args[0], args.data());
+      _exit(127);
+    }
+  }
+  ~Child() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      int st;
+      waitpid(pid_, &st, 0);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  void kill(int sig) { ::kill(pid_, sig); }
+  /// Waits for it to end: its exit code (-1 if a signal killed it), output.
+  Run wait() {
+    int st = 0;
+    while (waitpid(pid_, &st, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    Run r;
+    r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.signal = WIFSIGNALED(st) ? WTERMSIG(st) : 0;
+    r.out = slurp(out_);
+    r.err = slurp(err_);
+    return r;
+  }
+
+ private:
+  std::filesystem::path out_, err_;
+  pid_t pid_ = -1;
+};
 
 /// True if `program` is found on PATH.
 inline bool onPath(const std::string& program) {

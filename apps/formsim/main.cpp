@@ -3,11 +3,12 @@
 //   formsim CONFIG.ini [--out DIR] [--seed N] [--set SECTION.KEY=VALUE]...
 //   formsim --write-reference FILE
 //
-// Exit codes: 0 success, 2 bad input (config, world, command line),
-// 1 any other failure.
+// Exit codes: see kExitCodes (formsim --help).
 #include <tclap/CmdLine.h>
 
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -19,12 +20,49 @@
 #define FORMSIM_VERSION "0.0.0"
 #endif
 
+namespace {
+
+constexpr int kExitNonFinite = 3;
+const char* const kExitCodes =
+    " Exit codes: 0 success; 1 failure (an output that cannot be written "
+    "included: full disk, read-only file system, no permission); 2 bad "
+    "input (config, world, command line); 3 the run stopped on a non-finite "
+    "robot state (outputs written up to there, summary.json \"stopped\"); "
+    "130, 143, 129 interrupted by SIGINT, SIGTERM, SIGHUP (the current tick "
+    "finished, outputs written up to there, summary.json \"interrupted\": "
+    "true).";
+
+volatile std::sig_atomic_t g_signal = 0;  // the stop signal received, or 0
+
+extern "C" void onStopSignal(int sig) {
+  if (g_signal != 0) {
+    // A second signal: stop now, as the signal would without a handler.
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_signal = sig;
+}
+
+void installStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &sa, nullptr);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  installStopHandlers();
   try {
     TCLAP::CmdLine cmd(
-        "formsim: leader-follower formation simulator for TurtleBot3 "
-        "Burgers. Runs the scenario in CONFIG.ini headless and writes "
-        "metrics.csv, trajectories.csv, summary.json and plots into --out.",
+        std::string("formsim: leader-follower formation simulator for "
+                    "TurtleBot3 Burgers. Runs the scenario in CONFIG.ini "
+                    "headless and writes metrics.csv, trajectories.csv, "
+                    "summary.json and plots into --out.") +
+            kExitCodes,
         ' ', FORMSIM_VERSION);
     TCLAP::UnlabeledValueArg<std::string> config("config", "Scenario .ini file",
                                                  false, "", "CONFIG.ini", cmd);
@@ -71,7 +109,22 @@ int main(int argc, char** argv) {
     opt.out_dir = out.getValue();
     opt.quiet = quiet.getValue();
     opt.progress = true;
+    opt.stop = &g_signal;
     const auto r = formsim::run::runScenario(cfg, opt);
+    if (g_signal != 0) {
+      std::fprintf(stderr,
+                   "formsim: interrupted (%s) at t = %.2f s; outputs written "
+                   "up to there in %s/\n",
+                   strsignal(g_signal), r.sim_time_s, opt.out_dir.c_str());
+      return 128 + g_signal;
+    }
+    if (!r.stopped.empty()) {
+      std::fprintf(stderr,
+                   "formsim: error: %s; outputs written up to t = %.2f s in "
+                   "%s/\n",
+                   r.stopped.c_str(), r.sim_time_s, opt.out_dir.c_str());
+      return kExitNonFinite;
+    }
 
     if (!opt.quiet) {
       std::printf("formsim: %s: %.1f s simulated in %.3f s (%.0fx real time)\n",
@@ -106,6 +159,9 @@ int main(int argc, char** argv) {
   } catch (const formsim::InputError& e) {
     std::cerr << "formsim: error: " << e.what() << "\n";
     return 2;
+  } catch (const formsim::OutputError& e) {
+    std::cerr << "formsim: error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "formsim: failure: " << e.what() << "\n";
     return 1;

@@ -1,15 +1,12 @@
 #include "formsim/io/summary.h"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <stdexcept>
 
+#include "formsim/core/files.h"
 #include "formsim/nav/simulated_robot.h"
 #include "formsim/nav/trajectory.h"
-
-namespace fs = std::filesystem;
 
 namespace formsim::io {
 
@@ -75,6 +72,8 @@ void writeSummary(const std::string& path, const sim::Scenario& sc,
   j["seed"] = sc.scenario.seed;
   j["backend"] = sc.scenario.backend;
   j["sim_time_s"] = r.sim_time_s;
+  j["interrupted"] = r.interrupted;
+  j["stopped"] = r.stopped.empty() ? ordered_json() : ordered_json(r.stopped);
   j["wall_time_s"] = r.wall_time_s;
   j["real_time_factor"] = r.real_time_factor;
   j["control_rate_hz"] = sc.scenario.control_rate_hz;
@@ -103,13 +102,7 @@ void writeSummary(const std::string& path, const sim::Scenario& sc,
     lead["events"] = ev;
   }
   j["leader"] = lead;
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << j.dump(2) << "\n";
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
+  writeFileAtomic(path, j.dump(2) + "\n");
 }
 
 }  // namespace formsim::io

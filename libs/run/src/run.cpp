@@ -89,9 +89,9 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (ec)
     throw InputError("--out", "", "", opt.out_dir,
                      "a directory that can be created (" + ec.message() + ")");
-  // A stale summary from an earlier run must not outlive a failed new one.
-  fs::remove(dir / "summary.json", ec);
-  fs::remove(dir / "nav_events.csv", ec);
+  // No file of an earlier run stays beside this run's (formsim's own names
+  // only: nothing else in the directory is touched).
+  io::cleanOutputDir(dir.string());
 
   io::OutputContext ctx;
   ctx.out_dir = dir.string();
@@ -108,9 +108,18 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   }
   const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
   if (show) simu.setProgress(progressLine);
+  simu.setStopFlag(opt.stop);
 
-  const sim::Result r = simu.run();
+  sim::Result r = simu.run();
+  // A signal after the last tick still marks the run (its exit code says
+  // interrupted).
+  if (opt.stop && *opt.stop && !r.interrupted) {
+    r.interrupted = true;
+    if (r.stopped.empty()) r.stopped = "interrupted";
+  }
   if (show) std::fprintf(stderr, "\n");
+  // What was simulated is written, whether the run reached its end or not
+  // (r.stopped); summary.json last.
   for (auto& w : writers) w->finish(r);
   io::writeSummary((dir / "summary.json").string(), cfg.scenario, r);
   return r;

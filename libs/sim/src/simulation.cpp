@@ -16,6 +16,7 @@
 #include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
 #include "formsim/sim/faults.h"
+#include "formsim/sim/state_check.h"
 #include "formsim/world/world.h"
 #include "metrics.h"
 #include "sensing.h"
@@ -48,6 +49,7 @@ struct Simulation::Impl {
   std::vector<double> min_clearance;         ///< per follower
   std::vector<Observer*> observers;
   std::function<void(double, double)> progress;
+  const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 namespace {
@@ -244,6 +246,10 @@ void Simulation::setProgress(std::function<void(double, double)> fn) {
   impl_->progress = std::move(fn);
 }
 
+void Simulation::setStopFlag(const volatile std::sig_atomic_t* flag) {
+  impl_->stop = flag;
+}
+
 const world::OccupancyWorld* Simulation::world() const {
   return impl_->world.get();
 }
@@ -277,6 +283,8 @@ Result Simulation::run() {
   double leader_path = 0.0;
   Pose2 leader_prev = backend.pose(0);
   const auto wall0 = std::chrono::steady_clock::now();
+  std::size_t ticks_done = n_ticks + 1;
+  std::string stopped;
 
   for (std::size_t k = 0; k <= n_ticks; ++k) {
     // k / rate (not k * dt) so that tick times print as the decimals they
@@ -286,6 +294,12 @@ Result Simulation::run() {
     // Fault windows switch at the tick, before any command.
     if (m.faulty) m.faulty->setTime(t);
     gt.capture(backend);
+    if (const auto bad = firstNonFinite(gt)) {
+      ticks_done = k;
+      stopped = "non-finite state of robot " + robotNames()[*bad] +
+                " at t = " + config::formatReal(t) + " s";
+      break;
+    }
     // Sensors first: odometry integrates the wheel rotation since t_k-1.
     if (any_odometry) m.odometry.update(k, backend, control_dt);
     m.broadcasts->tick(t, m.odometry.odometry, m.odometry.poses);
@@ -343,6 +357,11 @@ Result Simulation::run() {
       m.progress(t, sc.scenario.duration_s);
       next_progress = k + std::max<std::size_t>(1, n_ticks / 100);
     }
+    if (m.stop && *m.stop && k < n_ticks) {
+      ticks_done = k + 1;
+      stopped = "interrupted";
+      break;
+    }
     if (k < n_ticks) backend.advance(control_dt);
   }
 
@@ -350,8 +369,11 @@ Result Simulation::run() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0)
           .count();
   Result r;
-  r.ticks = n_ticks + 1;
-  r.sim_time_s = static_cast<double>(n_ticks) / sc.scenario.control_rate_hz;
+  r.ticks = ticks_done;
+  r.sim_time_s = static_cast<double>(ticks_done > 0 ? ticks_done - 1 : 0) /
+                 sc.scenario.control_rate_hz;
+  r.interrupted = stopped == "interrupted";
+  r.stopped = stopped;
   r.wall_time_s = wall;
   r.real_time_factor = wall > 0.0 ? r.sim_time_s / wall
                                   : std::numeric_limits<double>::infinity();

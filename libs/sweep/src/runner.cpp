@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "formsim/core/error.h"
+#include "formsim/core/files.h"
 #include "formsim/io/summary.h"
 #include "formsim/run/run.h"
 
@@ -108,15 +109,8 @@ void saveRecord(const std::string& out_dir, const RunRecord& r) {
   fs::create_directories(dir);
   const fs::path final_path = dir / "result.json";
   // A name of our own: another process (an MPI rank) may save the same run.
-  fs::path tmp = final_path;
-  tmp += ".part." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << recordToJson(r);
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, final_path);
+  formsim::writeFileAtomic(final_path.string(), recordToJson(r),
+                           ".part." + std::to_string(::getpid()));
 }
 
 RunRecord executeRun(const Study& st, const Run& run,
@@ -128,6 +122,9 @@ RunRecord executeRun(const Study& st, const Run& run,
   opt.quiet = true;
   opt.progress = false;
   const sim::Result res = run::runScenario(cfg, opt);
+  // A run cut short (a non-finite state) is no result of the study.
+  if (!res.stopped.empty())
+    throw std::runtime_error(run.id + ": " + res.stopped);
   RunRecord r;
   r.id = run.id;
   r.key = run.key;

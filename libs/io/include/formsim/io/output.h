@@ -3,7 +3,9 @@
 // Every output is a writer in one table (outputWriters()), keyed by the
 // [output] flag that turns it on: it observes the run tick by tick and
 // writes its files when the run ends. summary.json is written after all of
-// them (writeSummary, summary.h): its presence means the run completed.
+// them (writeSummary, summary.h): its presence means they are complete, for
+// the sim time it gives (a run stopped early says so: "interrupted",
+// "stopped").
 //
 // Output directory contents:
 //   metrics.csv       one row per follower per control tick (ground truth

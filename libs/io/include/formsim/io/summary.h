@@ -18,6 +18,9 @@ nlohmann::ordered_json followerToJson(const sim::FollowerResult& f);
 sim::FollowerResult followerFromJson(const nlohmann::json& j);
 
 /// Writes summary.json for a finished run (atomic: temp file + rename).
+/// "interrupted" (a signal stopped it) and "stopped" (why it ended before
+/// its duration, or null) say whether it ran to its end; "sim_time_s" is
+/// the sim time it reached. Throws OutputError if it cannot be written.
 void writeSummary(const std::string& path, const sim::Scenario& sc,
                   const sim::Result& r);
 

@@ -6,6 +6,7 @@
 // io's table that the [output] flags turn on.
 #pragma once
 
+#include <csignal>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -41,11 +42,18 @@ struct RunOptions {
   std::string out_dir = "out";
   bool quiet = false;     ///< no progress line
   bool progress = false;  ///< progress line on stderr (when it is a TTY)
+  /// The simulation stops after the tick during which *stop becomes
+  /// non-zero (a signal handler's flag); the outputs are then written for
+  /// what was simulated. Null: never.
+  const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 /// Runs the scenario and writes every enabled output into out_dir (created
-/// if needed). summary.json is written last, atomically: its presence means
-/// the run completed. Returns the result.
+/// if needed; formsim's own files of an earlier run removed first).
+/// summary.json is written last, atomically: its presence means the outputs
+/// are complete for the sim time it gives; Result::stopped says if the run
+/// ended before its duration (interrupted, non-finite state). Throws
+/// OutputError if an output cannot be written. Returns the result.
 sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt);
 
 }  // namespace formsim::run

@@ -22,6 +22,7 @@
 // and seed give the same numbers.
 #pragma once
 
+#include <csignal>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -120,6 +121,13 @@ struct Result {
   bool collisions_modelled = false;
   std::vector<FollowerResult> followers;
   LeaderResult leader;
+  /// The stop flag was set (setStopFlag): the run ended after the tick at
+  /// sim_time_s.
+  bool interrupted = false;
+  /// Why the run stopped before its duration, if it did: "interrupted", or
+  /// "non-finite state of robot <name> at t = <t> s" (then sim_time_s is
+  /// the last tick with every state finite).
+  std::string stopped;
 };
 
 class Observer {
@@ -138,6 +146,9 @@ class Simulation {
   void addObserver(Observer* o);
   /// Called about every 1 % of sim time with (t_s, duration_s).
   void setProgress(std::function<void(double, double)> fn);
+  /// The run ends after the tick during which *flag becomes non-zero (set by
+  /// a signal handler); null: never.
+  void setStopFlag(const volatile std::sig_atomic_t* flag);
 
   Result run();
 
