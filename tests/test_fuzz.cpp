@@ -251,7 +251,8 @@ void checkSummary(const nlohmann::json& j, const std::string& where,
                   std::vector<std::string>& problems) {
   static const std::set<std::string> may_be_null{
       "settle_time_s", "steady_rms_error_m", "steady_rms_heading_error_rad",
-      "min_clearance_m"};
+      "min_clearance_m",
+      "stopped"};  // a string when the run stopped early, else null
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (it->is_null() && !may_be_null.count(it.key()))
