@@ -117,3 +117,11 @@ target_compile_definitions(test_fuzz PRIVATE
 add_dependencies(test_fuzz formsim formsim-sweep)
 formsim_test(test_registry SOURCES test_registry.cpp
              LIBS formsim::run formsim::config LABELS unit)
+
+# Honest exits and files: full / read-only / size-limited disks, signals,
+# the non-finite state check, the output directory's own files cleaned.
+formsim_test(test_outputs SOURCES test_outputs.cpp
+             LIBS formsim::core formsim::sim formsim::physics mrpt::obs
+                  nlohmann_json::nlohmann_json
+             LABELS e2e)
+add_dependencies(test_outputs formsim)
