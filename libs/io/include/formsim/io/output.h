@@ -3,7 +3,9 @@
 // Every output is a writer in one table (outputWriters()), keyed by the
 // [output] flag that turns it on: it observes the run tick by tick and
 // writes its files when the run ends. summary.json is written after all of
-// them (writeSummary, summary.h): its presence means the run completed.
+// them (writeSummary, summary.h): its presence means they are complete, for
+// the sim time it gives (a run stopped early says so: "interrupted",
+// "stopped").
 //
 // Output directory contents:
 //   metrics.csv       one row per follower per control tick (ground truth
@@ -20,6 +22,12 @@
 //   collisions.csv    every collision: onset, robot, what it hit (a wall or
 //                     a robot), contact duration (backend = ode)
 //   summary.json      per-follower settle time and errors, real-time factor
+//
+// Each file is written under a temporary name (<name>.part; the plots in a
+// plots.part/ directory) and renamed only once complete and on disk
+// (formsim/core/files.h). Before a run, cleanOutputDir removes these names
+// from the directory, so no file of an earlier run stays beside the new
+// ones; nothing else in the directory is touched.
 #pragma once
 
 #include <cstdint>
@@ -83,5 +91,14 @@ struct OutputSpec {
 
 /// Every output formsim writes, in the order they finish.
 const std::vector<OutputSpec>& outputWriters();
+
+/// Every name formsim writes in an output directory (files, and the plots'
+/// temporary directory plots.part), without the ".part" temporaries.
+const std::vector<std::string>& outputFileNames();
+
+/// Removes from `dir` formsim's own files of an earlier run (each of
+/// outputFileNames() and its ".part" temporary), and nothing else. Throws
+/// OutputError if one exists and cannot be removed.
+void cleanOutputDir(const std::string& dir);
 
 }  // namespace formsim::io
