@@ -297,6 +297,39 @@ TEST(App, ShapeErrorsNameTheirKey) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// The cluttered corridor: without avoidance a follower of the wedge hits
+// the clutter; with the barrier filter or the potential field none does.
+class CorridorWedge : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CorridorWedge, CollisionsWithAndWithoutAvoidance) {
+  const std::string filters = GetParam();
+  const fs::path out = scratch("corridor_" + filters);
+  std::vector<std::string> args{kSrc + "/config/corridor_wedge.ini", "--quiet",
+                                "--out", out.string()};
+  for (const char* k : {"plots", "rawlog", "simplemap", "gridmap", "octomap",
+                        "scene3d", "metrics_csv", "trajectories_csv"}) {
+    args.push_back("--set");
+    args.push_back(std::string("output.") + k + "=false");
+  }
+  for (const char* f : {"f1", "f2", "f3"}) {
+    args.push_back("--set");
+    args.push_back(std::string(f) + ".filters=" + filters);
+  }
+  const AppRun r = runApp(args, "corridor_" + filters);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json s = summaryOf(out);
+  EXPECT_EQ(s["leader"]["waypoints_reached"], 3);
+  if (filters == "saturation") {
+    EXPECT_GT(s["collisions"].get<int>(), 0);
+  } else {
+    EXPECT_EQ(s["collisions"], 0) << filters;
+    for (const json& f : s["followers"]) EXPECT_EQ(f["collisions"], 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Filters, CorridorWedge,
+                         ::testing::Values("saturation", "cbf", "apf"));
+
 TEST(App, MetricsCsvHasOneRowPerFollowerPerTick) {
   const fs::path out = scratch("rows");
   const AppRun r = runApp(kSrc +
