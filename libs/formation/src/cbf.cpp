@@ -166,18 +166,7 @@ void CbfParams::visit(params::Visitor& v) {
   v.flag("discrete_correction", discrete_correction,
          "tighten for the held command over dt (h >= 0 at every tick)");
   v.flag("enforce_limits", enforce_limits,
-         "the Burger limits below as constraints of the QP");
-  v.real("max_v_mps", max_v_mps, "m/s", "linear speed limit",
-         params::Range::positive());
-  v.real("max_w_radps", max_w_radps, "rad/s", "angular speed limit",
-         params::Range::positive());
-  v.real("wheel_radius_m", wheel_radius_m, "m", "wheel radius",
-         params::Range::positive());
-  v.real("wheel_separation_m", wheel_separation_m, "m",
-         "distance between the wheel contact points",
-         params::Range::positive());
-  v.real("max_wheel_radps", max_wheel_radps, "rad/s", "wheel speed limit",
-         params::Range::positive());
+         "the robot's limits of [saturation] as constraints of the QP");
   stuck.visit(v);
   v.flag("escape", escape,
          "when stuck, bias the nominal tangentially (right-hand rule)");
@@ -190,7 +179,8 @@ void CbfParams::visit(params::Visitor& v) {
          {0.0, 1.0, true, false});
 }
 
-CbfFilter::CbfFilter(const CbfParams& p) : p_(p), stuck_(p.stuck) {
+CbfFilter::CbfFilter(const CbfParams& p, const SaturationParams& limits)
+    : p_(p), limits_(limits), stuck_(p.stuck) {
   if (p_.point != "control" && p_.point != "centre")
     throw std::invalid_argument("cbf: point must be control or centre, not '" +
                                 p_.point + "'");
@@ -211,9 +201,9 @@ void CbfFilter::build(const ControlInput& in, double d) {
   const double rho = per.own_radius_m + std::abs(s - cx);
 
   // Limits: |u_x| <= v_max, |u_y| <= d w_max, wheels |u_x +- k u_y| <= v_w.
-  const double vmax = p_.max_v_mps, uymax = d * p_.max_w_radps;
-  const double k = 0.5 * p_.wheel_separation_m / d;
-  const double vw = p_.wheel_radius_m * p_.max_wheel_radps;
+  const double vmax = limits_.max_v_mps, uymax = d * limits_.max_w_radps;
+  const double k = 0.5 * limits_.wheel_separation_m / d;
+  const double vw = limits_.wheel_radius_m * limits_.max_wheel_radps;
   if (p_.enforce_limits) {
     cons_.push_back({-1.0, 0.0, -vmax});
     cons_.push_back({1.0, 0.0, -vmax});

@@ -61,10 +61,16 @@ const Registry<CommandFilter>& commandFilters() {
               "saturation", "saturation",
               "Burger command limits; one common scale factor keeps the "
               "commanded curvature"),
-          perceiving(component<CommandFilter, CbfFilter, CbfParams>(
-              "cbf", "cbf",
-              "control-barrier safety filter on the control point (exact 2-D "
-              "QP, Burger limits)")),
+          perceiving(withMake(
+              component<CommandFilter, CbfFilter, CbfParams>(
+                  "cbf", "cbf",
+                  "control-barrier safety filter on the control point "
+                  "(exact 2-D QP, the [saturation] limits inside it)"),
+              [](const ParamBook& b) -> std::unique_ptr<CommandFilter> {
+                return std::make_unique<CbfFilter>(
+                    b.get<CbfParams>("cbf"),
+                    b.get<SaturationParams>("saturation"));
+              })),
           perceiving(component<CommandFilter, ApfFilter, ApfParams>(
               "apf", "apf",
               "Khatib potential field blended with the formation by a fuzzy "

@@ -36,6 +36,7 @@
 #include "formsim/core/params.h"
 #include "formsim/core/pose.h"
 #include "formsim/formation/control.h"
+#include "formsim/formation/controller.h"
 
 namespace formsim::formation {
 
@@ -128,12 +129,9 @@ struct CbfParams {
   double neighbour_share = 0.5;
   bool neighbour_velocity = true;   ///< use Neighbour::v_W (else taken as 0)
   bool discrete_correction = true;  ///< the -beta |u_y| term (dt from input)
-  bool enforce_limits = true;       ///< Burger limits as QP constraints
-  double max_v_mps = 0.22;          ///< |v| limit [m/s]
-  double max_w_radps = 2.84;        ///< |w| limit [rad/s]
-  double wheel_radius_m = 0.033;
-  double wheel_separation_m = 0.160;
-  double max_wheel_radps = 0.22 / 0.033;  ///< wheel speed limit [rad/s]
+  /// The robot's limits ([saturation]: one home for them) as constraints
+  /// of the QP.
+  bool enforce_limits = true;
   StuckParams stuck;
   bool escape = true;              ///< right-hand-rule escape when stuck
   double escape_speed_mps = 0.15;  ///< tangential bias added to u_nom [m/s]
@@ -162,11 +160,14 @@ struct AvoidanceStats {
 /// stats().infeasible.
 class CbfFilter final : public CommandFilter {
  public:
-  explicit CbfFilter(const CbfParams& p = {});
+  /// `limits`: the robot's speed limits (the [saturation] section's).
+  explicit CbfFilter(const CbfParams& p = {},
+                     const SaturationParams& limits = {});
   Twist2 filter(const ControlInput& in, const Twist2& u) override;
   const char* name() const override { return "cbf"; }
 
   const CbfParams& params() const { return p_; }
+  const SaturationParams& limits() const { return limits_; }
   bool stuck() const { return stuck_.stuck(); }
   bool escaping() const { return escaping_; }
   const StuckDetector& stuckDetector() const { return stuck_; }
@@ -175,6 +176,7 @@ class CbfFilter final : public CommandFilter {
   const std::vector<HalfPlane>& constraints() const { return cons_; }
 
  private:
+  SaturationParams limits_;
   // One barrier: its relative vector r (in the u_s space), h, and where its
   // constraints start in cons_.
   struct Barrier {

@@ -100,6 +100,13 @@ struct Component {
   bool perceives = false;
 };
 
+/// `c` with another factory (a component that also reads other sections).
+template <class Product, class Make>
+Component<Product> withMake(Component<Product> c, Make make) {
+  c.make = std::move(make);
+  return c;
+}
+
 /// `c`, marked as reading the follower's perception.
 template <class Product>
 Component<Product> perceiving(Component<Product> c) {
