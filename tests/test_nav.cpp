@@ -23,6 +23,7 @@
 #include "formsim/sensors/odometry.h"
 #include "formsim/sim/scenario.h"
 #include "formsim/sim/simulation.h"
+#include "test_util.h"
 
 using namespace formsim;
 using Loc = PoseSource;
@@ -228,7 +229,7 @@ TEST(ReactiveLeader, SameScenarioNavigatesIdentically) {
 }
 
 TEST(ReactiveLeader, RejectsAnMrptConfigItCannotUseNamingTheFile) {
-  const auto p = std::filesystem::temp_directory_path() / "formsim_bad_nav.ini";
+  const auto p = formsim::test::scratch("bad_nav.ini");
   std::ofstream(p) << "[CReactiveNavigationSystem]\nPTG_COUNT = 1\n"
                       "PTG0_Type = CPTG_NoSuchThing\n";
   sim::Scenario sc = navScenario();
