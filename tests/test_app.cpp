@@ -245,10 +245,11 @@ TEST(App, FormationChangesShapeOnItsSchedule) {
       {cfg.string(), "--out", out.string(), "--set", "output.plots=false"},
       "shapes");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("formation: (own slots) -> column"), std::string::npos)
+  EXPECT_NE(r.err.find("formation: (own slots) -> column (schedule)"),
+            std::string::npos)
       << r.err;
   const std::string ev = slurp(out / "formation_events.csv");
-  EXPECT_NE(ev.find("10.000000,shape_switch,,column"), std::string::npos) << ev;
+  EXPECT_NE(ev.find("10.000000,schedule,,column,0\n"), std::string::npos) << ev;
   // Separation of b from metrics.csv: 1 m before the switch, 1.6 m after
   // the transition, in between and monotone during it.
   std::ifstream f(out / "metrics.csv");
@@ -294,6 +295,22 @@ TEST(App, ShapeErrorsNameTheirKey) {
              "shape_err2");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("[column] z"), std::string::npos) << r.err;
+  std::ofstream(cfg) << "[scenario]\nfollowers = a\n[a]\n"
+                        "[formation]\nshapes = column\nnarrow_shape = col\n"
+                        "[column]\na = 1 3\n";
+  r = runApp({cfg.string(), "--quiet", "--out", (dir / "out").string()},
+             "shape_err3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("[formation] narrow_shape = 'col'"), std::string::npos)
+      << r.err;
+  std::ofstream(cfg) << "[scenario]\nfollowers = a\n[a]\n"
+                        "[formation]\nshapes = column\nnarrow_shape = column\n"
+                        "narrow_width_m = 2\nwide_width_m = 1.5\n"
+                        "[column]\na = 1 3\n";
+  r = runApp({cfg.string(), "--quiet", "--out", (dir / "out").string()},
+             "shape_err4");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("[formation] wide_width_m"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
@@ -329,6 +346,52 @@ TEST_P(CorridorWedge, CollisionsWithAndWithoutAvoidance) {
 
 INSTANTIATE_TEST_SUITE_P(Filters, CorridorWedge,
                          ::testing::Values("saturation", "cbf", "apf"));
+
+// Switching shape by event: the leader's scan measures the free width
+// ahead; the wedge becomes a column below narrow_width_m and comes back
+// above wide_width_m, never in between (hysteresis).
+TEST(App, FormationSwitchesToAColumnWhereTheCorridorNarrows) {
+  const fs::path out = scratch("corridor_switch");
+  std::vector<std::string> args{kSrc + "/config/corridor_switch.ini", "--quiet",
+                                "--out", out.string()};
+  for (const char* k : {"plots", "rawlog", "simplemap", "gridmap", "octomap",
+                        "scene3d", "trajectories_csv"}) {
+    args.push_back("--set");
+    args.push_back(std::string("output.") + k + "=false");
+  }
+  const AppRun r = runApp(args, "corridor_switch");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream f(out / "formation_events.csv");
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "t_s,event,from,to,free_width_m");
+  std::size_t narrow = 0, wide = 0;
+  std::string last = "wide";
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> c;
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_EQ(c.size(), 5u) << line;
+    const double w = std::stod(c[4]);
+    if (c[1] == "narrow") {
+      ++narrow;
+      EXPECT_LT(w, 2.0) << line;
+      EXPECT_EQ(c[3], "column") << line;
+    } else {
+      ++wide;
+      EXPECT_EQ(c[1], "wide") << line;
+      EXPECT_GT(w, 2.5) << line;
+      EXPECT_EQ(c[3], "") << line;
+    }
+    EXPECT_NE(c[1], last) << "two " << c[1] << " in a row: " << line;
+    last = c[1];
+  }
+  EXPECT_GE(narrow, 3u);
+  EXPECT_GE(wide, 3u);
+  const json s = summaryOf(out);
+  EXPECT_EQ(s["collisions"], 0);
+  EXPECT_EQ(s["leader"]["waypoints_reached"], 3);
+}
 
 TEST(App, MetricsCsvHasOneRowPerFollowerPerTick) {
   const fs::path out = scratch("rows");

@@ -268,15 +268,16 @@ class ShapeEventsOutput final : public OutputWriter {
   explicit ShapeEventsOutput(const OutputContext& c) : c_(c) {}
   void finish(const sim::Result& r) override {
     CsvFile f(fs::path(c_.out_dir) / "formation_events.csv",
-              "t_s,event,from,to\n");
+              "t_s,event,from,to,free_width_m\n");
     Line line;
     for (const auto& e : r.shape_events) {
-      line.time(e.t_s).text("shape_switch").text(e.from).text(e.to);
-      line.write(f.get());
+      line.time(e.t_s).text(e.reason).text(e.from).text(e.to);
+      line.num(e.free_width_m).write(f.get());
       if (!c_.quiet)
-        std::fprintf(stderr, "[%8.2f s] formation: %s -> %s\n", e.t_s,
+        std::fprintf(stderr, "[%8.2f s] formation: %s -> %s (%s)\n", e.t_s,
                      e.from.empty() ? "(own slots)" : e.from.c_str(),
-                     e.to.c_str());
+                     e.to.empty() ? "(own slots)" : e.to.c_str(),
+                     e.reason.c_str());
     }
     f.close();
   }
@@ -343,7 +344,9 @@ const std::vector<OutputSpec>& outputWriters() {
          return std::make_unique<CollisionsOutput>(c);
        }},
       {"[formation] schedule",
-       [](const OutputParams&, const S& sc) { return !sc.schedule.empty(); },
+       [](const OutputParams&, const S& sc) {
+         return !sc.schedule.empty() || sc.narrow_shape.has_value();
+       },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<ShapeEventsOutput>(c);
        }},

@@ -102,6 +102,19 @@ void FormationParams::visit(params::Visitor& v) {
   v.real("transition_s", transition_s, "s",
          "slots move smoothly from the old shape to the new over this",
          params::Range::positive());
+  v.text("narrow_shape", narrow_shape,
+         "the shape taken where the free width ahead (the leader's scan) "
+         "drops below narrow_width_m; empty: no switching by event");
+  v.real("narrow_width_m", narrow_width_m, "m",
+         "free width ahead below which the formation takes narrow_shape",
+         params::Range::positive());
+  v.real("wide_width_m", wide_width_m, "m",
+         "free width ahead above which it goes back (> narrow_width_m: "
+         "hysteresis)",
+         params::Range::positive());
+  v.real("lookahead_m", lookahead_m, "m",
+         "how far ahead of the leader's axle the free width is measured",
+         params::Range::positive());
 }
 
 void MetricsParams::visit(params::Visitor& v) {
@@ -441,6 +454,24 @@ Scenario loadScenario(config::IniDocument& doc,
                  tok + "' is not)");
       sc.schedule.push_back(sw);
     }
+  }
+  if (!sc.formation.narrow_shape.empty()) {
+    for (std::size_t k = 0; k < sc.shapes.size(); ++k)
+      if (lower(sc.shapes[k].name) == lower(sc.formation.narrow_shape))
+        sc.narrow_shape = k;
+    if (!sc.narrow_shape)
+      fail("formation", "narrow_shape", sc.formation.narrow_shape,
+           "a shape listed in [formation] shapes");
+    if (!(sc.formation.wide_width_m > sc.formation.narrow_width_m))
+      fail("formation", "wide_width_m",
+           config::formatReal(sc.formation.wide_width_m),
+           "more than narrow_width_m = " +
+               config::formatReal(sc.formation.narrow_width_m) +
+               " (the hysteresis band)");
+    if (!namesRobot(sc.laser.carriers, kLeaderName))
+      fail("laser", "carriers", "",
+           "the leader among the carriers: [formation] narrow_shape "
+           "measures the free width ahead with its laser");
   }
   // Laser carriers name robots.
   for (const auto& c : sc.laser.carriers) {

@@ -51,7 +51,13 @@ struct Simulation::Impl {
   std::size_t next_switch = 0;
   std::string shape_now;
   std::vector<ShapeEvent> shape_events;
+  static constexpr std::size_t kOwnSlots = static_cast<std::size_t>(-1);
+  std::size_t scheduled = kOwnSlots, current = kOwnSlots;  ///< shape index
+  bool narrow = false;      ///< in a narrow passage ([formation] narrow_*)
+  double free_width = 0.0;  ///< the last width measured [m]
+  std::vector<Point2> leader_scan_B;  ///< scratch
   void updateShapes(double t_s, double tolerance_s);
+  void measureFreeWidth();
   // Metrics and observers.
   std::unique_ptr<detail::Clearance> clearance;
   std::vector<std::size_t> follower_robots;  ///< per follower
@@ -73,17 +79,28 @@ formation::Slot blend(const formation::Slot& a, const formation::Slot& b,
 }  // namespace
 
 void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
+  std::string reason = "schedule";
   while (next_switch < sc.schedule.size() &&
-         sc.schedule[next_switch].t_s <= t_s + tolerance_s) {
-    const Shape& shape = sc.shapes[sc.schedule[next_switch].shape];
+         sc.schedule[next_switch].t_s <= t_s + tolerance_s)
+    scheduled = sc.schedule[next_switch++].shape;
+  std::size_t wanted = scheduled;
+  if (sc.narrow_shape && narrow) wanted = *sc.narrow_shape;
+  if (wanted != current) {
+    if (sc.narrow_shape &&
+        (wanted == *sc.narrow_shape) != (current == *sc.narrow_shape))
+      reason = narrow ? "narrow" : "wide";
     for (std::size_t i = 0; i < followers.size(); ++i) {
       slot_from[i] = slot_now[i];
-      if (shape.slots[i]) slot_to[i] = *shape.slots[i];
+      slot_to[i] = sc.followers[i].slot;
+      if (wanted != kOwnSlots && sc.shapes[wanted].slots[i])
+        slot_to[i] = *sc.shapes[wanted].slots[i];
     }
-    t_switch = sc.schedule[next_switch].t_s;
-    shape_events.push_back({t_s, shape_now, shape.name});
-    shape_now = shape.name;
-    ++next_switch;
+    t_switch = t_s;
+    const std::string to = wanted == kOwnSlots ? "" : sc.shapes[wanted].name;
+    shape_events.push_back(
+        {t_s, reason, shape_now, to, reason == "schedule" ? 0.0 : free_width});
+    shape_now = to;
+    current = wanted;
   }
   // Smoothstep from the old slots to the new over transition_s.
   const double u =
@@ -97,6 +114,28 @@ void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
     a.target.p_L = slot.p_L();
     a.target.separation_m = slot.separation_m;
   }
+}
+
+/// The free width ahead of the leader from its newest scan: the nearest
+/// hit on each side within lookahead_m ahead of its axle, added (a side
+/// with no hit counts the laser's range). Enters / leaves the narrow state
+/// with hysteresis.
+void Simulation::Impl::measureFreeWidth() {
+  const int c = lasers->carrierOf(0);
+  if (c < 0) return;
+  sensors::scanPointsB(lasers->last(static_cast<std::size_t>(c)),
+                       lasers->params(), leader_scan_B);
+  double left = sc.laser.range_max_m, right = sc.laser.range_max_m;
+  for (const Point2& q : leader_scan_B) {
+    if (q.x < 0.0 || q.x > sc.formation.lookahead_m) continue;
+    if (q.y >= 0.0)
+      left = std::min(left, q.y);
+    else
+      right = std::min(right, -q.y);
+  }
+  free_width = left + right;
+  if (!narrow && free_width < sc.formation.narrow_width_m) narrow = true;
+  if (narrow && free_width > sc.formation.wide_width_m) narrow = false;
 }
 
 namespace {
@@ -352,7 +391,8 @@ Result Simulation::run() {
   const bool navigating = m.leader_nav != nullptr;
   // Scans are taken only when something reads them.
   const bool need_scans =
-      !m.lasers->empty() && (observed || navigating || m.perceiving);
+      !m.lasers->empty() &&
+      (observed || navigating || m.perceiving || sc.narrow_shape);
   std::vector<sensors::LaserScan> scans;
   std::vector<FollowerSample> samples(m.followers.size());
   physics::GroundTruth& gt = m.truth;
@@ -384,6 +424,7 @@ Result Simulation::run() {
     if (need_scans && m.lasers->scanIfDue(t, gt.pose, observed, scans)) {
       if (navigating)
         m.leader_robot->setScan(&m.lasers->last(0), &m.lasers->params());
+      if (sc.narrow_shape) m.measureFreeWidth();
       // Each avoiding follower's own scan, with the pose it believes it
       // had when it was taken.
       for (FollowerAgent& a : m.followers) {
@@ -398,7 +439,8 @@ Result Simulation::run() {
       }
     }
 
-    if (!sc.schedule.empty()) m.updateShapes(t, 1e-9 * control_dt);
+    if (!sc.schedule.empty() || sc.narrow_shape)
+      m.updateShapes(t, 1e-9 * control_dt);
 
     // The leader's driver; its twist as commanded for [t_k, t_k+1).
     if (navigating)

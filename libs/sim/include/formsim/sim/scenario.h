@@ -103,6 +103,13 @@ struct FormationParams {
   /// followers keep their own slots.
   std::string schedule;
   double transition_s = 5.0;  ///< slots move from old to new over this [s]
+  /// Switching by event: below narrow_width_m of free width ahead (from
+  /// the leader's scan) the formation takes narrow_shape; above
+  /// wide_width_m it goes back (hysteresis). Empty: off.
+  std::string narrow_shape;
+  double narrow_width_m = 1.2;  ///< [m]
+  double wide_width_m = 1.6;    ///< [m], > narrow_width_m
+  double lookahead_m = 1.0;     ///< how far ahead the width is measured [m]
   void visit(params::Visitor& v);
 };
 
@@ -140,6 +147,8 @@ struct Scenario {
   FormationParams formation;
   std::vector<Shape> shapes;
   std::vector<ShapeSwitch> schedule;  ///< in time order
+  /// Index into shapes of [formation] narrow_shape, if set.
+  std::optional<std::size_t> narrow_shape;
   MetricsParams metrics;
   physics::BurgerParams burger;
   physics::OdeParams ode;  ///< step_s is taken from scenario.physics_dt_s

@@ -109,7 +109,9 @@ struct FollowerResult {
 /// A formation switching shape.
 struct ShapeEvent {
   double t_s = 0.0;
-  std::string from, to;  ///< shape names ("" = the followers' own slots)
+  std::string reason;         ///< schedule | narrow | wide
+  std::string from, to;       ///< shape names ("" = the followers' own slots)
+  double free_width_m = 0.0;  ///< narrow / wide: the width measured [m]
 };
 
 /// What the leader did.
