@@ -126,3 +126,5 @@ formsim_test(test_outputs SOURCES test_outputs.cpp
                   nlohmann_json::nlohmann_json
              LABELS e2e)
 add_dependencies(test_outputs formsim)
+formsim_test(test_assignment SOURCES test_assignment.cpp
+             LIBS formsim::formation LABELS unit)

@@ -278,6 +278,46 @@ TEST(App, FormationChangesShapeOnItsSchedule) {
   EXPECT_LT(s["followers"][1]["final_error_m"].get<double>(), 0.01);
 }
 
+// Optimal assignment: two followers whose slots in the new shape are each
+// other's old ones swap nothing: each goes to the slot nearest it.
+TEST(App, OptimalAssignmentAvoidsCrossingSlots) {
+  const fs::path dir = scratch("assign");
+  fs::create_directories(dir);
+  const fs::path cfg = dir / "c.ini";
+  // a behind-left, b behind-right; the shape "mirror" names them the other
+  // way round. keep: they cross; optimal: they stay.
+  std::ofstream(cfg)
+      << "[scenario]\nduration_s = 20\nfollowers = a b\n"
+         "[leader]\ndriver = constant\nv_mps = 0.1\nw_radps = 0\n"
+         "[a]\nx_m = -0.9\ny_m = 0.7\nseparation_m = 1\n"
+         "bearing_rad = 2.356\npose_source = ground_truth\n"
+         "[b]\nx_m = -0.9\ny_m = -0.7\nseparation_m = 1\n"
+         "bearing_rad = 3.927\npose_source = ground_truth\n"
+         "[formation]\nshapes = mirror\nschedule = 5:mirror\n"
+         "[mirror]\na = 1 3.927\nb = 1 2.356\n";
+  for (const std::string mode : {"keep", "optimal"}) {
+    const fs::path out = dir / mode;
+    const AppRun r =
+        runApp({cfg.string(), "--quiet", "--out", out.string(), "--set",
+                "output.plots=false", "--set", "formation.assignment=" + mode},
+               "assign_" + mode);
+    ASSERT_EQ(r.code, 0) << r.err;
+    // a's bearing at the end: crossed over (keep) or still behind-left.
+    std::ifstream f(out / "metrics.csv");
+    std::string line, last_a;
+    while (std::getline(f, line))
+      if (line.find(",a,") != std::string::npos) last_a = line;
+    std::stringstream ss(last_a);
+    std::vector<std::string> c;
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    const double bearing = std::stod(c[8]);
+    if (mode == "keep")
+      EXPECT_LT(bearing, 0.0) << last_a;  // now behind-right (-2.356)
+    else
+      EXPECT_GT(bearing, 0.0) << last_a;  // still behind-left
+  }
+}
+
 TEST(App, ShapeErrorsNameTheirKey) {
   const fs::path dir = scratch("shape_err");
   fs::create_directories(dir);

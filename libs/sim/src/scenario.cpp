@@ -115,6 +115,10 @@ void FormationParams::visit(params::Visitor& v) {
   v.real("lookahead_m", lookahead_m, "m",
          "how far ahead of the leader's axle the free width is measured",
          params::Range::positive());
+  v.choice("assignment", assignment, {"keep", "optimal"},
+           "on a switch: each follower takes its own slot of the new shape "
+           "(keep), or the followers of one leader share the new slots out "
+           "for the least total travel (optimal, Hungarian algorithm)");
 }
 
 void MetricsParams::visit(params::Visitor& v) {

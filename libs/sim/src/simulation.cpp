@@ -11,6 +11,7 @@
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
 #include "formsim/core/rng.h"
+#include "formsim/formation/assignment.h"
 #include "formsim/nav/reactive_leader.h"
 #include "formsim/nav/simulated_robot.h"
 #include "formsim/physics/kinematic.h"
@@ -58,6 +59,7 @@ struct Simulation::Impl {
   std::vector<Point2> leader_scan_B;  ///< scratch
   void updateShapes(double t_s, double tolerance_s);
   void measureFreeWidth();
+  void assignSlots(std::size_t shape);
   // Metrics and observers.
   std::unique_ptr<detail::Clearance> clearance;
   std::vector<std::size_t> follower_robots;  ///< per follower
@@ -95,6 +97,7 @@ void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
       if (wanted != kOwnSlots && sc.shapes[wanted].slots[i])
         slot_to[i] = *sc.shapes[wanted].slots[i];
     }
+    if (sc.formation.assignment == "optimal") assignSlots(wanted);
     t_switch = t_s;
     const std::string to = wanted == kOwnSlots ? "" : sc.shapes[wanted].name;
     shape_events.push_back(
@@ -113,6 +116,35 @@ void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
     a.component->setSlot(slot);
     a.target.p_L = slot.p_L();
     a.target.separation_m = slot.separation_m;
+  }
+}
+
+/// Shares the new slots out among the followers of each leader (those the
+/// shape names, or all for the own slots) for the least total distance
+/// between their current slot points and their new ones, in the leader's
+/// frame; each keeps its own offset d.
+void Simulation::Impl::assignSlots(std::size_t shape) {
+  std::map<std::size_t, std::vector<std::size_t>> by_leader;
+  for (std::size_t i = 0; i < followers.size(); ++i)
+    if (shape == kOwnSlots || sc.shapes[shape].slots[i])
+      by_leader[followers[i].target.leader].push_back(i);
+  for (const auto& [leader, group] : by_leader) {
+    (void)leader;
+    const std::size_t n = group.size();
+    if (n < 2) continue;
+    std::vector<std::vector<double>> cost(n, std::vector<double>(n));
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = 0; b < n; ++b) {
+        const Point2 p = slot_now[group[a]].p_L(), q = slot_to[group[b]].p_L();
+        cost[a][b] = std::hypot(p.x - q.x, p.y - q.y);
+      }
+    const auto job = formation::minCostAssignment(cost);
+    std::vector<formation::Slot> to(n);
+    for (std::size_t a = 0; a < n; ++a) {
+      to[a] = slot_to[group[job[a]]];
+      to[a].offset_m = slot_to[group[a]].offset_m;
+    }
+    for (std::size_t a = 0; a < n; ++a) slot_to[group[a]] = to[a];
   }
 }
 

@@ -110,6 +110,10 @@ struct FormationParams {
   double narrow_width_m = 1.2;  ///< [m]
   double wide_width_m = 1.6;    ///< [m], > narrow_width_m
   double lookahead_m = 1.0;     ///< how far ahead the width is measured [m]
+  /// On a switch: keep (each follower takes its own slot of the new shape)
+  /// | optimal (the followers of one leader share out the new slots for
+  /// the least total travel of their slot points).
+  std::string assignment = "keep";
   void visit(params::Visitor& v);
 };
 
