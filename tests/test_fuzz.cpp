@@ -36,6 +36,12 @@
 
 namespace fs = std::filesystem;
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 namespace {
 
 const std::string kSrc = FORMSIM_SOURCE_DIR;
@@ -87,9 +93,14 @@ Result run(const std::vector<std::string>& args, const fs::path& err_file,
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     setpgid(0, 0);
-    rlimit as{};
-    as.rlim_cur = as.rlim_max = rlim_t{4} << 30;
-    setrlimit(RLIMIT_AS, &as);
+    // The memory bound; not in a sanitizer build, whose apps reserve
+    // terabytes of address space for their shadow memory (and bound
+    // their own allocations).
+    if (!kSanitized) {
+      rlimit as{};
+      as.rlim_cur = as.rlim_max = rlim_t{4} << 30;
+      setrlimit(RLIMIT_AS, &as);
+    }
     const int devnull = open("/dev/null", O_RDWR);
     const int errfd =
         open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);

@@ -56,10 +56,14 @@ TrueError trueError(const FollowerTarget& f, const physics::GroundTruth& gt) {
 }
 
 namespace {
-/// Cell key of integer cell (cx, cy): x major, so that the cells of one
-/// column of x are contiguous and (cx, cy + 1) follows (cx, cy).
+/// Cell key of integer cell (cx, cy), |cx|, |cy| <= 1e9: x major, so that
+/// the cells of one column of x are contiguous and (cx, cy + 1) follows
+/// (cx, cy); (cx + 1, cy) is kCellStride further. Non-negative and exact
+/// (no shift of a negative number).
+constexpr std::int64_t kCellBias = std::int64_t{1} << 30;
+constexpr std::int64_t kCellStride = std::int64_t{1} << 32;
 inline std::int64_t cellKey(std::int64_t cx, std::int64_t cy) {
-  return (cx << 32) + cy;
+  return (cx + kCellBias) * kCellStride + (cy + kCellBias);
 }
 }  // namespace
 
@@ -109,9 +113,8 @@ void Clearance::update(const physics::GroundTruth& truth,
     while (end < n && sorted_keys_[end] == key) ++end;
     for (std::size_t u = a; u < end; ++u)
       for (std::size_t v = u + 1; v < end; ++v) pair(by_cell_[u], by_cell_[v]);
-    const std::int64_t others[4] = {key + 1, key + (std::int64_t{1} << 32) - 1,
-                                    key + (std::int64_t{1} << 32),
-                                    key + (std::int64_t{1} << 32) + 1};
+    const std::int64_t others[4] = {key + 1, key + kCellStride - 1,
+                                    key + kCellStride, key + kCellStride + 1};
     for (const std::int64_t k : others) {
       auto lo =
           std::lower_bound(sorted_keys_.begin() + end, sorted_keys_.end(), k);
