@@ -14,3 +14,11 @@ formsim_add_library(NAME io
                mrpt::io mrpt::maps mrpt::serialization mrpt::opengl mrpt::img ZLIB::ZLIB
                ${OCTOMAP_LIBRARIES})
 target_include_directories(formsim_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+if(FORMSIM_SANITIZE)
+  # MRPT's opengl objects (CBox, CSetOfLines: inline code of MRPT's headers,
+  # compiled here) are over-aligned types that MRPT's own factories allocate
+  # misaligned: UBSan's alignment check fires inside MRPT's headers. The
+  # rest of UBSan and ASan stay on for this file.
+  set_source_files_properties(src/scene.cpp PROPERTIES
+    COMPILE_OPTIONS -fno-sanitize=alignment)
+endif()
