@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "formsim/config/ini.h"
-#include "formsim/formation/controller.h"
 #include "formsim/core/error.h"
+#include "formsim/formation/controller.h"
 #include "formsim/run/run.h"
 #include "formsim/sim/scenario.h"
 

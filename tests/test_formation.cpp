@@ -482,7 +482,8 @@ LoopResult runThesisCase(Law law, double threshold_m, double duration_s) {
 
 TEST(ClosedLoop, ThesisMatlabCaseLyapunov) {
   const LoopResult r = runThesisCase(Law::kLyapunov, 0.02, 10.0);
-  // docs/control_laws.md: initial error ~4.51 m (+-0.01), under 2 cm from ~0.54 s
+  // docs/control_laws.md: initial error ~4.51 m (+-0.01), under 2 cm from ~0.54
+  // s
   // (+-0.04 s covers the 1 ms sampling and the thesis's "0.53 s").
   EXPECT_NEAR(r.initial_error_m, 4.51, 0.01);
   EXPECT_NEAR(r.settle_time_s, 0.54, 0.04);
