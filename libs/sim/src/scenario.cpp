@@ -372,9 +372,10 @@ Scenario loadScenario(config::IniDocument& doc,
           "scenario", "followers", name,
           "a follower name that is not 'leader' nor a section name (" +
               [&reserved] {
-                std::string l;
-                for (const auto& r : reserved) l += (l.empty() ? "" : ", ") + r;
-                return l;
+                std::string list;
+                for (const auto& r : reserved)
+                  list += (list.empty() ? "" : ", ") + r;
+                return list;
               }() +
               ")");
     if (!names.insert(l).second)

@@ -176,7 +176,6 @@ class CbfFilter final : public CommandFilter {
   const std::vector<HalfPlane>& constraints() const { return cons_; }
 
  private:
-  SaturationParams limits_;
   // One barrier: its relative vector r (in the u_s space), h, and where its
   // constraints start in cons_.
   struct Barrier {
@@ -187,6 +186,7 @@ class CbfFilter final : public CommandFilter {
   bool solve(const Point2& u0, Point2& u);
 
   CbfParams p_;
+  SaturationParams limits_;
   bool centre_ = false;
   StuckDetector stuck_;
   bool escaping_ = false;
