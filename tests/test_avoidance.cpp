@@ -684,7 +684,7 @@ void wallBetween(const Params& p, double* t_stuck, double* final_err,
 TEST(Stuck, CbfReportsTheDeadlockAndEscapesAroundAShortWall) {
   double t, err, clear;
   CbfParams p;
-  p.escape = false;
+  p.escape.enabled = false;
   const CbfFilter* f = nullptr;
   wallBetween<CbfFilter>(p, &t, &err, &clear, &f);
   EXPECT_GT(t, p.stuck.stuck_time_s);
@@ -693,7 +693,7 @@ TEST(Stuck, CbfReportsTheDeadlockAndEscapesAroundAShortWall) {
   EXPECT_TRUE(f->stuck());
   EXPECT_EQ(f->stats().escapes, 0);
   EXPECT_GT(clear, 0.0);
-  p.escape = true;
+  p.escape.enabled = true;
   wallBetween<CbfFilter>(p, &t, &err, &clear, &f);
   EXPECT_GT(t, 0.0);
   EXPECT_GE(f->stats().escapes, 1);
@@ -705,14 +705,14 @@ TEST(Stuck, CbfReportsTheDeadlockAndEscapesAroundAShortWall) {
 TEST(Stuck, ApfReportsTheDeadlockAndEscapesAroundAShortWall) {
   double t, err, clear;
   ApfParams p;
-  p.escape = false;
+  p.escape.enabled = false;
   const ApfFilter* f = nullptr;
   wallBetween<ApfFilter>(p, &t, &err, &clear, &f);
   EXPECT_GT(t, p.stuck.stuck_time_s);
   EXPECT_GT(err, 1.0);
   EXPECT_TRUE(f->stuck());
   EXPECT_GT(clear, 0.0);
-  p.escape = true;
+  p.escape.enabled = true;
   wallBetween<ApfFilter>(p, &t, &err, &clear, &f);
   EXPECT_GE(f->stats().escapes, 1);
   EXPECT_LT(err, 0.02);

@@ -316,9 +316,10 @@ void check(const Case& c, const fs::path& dir,
         << c.name << ": the message names no key, section or line:\n"
         << r.err.substr(0, 2000);
     std::error_code ec;
-    if (fs::exists(c.out, ec) && !c.sweep)
+    if (fs::exists(c.out, ec) && !c.sweep) {
       EXPECT_TRUE(fs::is_empty(c.out, ec))
           << c.name << ": files left in the output directory on exit 2";
+    }
     return;
   }
   if (c.sweep) return;

@@ -35,15 +35,7 @@ void ApfParams::visit(params::Visitor& v) {
   v.flag("use_neighbours", use_neighbours,
          "repulsion from the known neighbours");
   stuck.visit(v);
-  v.flag("escape", escape,
-         "when stuck, add a tangential term (right-hand rule)");
-  v.real("escape_speed_mps", escape_speed_mps, "m/s",
-         "magnitude of the escape's tangential term",
-         params::Range::nonNegative());
-  v.real("escape_release", escape_release, "-",
-         "escape ends when the unbiased command keeps this fraction of the "
-         "nominal",
-         {0.0, 1.0, true, false});
+  escape.visit(v);
 }
 
 double apfFarWeight(double rho_m, const ApfParams& p) {
@@ -130,7 +122,7 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
   if (escaping_) {
     const double n2 = u0.x * u0.x + u0.y * u0.y;
     if (mu_near == 0.0 || n2 < 1e-12 ||
-        u.x * u0.x + u.y * u0.y >= p_.escape_release * n2) {
+        u.x * u0.x + u.y * u0.y >= p_.escape.release * n2) {
       escaping_ = false;
     } else {
       // Escape: the formation command loses its approach to the nearest
@@ -139,15 +131,15 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
       const Point2 t = rightHandTangent(n_min);
       const double approach = std::max(0.0, -(u0.x * n_min.x + u0.y * n_min.y));
       u = {u0.x + approach * n_min.x + mu_near * rep.x +
-               p_.escape_speed_mps * t.x,
+               p_.escape.speed_mps * t.x,
            u0.y + approach * n_min.y + mu_near * rep.y +
-               p_.escape_speed_mps * t.y};
+               p_.escape.speed_mps * t.y};
     }
   }
   if (mu_near > 0.0) ++stats_.constrained;
 
   stuck_.update(in.dt_s, u0.x, u.x);
-  if (p_.escape && stuck_.stuck() && !escaping_ && mu_near > 0.0) {
+  if (p_.escape.enabled && stuck_.stuck() && !escaping_ && mu_near > 0.0) {
     escaping_ = true;
     ++stats_.escapes;
   }

@@ -120,6 +120,19 @@ void StuckParams::visit(params::Visitor& v) {
          params::Range::positive());
 }
 
+void EscapeParams::visit(params::Visitor& v) {
+  v.flag("escape", enabled,
+         "when stuck, add a tangential term (right-hand rule around the "
+         "nearest obstacle)");
+  v.real("escape_speed_mps", speed_mps, "m/s",
+         "magnitude of the escape's tangential term",
+         params::Range::nonNegative());
+  v.real("escape_release", release, "-",
+         "escape ends when the command without it keeps this fraction of "
+         "the nominal",
+         {0.0, 1.0, true, false});
+}
+
 bool StuckDetector::update(double dt_s, double nominal_speed_mps,
                            double filtered_speed_mps) {
   if (!(dt_s > 0.0)) return stuck_;
@@ -168,15 +181,7 @@ void CbfParams::visit(params::Visitor& v) {
   v.flag("enforce_limits", enforce_limits,
          "the robot's limits of [saturation] as constraints of the QP");
   stuck.visit(v);
-  v.flag("escape", escape,
-         "when stuck, bias the nominal tangentially (right-hand rule)");
-  v.real("escape_speed_mps", escape_speed_mps, "m/s",
-         "tangential bias added to the nominal point velocity when escaping",
-         params::Range::nonNegative());
-  v.real("escape_release", escape_release, "-",
-         "escape ends when the unbiased filtered command keeps this "
-         "fraction of the nominal",
-         {0.0, 1.0, true, false});
+  escape.visit(v);
 }
 
 CbfFilter::CbfFilter(const CbfParams& p, const SaturationParams& limits)
@@ -318,15 +323,15 @@ Twist2 CbfFilter::filter(const ControlInput& in, const Twist2& cmd) {
     if (!solveNormalised(cons_.data(), n_limits_, u0, ub, 1e-12)) ub = u0;
     const double nb2 = ub.x * ub.x + ub.y * ub.y;
     if (!nearest || nb2 < 1e-12 ||
-        u.x * ub.x + u.y * ub.y >= p_.escape_release * nb2) {
+        u.x * ub.x + u.y * ub.y >= p_.escape.release * nb2) {
       escaping_ = false;
     } else {
       const double rn = std::hypot(nearest->r.x, nearest->r.y);
       if (rn > 0.0) {
         const Point2 t =
             rightHandTangent({nearest->r.x / rn, nearest->r.y / rn});
-        solve({u0.x + p_.escape_speed_mps * t.x,
-               u0.y + p_.escape_speed_mps * t.y},
+        solve({u0.x + p_.escape.speed_mps * t.x,
+               u0.y + p_.escape.speed_mps * t.y},
               u);
       }
     }
@@ -334,7 +339,7 @@ Twist2 CbfFilter::filter(const ControlInput& in, const Twist2& cmd) {
   if (std::abs(u.x - u0.x) + std::abs(u.y - u0.y) > 1e-12) ++stats_.constrained;
 
   stuck_.update(in.dt_s, u0.x, u.x);
-  if (p_.escape && stuck_.stuck() && !escaping_ && nearest) {
+  if (p_.escape.enabled && stuck_.stuck() && !escaping_ && nearest) {
     escaping_ = true;
     ++stats_.escapes;
   }

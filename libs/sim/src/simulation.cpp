@@ -54,10 +54,11 @@ struct Simulation::Impl {
   std::vector<ShapeEvent> shape_events;
   static constexpr std::size_t kOwnSlots = static_cast<std::size_t>(-1);
   std::size_t scheduled = kOwnSlots, current = kOwnSlots;  ///< shape index
-  bool narrow = false;      ///< in a narrow passage ([formation] narrow_*)
-  double free_width = 0.0;  ///< the last width measured [m]
+  bool narrow = false;         ///< in a narrow passage ([formation] narrow_*)
+  bool slots_settled = false;  ///< the last transition is over and applied
+  double free_width = 0.0;     ///< the last width measured [m]
   std::vector<Point2> leader_scan_B;  ///< scratch
-  void updateShapes(double t_s, double tolerance_s);
+  void updateShapes(double t, double tolerance_s);
   void measureFreeWidth();
   void assignSlots(std::size_t shape);
   // Metrics and observers.
@@ -80,10 +81,10 @@ formation::Slot blend(const formation::Slot& a, const formation::Slot& b,
 }
 }  // namespace
 
-void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
+void Simulation::Impl::updateShapes(double t, double tolerance_s) {
   std::string reason = "schedule";
   while (next_switch < sc.schedule.size() &&
-         sc.schedule[next_switch].t_s <= t_s + tolerance_s)
+         sc.schedule[next_switch].t_s <= t + tolerance_s)
     scheduled = sc.schedule[next_switch++].shape;
   std::size_t wanted = scheduled;
   if (sc.narrow_shape && narrow) wanted = *sc.narrow_shape;
@@ -98,16 +99,18 @@ void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
         slot_to[i] = *sc.shapes[wanted].slots[i];
     }
     if (sc.formation.assignment == "optimal") assignSlots(wanted);
-    t_switch = t_s;
+    t_switch = t;
     const std::string to = wanted == kOwnSlots ? "" : sc.shapes[wanted].name;
     shape_events.push_back(
-        {t_s, reason, shape_now, to, reason == "schedule" ? 0.0 : free_width});
+        {t, reason, shape_now, to, reason == "schedule" ? 0.0 : free_width});
     shape_now = to;
     current = wanted;
+    slots_settled = false;
   }
+  if (slots_settled) return;  // nothing moves until the next switch
   // Smoothstep from the old slots to the new over transition_s.
   const double u =
-      std::clamp((t_s - t_switch) / sc.formation.transition_s, 0.0, 1.0);
+      std::clamp((t - t_switch) / sc.formation.transition_s, 0.0, 1.0);
   const double s = u * u * (3.0 - 2.0 * u);
   for (std::size_t i = 0; i < followers.size(); ++i) {
     const formation::Slot slot = blend(slot_from[i], slot_to[i], s);
@@ -117,6 +120,7 @@ void Simulation::Impl::updateShapes(double t_s, double tolerance_s) {
     a.target.p_L = slot.p_L();
     a.target.separation_m = slot.separation_m;
   }
+  slots_settled = u >= 1.0;
 }
 
 /// Shares the new slots out among the followers of each leader (those the

@@ -41,9 +41,7 @@ struct ApfParams {
   bool use_scan = true;
   bool use_neighbours = true;
   StuckParams stuck;
-  bool escape = true;              ///< deterministic tangential term when stuck
-  double escape_speed_mps = 0.15;  ///< its magnitude [m/s]
-  double escape_release = 0.9;     ///< as CbfParams::escape_release
+  EscapeParams escape;  ///< the term is added to the blended velocity
   void visit(params::Visitor& v);
 };
 

@@ -90,6 +90,16 @@ struct StuckParams {
   void visit(params::Visitor& v);
 };
 
+/// The escape rule of a stuck avoidance filter: a tangential term of the
+/// right-hand rule around the nearest obstacle, added until the filtered
+/// command keeps `release` of the nominal again.
+struct EscapeParams {
+  bool enabled = true;      ///< escape when stuck
+  double speed_mps = 0.15;  ///< the tangential term [m/s]
+  double release = 0.9;     ///< fraction of the nominal that ends it, (0, 1]
+  void visit(params::Visitor& v);
+};
+
 class StuckDetector {
  public:
   explicit StuckDetector(const StuckParams& p = {}) : p_(p) {}
@@ -133,11 +143,7 @@ struct CbfParams {
   /// of the QP.
   bool enforce_limits = true;
   StuckParams stuck;
-  bool escape = true;              ///< right-hand-rule escape when stuck
-  double escape_speed_mps = 0.15;  ///< tangential bias added to u_nom [m/s]
-  /// Escape ends when the unbiased filtered point velocity keeps this
-  /// fraction of the (limited) nominal along it, in (0, 1].
-  double escape_release = 0.9;
+  EscapeParams escape;  ///< the bias is added to u_nom
   void visit(params::Visitor& v);
 };
 
