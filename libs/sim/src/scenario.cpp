@@ -15,6 +15,16 @@
 
 namespace formsim::sim {
 
+namespace {
+/// The names of `items` joined with `sep`.
+template <class Container>
+std::string join(const Container& items, const char* sep) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : sep) + i;
+  return out;
+}
+}  // namespace
+
 void ScenarioParams::visit(params::Visitor& v) {
   v.text("name", name, "scenario name, reported in summary.json");
   v.real("duration_s", duration_s, "s", "simulated time",
@@ -75,13 +85,9 @@ void FollowerParams::visit(params::Visitor& v) {
            "control law");
   v.choice("estimator", estimator, formation::estimators().names(),
            "leader-state estimator");
-  static const std::string filters_doc = [] {
-    std::string l;
-    for (const auto& n : formation::commandFilters().names())
-      l += (l.empty() ? "" : ", ") + n;
-    return "command filters after the law, in order (registered: " + l +
-           "); empty: none";
-  }();
+  static const std::string filters_doc =
+      "command filters after the law, in order (registered: " +
+      join(formation::commandFilters().names(), ", ") + "); empty: none";
   v.textList("filters", filters, filters_doc.c_str());
   v.choice("pose_source", pose_source, {"odometry", "ground_truth"},
            "the follower's own pose for control: its wheel odometry (as on "
@@ -368,16 +374,9 @@ Scenario loadScenario(config::IniDocument& doc,
       fail("scenario", "followers", name, kRobotNameRule);
     const std::string l = lower(name);
     if (reserved.count(l) || l == kLeaderName)
-      fail(
-          "scenario", "followers", name,
-          "a follower name that is not 'leader' nor a section name (" +
-              [&reserved] {
-                std::string list;
-                for (const auto& r : reserved)
-                  list += (list.empty() ? "" : ", ") + r;
-                return list;
-              }() +
-              ")");
+      fail("scenario", "followers", name,
+           "a follower name that is not 'leader' nor a section name (" +
+               join(reserved, ", ") + ")");
     if (!names.insert(l).second)
       fail("scenario", "followers", name, "unique follower names");
     if (!doc.hasSection(name))
@@ -519,24 +518,14 @@ Scenario loadScenario(config::IniDocument& doc,
     }
     for (const auto& filter : f.filters) {
       const auto* c = formation::commandFilters().find(filter);
-      if (!c) {
-        std::string l;
-        for (const auto& n : formation::commandFilters().names())
-          l += (l.empty() ? "" : ", ") + n;
+      if (!c)
         fail(f.name, "filters", filter,
-             "registered command filters (" + l + ")");
-      }
+             "registered command filters (" +
+                 join(formation::commandFilters().names(), ", ") + ")");
       if (c->perceives && !namesRobot(sc.laser.carriers, lower(f.name)))
-        fail(
-            "laser", "carriers",
-            [&sc] {
-              std::string l;
-              for (const auto& n : sc.laser.carriers)
-                l += (l.empty() ? "" : " ") + n;
-              return l;
-            }(),
-            "'" + f.name + "' among the carriers: its filter " + filter +
-                " avoids what its own laser sees");
+        fail("laser", "carriers", join(sc.laser.carriers, " "),
+             "'" + f.name + "' among the carriers: its filter " + filter +
+                 " avoids what its own laser sees");
     }
   }
   // Leaders before followers: a follower is placed once all the robots it
@@ -579,10 +568,7 @@ Scenario loadScenario(config::IniDocument& doc,
   checkRobots("slip_robots", sc.faults.slip_robots);
   checkRobots("stall_robots", sc.faults.stall_robots);
   if (!sc.faults.slip_robots.empty() && sc.scenario.backend != "ode") {
-    std::string list;
-    for (const auto& c : sc.faults.slip_robots)
-      list += (list.empty() ? "" : " ") + c;
-    fail("faults", "slip_robots", list,
+    fail("faults", "slip_robots", join(sc.faults.slip_robots, " "),
          "an empty list: wheel slip needs friction, which the " +
              sc.scenario.backend +
              " backend does not model ([scenario] backend = ode has it)");
