@@ -92,6 +92,41 @@ TEST_P(ClutterScenario, AvoidanceKeepsEveryRobotClear) {
   }
 }
 
+// Two formations crossing (an extra leader): without avoidance B's leader
+// and A's rear follower collide; with apf every robot stays clear, both
+// leaders arrive and nobody is stuck; with cbf nobody collides either, but
+// B's leader and A's rear follower hold each other in the crossing (the
+// deadlock docs/avoidance.md measures): asserted as it is, so a change to
+// it shows.
+TEST(ClutterScenarios, CrossingFormations) {
+  for (const char* filters : {"saturation", "apf saturation", "cbf"}) {
+    const std::string f = filters;
+    const std::string tag = "crossing_" + f.substr(0, f.find(' '));
+    // Not failed by the navigation check: its figures are what is tested.
+    const json s = runScenario("crossing", f, formsim::test::scratch(tag),
+                               {"--set", "checks.navigation=false"});
+    ASSERT_EQ(s["extra_leaders"].size(), 1u) << tag;
+    const json& b = s["extra_leaders"][0];
+    EXPECT_EQ(b["name"], "lead_b");
+    EXPECT_EQ(s["leader"]["waypoints_reached"], 1) << tag;
+    if (f == "saturation") {
+      EXPECT_GT(s["collisions"].get<int>(), 0) << tag;
+      continue;
+    }
+    EXPECT_EQ(s["collisions"], 0) << tag;
+    for (const json& fo : s["followers"])
+      EXPECT_GT(fo["min_robot_clearance_m"].get<double>(), 0.0) << fo["name"];
+    if (f == "cbf") {
+      EXPECT_EQ(b["waypoints_reached"], 0) << "the crossing deadlock is gone: "
+                                              "update the docs and this test";
+      continue;
+    }
+    EXPECT_EQ(b["waypoints_reached"], 1) << tag;
+    for (const json& fo : s["followers"])
+      EXPECT_EQ(fo["stuck_time_s"], 0.0) << tag << " " << fo["name"];
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Shipped, ClutterScenario,
     ::testing::Values(

@@ -35,6 +35,7 @@ formsim::sim::Scenario load(const std::string& text,
   auto sc = formsim::sim::loadScenario(doc);
   std::vector<std::string> known = formsim::sim::scenarioSections();
   for (const auto& f : sc.followers) known.push_back(f.name);
+  for (const auto& e : sc.extra_leaders) known.push_back(e.name);
   doc.checkAllConsumed(known);
   return sc;
 }
@@ -198,6 +199,74 @@ TEST(Config, FollowerWiring) {
   // A chain is fine.
   const auto sc = load("[scenario]\nfollowers = a b\n[a]\n[b]\nleader = a\n");
   EXPECT_EQ(sc.followers[1].leader, "a");
+}
+
+// [scenario] extra_leaders: more leaders, each a section with [leader]'s
+// keys, that followers may follow; robots are indexed leader, followers,
+// extra leaders.
+TEST(Config, ExtraLeaders) {
+  const char* two = R"(
+[scenario]
+followers     = a b
+extra_leaders = head
+[leader]
+v_mps = 0.1
+[head]
+x_m       = 3
+y_m       = -4
+theta_rad = 1.5
+driver    = constant
+v_mps     = 0.2
+[a]
+[b]
+leader = head
+)";
+  const auto sc = load(two);
+  ASSERT_EQ(sc.extra_leaders.size(), 1u);
+  EXPECT_EQ(sc.extra_leaders[0].name, "head");
+  EXPECT_EQ(sc.extra_leaders[0].params.start.y, -4.0);
+  EXPECT_EQ(sc.extra_leaders[0].params.trajectory.v_mps, 0.2);
+  EXPECT_EQ(formsim::sim::robotCount(sc), 4u);
+  EXPECT_EQ(formsim::sim::robotName(sc, 3), "head");
+  EXPECT_EQ(formsim::sim::robotStart(sc, 3).theta, 1.5);
+  EXPECT_NE(formsim::sim::leaderParams(sc, 3), nullptr);
+  EXPECT_EQ(formsim::sim::leaderParams(sc, 1), nullptr);
+
+  const auto err = [&](const std::string& from, const std::string& to) {
+    std::string text = two;
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return errorOf(text.replace(at, from.size(), to));
+  };
+  // A missing section, a clash with a follower or 'leader', a bad name.
+  std::string msg = err("[head]", "[other]");
+  EXPECT_NE(msg.find("a section [head] for leader 'head'"), std::string::npos)
+      << msg;
+  msg = err("extra_leaders = head", "extra_leaders = a");
+  EXPECT_NE(msg.find("[scenario] extra_leaders = 'a'"), std::string::npos)
+      << msg;
+  msg = err("extra_leaders = head", "extra_leaders = leader");
+  EXPECT_NE(msg.find("not 'leader'"), std::string::npos) << msg;
+  msg = err("extra_leaders = head", "extra_leaders = 9head");
+  EXPECT_NE(msg.find("a robot name"), std::string::npos) << msg;
+  msg = err("extra_leaders = head", "extra_leaders = head head");
+  EXPECT_NE(msg.find("unique leader names"), std::string::npos) << msg;
+  // Its section is checked like [leader]'s: keys, bounds, dead keys.
+  msg = err("driver    = constant", "driver    = warp");
+  EXPECT_NE(msg.find("[head] driver"), std::string::npos) << msg;
+  msg = err("driver    = constant", "driver = constant\nturn_radius_m = 2");
+  EXPECT_NE(msg.find("[head] turn_radius_m"), std::string::npos) << msg;
+  msg = err("driver    = constant", "driver = reactive_nav");
+  EXPECT_NE(msg.find("[head] nav_waypoints_m"), std::string::npos) << msg;
+  msg = err("driver    = constant",
+            "driver = reactive_nav\nnav_waypoints_m = 1 1");
+  EXPECT_NE(msg.find("'head' among the carriers"), std::string::npos) << msg;
+  // Followers, carriers and fault lists may name it; a typo is an error.
+  msg = err("leader = head", "leader = heed");
+  EXPECT_NE(msg.find("an extra leader"), std::string::npos) << msg;
+  EXPECT_NO_THROW(load(std::string(two) + "[laser]\ncarriers = head\n"));
+  msg = errorOf(std::string(two) + "[laser]\ncarriers = heed\n");
+  EXPECT_NE(msg.find("extra_leaders"), std::string::npos) << msg;
 }
 
 TEST(Config, PhysicsStepMustDivideControlPeriod) {

@@ -75,6 +75,58 @@ TEST(Simulation, ChainOfFollowersConverges) {
   EXPECT_DOUBLE_EQ(rec.t.back(), 60.0);
 }
 
+// Two formations in one world: an extra leader drives a robot of its own
+// (after the followers in the robot order) and its follower keeps its slot
+// behind it, not behind [leader]; the leaders' results are reported apart.
+TEST(Simulation, ExtraLeaderLeadsAFormationOfItsOwn) {
+  sim::Scenario sc = baseScenario();
+  sc.scenario.duration_s = 40.0;
+  sc.leader.trajectory.driver = "constant";
+  sc.leader.trajectory.v_mps = 0.1;
+  sc.leader.trajectory.w_radps = 0.0;
+  sim::ExtraLeader head;
+  head.name = "head";
+  head.params.start = {0.0, 5.0, kPi / 2};
+  head.params.trajectory.driver = "constant";
+  head.params.trajectory.v_mps = 0.15;
+  head.params.trajectory.w_radps = 0.0;
+  sc.extra_leaders = {head};
+  sc.scenario.extra_leaders = {"head"};
+  sc.followers = {makeFollower("a", "leader", -1.3, 0.2, kPi),
+                  makeFollower("b", "head", 0.3, 3.8, kPi)};
+  sc.followers[1].start.theta = kPi / 2;
+  for (auto& f : sc.followers) sc.scenario.followers.push_back(f.name);
+
+  struct Last final : sim::Observer {
+    std::vector<Pose2> poses;
+    void onTick(const sim::TickView& t) override { poses = *t.poses; }
+  } last;
+  sim::Simulation s(sc);
+  s.addObserver(&last);
+  EXPECT_EQ(s.robotNames(),
+            (std::vector<std::string>{"leader", "a", "b", "head"}));
+  const sim::Result r = s.run();
+  ASSERT_EQ(last.poses.size(), 4u);
+  // The extra leader drove its own line: north from (0, 5) at 0.15 m/s.
+  EXPECT_NEAR(last.poses[3].x, 0.0, 1e-6);
+  EXPECT_NEAR(last.poses[3].y, 5.0 + 0.15 * 40.0, 0.02);
+  // b's control point (offset_m ahead of its axle) is 1 m behind head
+  // (south of it), a's 1 m behind the leader.
+  const double d = sc.followers[1].slot.offset_m;
+  EXPECT_NEAR(last.poses[2].x, last.poses[3].x, 0.03);
+  EXPECT_NEAR(last.poses[2].y + d, last.poses[3].y - 1.0, 0.03);
+  EXPECT_NEAR(last.poses[1].x + d, last.poses[0].x - 1.0, 0.03);
+  for (const auto& f : r.followers) {
+    ASSERT_TRUE(f.settle_time_s) << f.name;
+    EXPECT_LT(f.final_error_m, 0.02) << f.name;
+  }
+  EXPECT_EQ(r.followers[1].leader, "head");
+  ASSERT_EQ(r.extra_leaders.size(), 1u);
+  EXPECT_EQ(r.extra_leaders[0].name, "head");
+  EXPECT_NEAR(r.extra_leaders[0].path_length_m, 0.15 * 40.0, 0.02);
+  EXPECT_NEAR(r.leader.path_length_m, 0.1 * 40.0, 0.02);
+}
+
 TEST(Simulation, SettleTimeIsFirstTimeErrorStaysBelowThreshold) {
   sim::Scenario sc = baseScenario();
   sc.followers = {makeFollower("a", "leader", -3.0, 1.0, kPi)};

@@ -167,22 +167,28 @@ int main(int argc, char** argv) {
                   cfg.scenario.scenario.name.c_str(), r.sim_time_s,
                   r.wall_time_s, r.real_time_factor);
       const auto& L = r.leader;
-      if (L.driver == formsim::nav::kReactiveNavDriver)
-        std::printf(
-            "  %-12s %zu of %zu waypoints reached%s%s, %.2f m driven\n",
-            "leader", L.waypoints_reached, L.waypoints_total,
-            L.waypoints_skipped
-                ? (", " + std::to_string(L.waypoints_skipped) + " skipped")
-                      .c_str()
-                : "",
-            L.navigation_failed
-                ? (", navigation failed: " + L.navigation_failure).c_str()
-                : "",
-            L.path_length_m);
-      if (r.collisions_modelled)
-        std::printf("  collisions   %zu (leader in %zu)\n", r.collisions,
-                    L.collisions);
-      else
+      std::vector<const formsim::sim::LeaderResult*> leaders{&L};
+      for (const auto& e : r.extra_leaders) leaders.push_back(&e);
+      for (const auto* lp : leaders)
+        if (lp->driver == formsim::nav::kReactiveNavDriver)
+          std::printf(
+              "  %-12s %zu of %zu waypoints reached%s%s, %.2f m driven\n",
+              lp->name.empty() ? "leader" : lp->name.c_str(),
+              lp->waypoints_reached, lp->waypoints_total,
+              lp->waypoints_skipped
+                  ? (", " + std::to_string(lp->waypoints_skipped) + " skipped")
+                        .c_str()
+                  : "",
+              lp->navigation_failed
+                  ? (", navigation failed: " + lp->navigation_failure).c_str()
+                  : "",
+              lp->path_length_m);
+      if (r.collisions_modelled) {
+        std::string in = "leader in " + std::to_string(L.collisions);
+        for (const auto& e : r.extra_leaders)
+          in += ", " + e.name + " in " + std::to_string(e.collisions);
+        std::printf("  collisions   %zu (%s)\n", r.collisions, in.c_str());
+      } else
         std::printf("  collisions   not modelled (backend = %s)\n",
                     cfg.scenario.scenario.backend.c_str());
       for (const auto& f : r.followers) {

@@ -3,7 +3,8 @@
 
     python3 worlds/tools/make_worlds.py [OUT_DIR]     (default: worlds/)
 
-Writes office.png, corridor.png, hexagon_pillars.png, ros_example.pgm and
+Writes office.png, corridor.png, hexagon_pillars.png, crossroads.png,
+ros_example.pgm and
 ros_example.yaml. The
 outputs are committed, so nobody needs to run this to use them; rerun it
 after editing a layout below. Layouts are in metres in the map frame: (0, 0)
@@ -181,6 +182,19 @@ free_thresh: 0.196
 """
 
 
+def crossroads():
+    """Two 4 m corridors crossing at right angles: a plus sign 20 m x 20 m.
+
+    Map frame (0, 0) = W (-10, -10). Free: |y| < 2 (the east-west road) and
+    |x| < 2 (the north-south road); the four corner blocks are walls, so the
+    only place the roads meet is the 4 m x 4 m square at the W origin.
+    """
+    c = Canvas(20.0, 20.0, 0.05, fill=WALL)
+    c.rect(0.0, 8.0, 20.0, 12.0, FREE)
+    c.rect(8.0, 0.0, 12.0, 20.0, FREE)
+    return c
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(here)
@@ -188,10 +202,11 @@ def main():
     write_png(os.path.join(out, "office.png"), office())
     write_png(os.path.join(out, "corridor.png"), corridor())
     write_png(os.path.join(out, "hexagon_pillars.png"), hexagon_pillars())
+    write_png(os.path.join(out, "crossroads.png"), crossroads())
     write_pgm(os.path.join(out, "ros_example.pgm"), ros_example())
     with open(os.path.join(out, "ros_example.yaml"), "w") as f:
         f.write(ROS_YAML)
-    print("wrote office.png, corridor.png, hexagon_pillars.png, "
+    print("wrote office.png, corridor.png, hexagon_pillars.png, crossroads.png, "
           "ros_example.pgm, ros_example.yaml "
           "to", out)
 

@@ -325,8 +325,14 @@ class NavEventsOutput final : public OutputWriter {
  public:
   explicit NavEventsOutput(const OutputContext& c) : c_(c) {}
   void finish(const sim::Result& r) override {
-    writeNavEvents((fs::path(c_.out_dir) / "nav_events.csv").string(),
-                   r.leader.events, c_.quiet);
+    if (r.leader.driver == nav::kReactiveNavDriver)
+      writeNavEvents((fs::path(c_.out_dir) / "nav_events.csv").string(),
+                     r.leader.events, c_.quiet);
+    for (const auto& l : r.extra_leaders)
+      if (l.driver == nav::kReactiveNavDriver)
+        writeNavEvents(
+            (fs::path(c_.out_dir) / ("nav_events_" + l.name + ".csv")).string(),
+            l.events, c_.quiet);
   }
 
  private:
@@ -399,7 +405,10 @@ const std::vector<OutputSpec>& outputWriters() {
        }},
       {"driver = reactive_nav",
        [](const OutputParams&, const S& sc) {
-         return sc.leader.trajectory.driver == nav::kReactiveNavDriver;
+         bool any = sc.leader.trajectory.driver == nav::kReactiveNavDriver;
+         for (const auto& e : sc.extra_leaders)
+           any = any || e.params.trajectory.driver == nav::kReactiveNavDriver;
+         return any;
        },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<NavEventsOutput>(c);
@@ -435,8 +444,9 @@ void cleanOutputDir(const std::string& dir) {
     removeOutput(p);
     removeOutput(partPath(p));
   }
-  // The per-robot rawlogs (<robot>.rawlog, whatever the robots were
-  // called): every *.rawlog and *.rawlog.part in it is formsim's.
+  // The per-robot files (<robot>.rawlog, nav_events_<leader>.csv,
+  // whatever the robots were called): every *.rawlog and
+  // nav_events_*.csv (and their .part) in it is formsim's.
   std::error_code ec;
   std::vector<std::string> old;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end;
@@ -446,7 +456,9 @@ void cleanOutputDir(const std::string& dir) {
       return n.size() > x.size() &&
              n.compare(n.size() - x.size(), x.size(), x) == 0;
     };
-    if (ends(".rawlog") || ends(".rawlog.part"))
+    const bool nav_events =
+        n.rfind("nav_events_", 0) == 0 && (ends(".csv") || ends(".csv.part"));
+    if (ends(".rawlog") || ends(".rawlog.part") || nav_events)
       old.push_back(it->path().string());
   }
   for (const auto& p : old) removeOutput(p);

@@ -20,6 +20,38 @@ nlohmann::ordered_json finiteOrNull(double v) {
 double numberOr(const nlohmann::json& j, double if_null) {
   return j.is_null() ? if_null : j.get<double>();
 }
+/// A leader's figures (the "leader" object and each extra leader's).
+nlohmann::ordered_json leaderJson(const sim::LeaderResult& l) {
+  using nlohmann::ordered_json;
+  ordered_json lead;
+  lead["driver"] = l.driver;
+  lead["path_length_m"] = l.path_length_m;
+  lead["waypoints_reached"] = l.waypoints_reached;
+  lead["waypoints_total"] = l.waypoints_total;
+  lead["collisions"] = l.collisions;
+  if (l.driver == nav::kReactiveNavDriver) {
+    lead["navigation_finished"] = l.navigation_finished;
+    lead["navigation_failed"] = l.navigation_failed;
+    lead["navigation_failure"] = l.navigation_failure.empty()
+                                     ? ordered_json()
+                                     : ordered_json(l.navigation_failure);
+    lead["waypoints_skipped"] = l.waypoints_skipped;
+    lead["navigation_finished_at_s"] =
+        l.navigation_finished_at_s ? ordered_json(*l.navigation_finished_at_s)
+                                   : ordered_json();
+    // Every event type with its count (zeros included: a reader need not
+    // know which ones can happen).
+    ordered_json ev;
+    for (int t = 0;
+         t <= static_cast<int>(nav::NavEvent::Type::navigation_error); ++t) {
+      const auto type = static_cast<nav::NavEvent::Type>(t);
+      ev[nav::toString(type)] = nav::countEvents(l.events, type);
+    }
+    lead["events"] = ev;
+  }
+  return lead;
+}
+
 }  // namespace
 
 nlohmann::ordered_json followerToJson(const sim::FollowerResult& f) {
@@ -141,35 +173,17 @@ void writeSummary(const std::string& path, const sim::Scenario& sc,
     dl.push_back(e);
   }
   j["deadlocks"] = dl;
-  ordered_json lead;
-  lead["driver"] = r.leader.driver;
-  lead["path_length_m"] = r.leader.path_length_m;
-  lead["waypoints_reached"] = r.leader.waypoints_reached;
-  lead["waypoints_total"] = r.leader.waypoints_total;
-  lead["collisions"] = r.leader.collisions;
-  if (r.leader.driver == nav::kReactiveNavDriver) {
-    lead["navigation_finished"] = r.leader.navigation_finished;
-    lead["navigation_failed"] = r.leader.navigation_failed;
-    lead["navigation_failure"] =
-        r.leader.navigation_failure.empty()
-            ? ordered_json()
-            : ordered_json(r.leader.navigation_failure);
-    lead["waypoints_skipped"] = r.leader.waypoints_skipped;
-    lead["navigation_finished_at_s"] =
-        r.leader.navigation_finished_at_s
-            ? ordered_json(*r.leader.navigation_finished_at_s)
-            : ordered_json();
-    // Every event type with its count (zeros included: a reader need not
-    // know which ones can happen).
-    ordered_json ev;
-    for (int t = 0;
-         t <= static_cast<int>(nav::NavEvent::Type::navigation_error); ++t) {
-      const auto type = static_cast<nav::NavEvent::Type>(t);
-      ev[nav::toString(type)] = nav::countEvents(r.leader.events, type);
+  j["leader"] = leaderJson(r.leader);
+  if (!r.extra_leaders.empty()) {
+    ordered_json extra = ordered_json::array();
+    for (const auto& l : r.extra_leaders) {
+      ordered_json e;
+      e["name"] = l.name;
+      e.update(leaderJson(l));
+      extra.push_back(e);
     }
-    lead["events"] = ev;
+    j["extra_leaders"] = extra;
   }
-  j["leader"] = lead;
   j["world"] =
       sc.world ? worldToJson(*sc.world, sc.world_path) : ordered_json();
   ordered_json chk;

@@ -54,6 +54,11 @@ void ReactiveNavParams::visit(params::Visitor& v) {
          "sub-legs by intermediate targets (at most the PTGs' refDistance); "
          "0: never split",
          params::Range::nonNegative());
+  v.real("nav_max_v_mps", max_v_mps, "m/s",
+         "reactive_nav driver: the leader's top speed, a limit on the "
+         "navigator's commands (below the followers' top speed they can "
+         "catch up after a detour); 0: nav_config's robotMax_V_mps",
+         params::Range::nonNegative());
 }
 
 namespace {
@@ -148,7 +153,8 @@ struct ReactiveLeader::Impl {
   std::string last_key, last_text;
   std::size_t repeats = 0;
   double last_t = 0.0, repeat_last_s = 0.0;
-  double now_s = 0.0;  ///< the current navigation step's sim time
+  double now_s = 0.0;           ///< the current navigation step's sim time
+  std::string name = "leader";  ///< on the event stream
 
   std::string describe(const NavEvent& e) const {
     std::string s = toString(e.type);
@@ -161,8 +167,8 @@ struct ReactiveLeader::Impl {
   void printLine(double t, const std::string& text,
                  const std::string& suffix) const {
     std::FILE* f = g_event_stream;
-    std::fprintf(f, "%s[%8.2f s] leader: %s%s\n", isatty(fileno(f)) ? "\r" : "",
-                 t, text.c_str(), suffix.c_str());
+    std::fprintf(f, "%s[%8.2f s] %s: %s%s\n", isatty(fileno(f)) ? "\r" : "", t,
+                 name.c_str(), text.c_str(), suffix.c_str());
     std::fflush(f);
   }
   void flush() {
@@ -321,6 +327,8 @@ struct ReactiveLeader::Impl {
   }
 };
 
+void ReactiveLeader::setName(const std::string& name) { impl_->name = name; }
+
 ReactiveLeader::ReactiveLeader(SimulatedRobot& robot,
                                const ReactiveNavParams& p,
                                const std::string& config_path,
@@ -341,6 +349,18 @@ ReactiveLeader::ReactiveLeader(SimulatedRobot& robot,
     throw InputError(config_path, "", "", "",
                      "a valid MRPT reactive-navigation config (MRPT: " +
                          mrptMessage(e.what()) + ")");
+  }
+  if (p.max_v_mps > 0.0) {
+    auto& limits =
+        nav.params_abstract_ptg_navigator.robot_absolute_speed_limits;
+    if (limits.robotMax_V_mps > 0.0 && p.max_v_mps > limits.robotMax_V_mps)
+      throw InputError(config_path, "", "", "",
+                       "a navigator whose robotMax_V_mps (" +
+                           num(limits.robotMax_V_mps) +
+                           " m/s) is at least the leader's nav_max_v_mps = " +
+                           num(p.max_v_mps) +
+                           " m/s (a limit above it would have no effect)");
+    limits.robotMax_V_mps = p.max_v_mps;
   }
   // Never read or write PTG cache files: MRPT fails to open a file in a
   // directory that cannot exist and computes the grids instead.

@@ -46,21 +46,29 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
                                              const sim::Scenario& sc,
                                              const sim::Result& r) {
   std::vector<io::CheckOutcome> out;
-  const bool nav = r.leader.driver == nav::kReactiveNavDriver;
-  const std::string reached =
-      std::to_string(r.leader.waypoints_reached) + " of " +
-      std::to_string(r.leader.waypoints_total) + " waypoints reached";
-  if (c.navigation && nav) {
-    io::CheckOutcome o{"navigation", true, "navigation finished, " + reached};
-    if (r.leader.navigation_failed) {
+  // Every navigating leader ([leader], then the extra leaders); named when
+  // there are several.
+  std::vector<const sim::LeaderResult*> leaders{&r.leader};
+  for (const auto& l : r.extra_leaders) leaders.push_back(&l);
+  const auto who = [&](const sim::LeaderResult& l) {
+    return r.extra_leaders.empty() ? std::string() : l.name + ": ";
+  };
+  for (const sim::LeaderResult* lp : leaders) {
+    const sim::LeaderResult& l = *lp;
+    if (!c.navigation || l.driver != nav::kReactiveNavDriver) continue;
+    const std::string reached = std::to_string(l.waypoints_reached) + " of " +
+                                std::to_string(l.waypoints_total) +
+                                " waypoints reached";
+    io::CheckOutcome o{"navigation", true,
+                       who(l) + "navigation finished, " + reached};
+    if (l.navigation_failed) {
       o.passed = false;
-      o.reason = "navigation failed: " + r.leader.navigation_failure + " (" +
+      o.reason = who(l) + "navigation failed: " + l.navigation_failure + " (" +
                  reached + ")";
-    } else if (!r.leader.navigation_finished) {
+    } else if (!l.navigation_finished) {
       o.passed = false;
-      o.reason =
-          "navigation not finished at t = " + config::formatReal(r.sim_time_s) +
-          " s (" + reached + ")";
+      o.reason = who(l) + "navigation not finished at t = " +
+                 config::formatReal(r.sim_time_s) + " s (" + reached + ")";
     }
     out.push_back(o);
   }
@@ -86,11 +94,14 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
              : "never settled below " + config::formatReal(thr) +
                    " m: " + never});
   }
-  if (c.max_waypoints_skipped >= 0 && nav) {
-    const bool ok = r.leader.waypoints_skipped <=
+  for (const sim::LeaderResult* lp : leaders) {
+    const sim::LeaderResult& l = *lp;
+    if (c.max_waypoints_skipped < 0 || l.driver != nav::kReactiveNavDriver)
+      continue;
+    const bool ok = l.waypoints_skipped <=
                     static_cast<std::size_t>(c.max_waypoints_skipped);
     out.push_back({"max_waypoints_skipped", ok,
-                   std::to_string(r.leader.waypoints_skipped) +
+                   who(l) + std::to_string(l.waypoints_skipped) +
                        " waypoints skipped (" +
                        (ok ? "at most " : "more than ") +
                        std::to_string(c.max_waypoints_skipped) + ")"});
@@ -136,6 +147,7 @@ RunConfig loadRunConfig(const std::string& path,
   std::vector<std::string> known = runSections();
   for (const auto& f : cfg.scenario.followers) known.push_back(f.name);
   for (const auto& f : cfg.scenario.dropped_followers) known.push_back(f);
+  for (const auto& e : cfg.scenario.extra_leaders) known.push_back(e.name);
   for (const auto& sh : cfg.scenario.shapes) known.push_back(sh.name);
   doc.checkAllConsumed(known);
   if (seed_override) {

@@ -270,33 +270,41 @@ void checkNoDeadKeys(const Scenario& sc, const config::IniDocument& doc) {
   static const std::vector<std::string> kNavKeys{
       "nav_waypoints_m",      "nav_tolerance_m", "nav_rate_hz",
       "nav_config",           "nav_margin_m",    "nav_waypoint_timeout_s",
-      "nav_skip_unreachable", "nav_max_leg_m"};
-  const std::string& driver = sc.leader.trajectory.driver;
+      "nav_skip_unreachable", "nav_max_leg_m",   "nav_max_v_mps"};
   std::map<std::string, std::string> dead;
-  if (driver == nav::kReactiveNavDriver) {
-    for (const auto& [key, drivers] : kTrajectoryKeys)
-      dead[key] =
-          "driver = reactive_nav steers the leader with MRPT's navigator "
-          "(only driver = " +
-          joinNames(drivers) + " reads it)";
-  } else {
-    bool known = false;
-    for (const auto& [key, drivers] : kTrajectoryKeys)
-      known = known || std::find(drivers.begin(), drivers.end(), driver) !=
-                           drivers.end();
-    if (known) {
+  const auto leaderDead = [&](const std::string& section,
+                              const LeaderParams& leader) {
+    const std::string& driver = leader.trajectory.driver;
+    dead.clear();
+    if (driver == nav::kReactiveNavDriver) {
       for (const auto& [key, drivers] : kTrajectoryKeys)
-        if (std::find(drivers.begin(), drivers.end(), driver) == drivers.end())
+        dead[key] =
+            "driver = reactive_nav steers the leader with MRPT's navigator "
+            "(only driver = " +
+            joinNames(drivers) + " reads it)";
+    } else {
+      bool known = false;
+      for (const auto& [key, drivers] : kTrajectoryKeys)
+        known = known || std::find(drivers.begin(), drivers.end(), driver) !=
+                             drivers.end();
+      if (known) {
+        for (const auto& [key, drivers] : kTrajectoryKeys)
+          if (std::find(drivers.begin(), drivers.end(), driver) ==
+              drivers.end())
+            dead[key] =
+                "driver = " + driver +
+                " does not read it (only driver = " + joinNames(drivers) +
+                " does)";
+        for (const auto& key : kNavKeys)
           dead[key] = "driver = " + driver +
-                      " does not read it (only driver = " + joinNames(drivers) +
-                      " does)";
-      for (const auto& key : kNavKeys)
-        dead[key] = "driver = " + driver +
-                    " is an open-loop trajectory (only driver = reactive_nav "
-                    "reads the nav_* keys)";
+                      " is an open-loop trajectory (only driver = reactive_nav "
+                      "reads the nav_* keys)";
+      }
     }
-  }
-  rejectDead(doc, "leader", sc.leader, dead);
+    rejectDead(doc, section, leader, dead);
+  };
+  leaderDead(kLeaderName, sc.leader);
+  for (const ExtraLeader& e : sc.extra_leaders) leaderDead(e.name, e.params);
 
   // [burger] and [ode]: the kinematic backend reads only the wheel geometry
   // (and length_m, width_m, chassis_x_m: the footprint for the laser,
@@ -416,42 +424,49 @@ void checkScenarioWorld(const Scenario& sc, const world::OccupancyWorld& w,
   };
   checkStart(kLeaderName, sc.leader.start);
   for (const auto& f : sc.followers) checkStart(f.name, f.start);
+  for (const auto& e : sc.extra_leaders) checkStart(e.name, e.params.start);
 
-  if (sc.leader.trajectory.driver != nav::kReactiveNavDriver) return;
-  const auto& wp = sc.leader.nav.waypoints_m;
-  const std::size_t n = wp.size() / 2;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double x = wp[2 * k], y = wp[2 * k + 1];
-    const std::string which = "waypoint " + std::to_string(k + 1) + " of " +
-                              std::to_string(n) + " at (" + shortReal(x) +
-                              ", " + shortReal(y) + ")";
-    const auto fail = [&](const std::string& what, double fx, double fy) {
-      throw InputError(doc.originOf("leader", "nav_waypoints_m"), "leader",
-                       "nav_waypoints_m", shortReal(x) + " " + shortReal(y),
-                       "waypoints in free space: " + which + " " + what + " " +
-                           nearestObstacle(w, fx, fy) + " of world " + world);
-    };
-    if (w.occupied(x, y)) fail("lies in", x, y);
-    // The footprint's centre is chassis_x_m from the waypoint, in the
-    // direction the robot arrives from: does it fit for some heading?
-    bool fits = false;
-    double best = -1.0, bx = x, by = y;
-    for (int a = 0; a < 72 && !fits; ++a) {
-      const double t = a * (2.0 * M_PI / 72.0);
-      const double px = x + cx * std::cos(t), py = y + cx * std::sin(t);
-      const double c = w.clearance(px, py);
-      fits = c >= R;
-      if (c > best) {
-        best = c;
-        bx = px;
-        by = py;
+  const auto checkWaypoints = [&](const std::string& section,
+                                  const LeaderParams& leader) {
+    if (leader.trajectory.driver != nav::kReactiveNavDriver) return;
+    const auto& wp = leader.nav.waypoints_m;
+    const std::size_t n = wp.size() / 2;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double x = wp[2 * k], y = wp[2 * k + 1];
+      const std::string which = "waypoint " + std::to_string(k + 1) + " of " +
+                                std::to_string(n) + " at (" + shortReal(x) +
+                                ", " + shortReal(y) + ")";
+      const auto fail = [&](const std::string& what, double fx, double fy) {
+        throw InputError(doc.originOf(section, "nav_waypoints_m"), section,
+                         "nav_waypoints_m", shortReal(x) + " " + shortReal(y),
+                         "waypoints in free space: " + which + " " + what +
+                             " " + nearestObstacle(w, fx, fy) + " of world " +
+                             world);
+      };
+      if (w.occupied(x, y)) fail("lies in", x, y);
+      // The footprint's centre is chassis_x_m from the waypoint, in the
+      // direction the robot arrives from: does it fit for some heading?
+      bool fits = false;
+      double best = -1.0, bx = x, by = y;
+      for (int a = 0; a < 72 && !fits; ++a) {
+        const double t = a * (2.0 * M_PI / 72.0);
+        const double px = x + cx * std::cos(t), py = y + cx * std::sin(t);
+        const double c = w.clearance(px, py);
+        fits = c >= R;
+        if (c > best) {
+          best = c;
+          bx = px;
+          by = py;
+        }
       }
+      if (!fits)
+        fail("is where " + disc + " does not fit at any heading (clearance " +
+                 shortReal(best) + " m < " + shortReal(R) + " m); it overlaps",
+             bx, by);
     }
-    if (!fits)
-      fail("is where " + disc + " does not fit at any heading (clearance " +
-               shortReal(best) + " m < " + shortReal(R) + " m); it overlaps",
-           bx, by);
-  }
+  };
+  checkWaypoints(kLeaderName, sc.leader);
+  for (const auto& e : sc.extra_leaders) checkWaypoints(e.name, e.params);
 }
 
 void checkScenarioSafety(const Scenario& sc, const config::IniDocument& doc) {
@@ -484,6 +499,7 @@ void checkScenarioSafety(const Scenario& sc, const config::IniDocument& doc) {
   }
   // Then every number against its bound.
   checkSection(doc, "leader", sc.leader);
+  for (const auto& e : sc.extra_leaders) checkSection(doc, e.name, e.params);
   for (const auto& f : sc.followers) checkSection(doc, f.name, f);
   checkSection(doc, "link", sc.link);
   checkSection(doc, "faults", sc.faults);

@@ -45,6 +45,32 @@ void ScenarioParams::visit(params::Visitor& v) {
          "controller, estimator and metrics rate", params::Range::positive());
   v.textList("followers", followers,
              "follower names; each has a section of its own");
+  v.textList("extra_leaders", extra_leaders,
+             "more leaders, for several formations in one world: names, each "
+             "with a section of [leader]'s keys (start pose, driver); "
+             "followers may follow them; empty: [leader] alone");
+}
+
+std::size_t robotCount(const Scenario& sc) {
+  return 1 + sc.followers.size() + sc.extra_leaders.size();
+}
+
+std::string robotName(const Scenario& sc, std::size_t r) {
+  if (r == 0) return kLeaderName;
+  if (r <= sc.followers.size()) return sc.followers[r - 1].name;
+  return sc.extra_leaders.at(r - 1 - sc.followers.size()).name;
+}
+
+const Pose2& robotStart(const Scenario& sc, std::size_t r) {
+  if (r == 0) return sc.leader.start;
+  if (r <= sc.followers.size()) return sc.followers[r - 1].start;
+  return sc.extra_leaders.at(r - 1 - sc.followers.size()).params.start;
+}
+
+const LeaderParams* leaderParams(const Scenario& sc, std::size_t r) {
+  if (r == 0) return &sc.leader;
+  if (r <= sc.followers.size() || r >= robotCount(sc)) return nullptr;
+  return &sc.extra_leaders[r - 1 - sc.followers.size()].params;
 }
 
 bool namesRobot(const std::vector<std::string>& list,
@@ -299,6 +325,68 @@ bool isValidScenarioName(const std::string& name) {
   return true;
 }
 
+namespace {
+/// Checks and completes a leader section's driver ([leader] or an extra
+/// leader's): the path parsed, the navigator's waypoints, rate, laser and
+/// config resolved into nav_config_path.
+void loadLeaderDriver(const config::IniDocument& doc,
+                      const std::string& section,
+                      const sensors::LaserParams& laser,
+                      const ScenarioParams& scenario, LeaderParams& leader,
+                      std::string& nav_config_path) {
+  if (leader.trajectory.driver == nav::kPathDriver) {
+    try {
+      leader.trajectory.segments = nav::parsePath(leader.trajectory.path);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(
+          doc.originOf(section, "path"), section, "path",
+          leader.trajectory.path,
+          std::string("a path for driver = path (") + e.what() + ")");
+    }
+  }
+  if (leader.trajectory.driver != nav::kReactiveNavDriver) return;
+  const auto& wp = leader.nav.waypoints_m;
+  if (wp.empty() || wp.size() % 2 != 0)
+    throw InputError(doc.originOf(section, "nav_waypoints_m"), section,
+                     "nav_waypoints_m", std::to_string(wp.size()) + " numbers",
+                     "x y pairs in W (at least one waypoint) for driver = "
+                     "reactive_nav");
+  if (leader.nav.rate_hz > scenario.control_rate_hz)
+    throw InputError(doc.originOf(section, "nav_rate_hz"), section,
+                     "nav_rate_hz", config::formatReal(leader.nav.rate_hz),
+                     "at most [scenario] control_rate_hz = " +
+                         config::formatReal(scenario.control_rate_hz));
+  if (!namesRobot(laser.carriers, config::lower(section)))
+    throw InputError(doc.originOf("laser", "carriers"), "laser", "carriers",
+                     join(laser.carriers, " "),
+                     "'" + section +
+                         "' among the carriers: the reactive_nav driver "
+                         "senses obstacles with its laser");
+  if (leader.nav.config.empty()) {
+    nav_config_path = nav::defaultNavConfigPath();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(nav_config_path, ec))
+      throw InputError(
+          doc.originOf(section, "nav_config"), section, "nav_config", "",
+          "a navigator config: the shipped "
+          "reactive_nav_burger.ini was not found (looked in " +
+              shareDirSearched() + "; set FORMSIM_SHARE_DIR or nav_config)");
+  } else {
+    std::filesystem::path c(leader.nav.config);
+    if (c.is_relative())
+      c = std::filesystem::path(doc.source()).parent_path() / c;
+    nav_config_path = c.lexically_normal().string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(nav_config_path, ec))
+      throw InputError(doc.originOf(section, "nav_config"), section,
+                       "nav_config", leader.nav.config,
+                       "an existing MRPT reactive-navigation .ini (looked "
+                       "for " +
+                           nav_config_path + ")");
+  }
+}
+}  // namespace
+
 Scenario loadScenario(config::IniDocument& doc,
                       const std::vector<std::string>& other_sections,
                       const std::vector<std::string>& dropped_followers) {
@@ -344,16 +432,6 @@ Scenario loadScenario(config::IniDocument& doc,
                               : " and, for shipped worlds, " + shared) +
               ")");
   }
-  if (sc.leader.trajectory.driver == nav::kPathDriver) {
-    try {
-      sc.leader.trajectory.segments = nav::parsePath(sc.leader.trajectory.path);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(
-          doc.originOf("leader", "path"), "leader", "path",
-          sc.leader.trajectory.path,
-          std::string("a path for driver = path (") + e.what() + ")");
-    }
-  }
   if (sc.clutter.boxes > 0) {
     const ClutterParams& c = sc.clutter;
     const auto bad = [&doc](const char* key, double value,
@@ -376,47 +454,8 @@ Scenario loadScenario(config::IniDocument& doc,
       bad("min_gap_m", c.min_gap_m,
           "at most the corridor's width (y_max_m - y_min_m) less depth_min_m");
   }
-  if (sc.leader.trajectory.driver == nav::kReactiveNavDriver) {
-    const auto& wp = sc.leader.nav.waypoints_m;
-    if (wp.empty() || wp.size() % 2 != 0)
-      throw InputError(doc.originOf("leader", "nav_waypoints_m"), "leader",
-                       "nav_waypoints_m",
-                       std::to_string(wp.size()) + " numbers",
-                       "x y pairs in W (at least one waypoint) for driver = "
-                       "reactive_nav");
-    if (sc.leader.nav.rate_hz > sc.scenario.control_rate_hz)
-      throw InputError(doc.originOf("leader", "nav_rate_hz"), "leader",
-                       "nav_rate_hz", config::formatReal(sc.leader.nav.rate_hz),
-                       "at most [scenario] control_rate_hz = " +
-                           config::formatReal(sc.scenario.control_rate_hz));
-    if (!namesRobot(sc.laser.carriers, kLeaderName))
-      throw InputError(doc.originOf("laser", "carriers"), "laser", "carriers",
-                       "",
-                       "the leader among the carriers: the reactive_nav "
-                       "driver senses obstacles with its laser");
-    if (sc.leader.nav.config.empty()) {
-      sc.nav_config_path = nav::defaultNavConfigPath();
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(sc.nav_config_path, ec))
-        throw InputError(
-            doc.originOf("leader", "nav_config"), "leader", "nav_config", "",
-            "a navigator config: the shipped "
-            "reactive_nav_burger.ini was not found (looked in " +
-                shareDirSearched() + "; set FORMSIM_SHARE_DIR or nav_config)");
-    } else {
-      std::filesystem::path c(sc.leader.nav.config);
-      if (c.is_relative())
-        c = std::filesystem::path(doc.source()).parent_path() / c;
-      sc.nav_config_path = c.lexically_normal().string();
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(sc.nav_config_path, ec))
-        throw InputError(doc.originOf("leader", "nav_config"), "leader",
-                         "nav_config", sc.leader.nav.config,
-                         "an existing MRPT reactive-navigation .ini (looked "
-                         "for " +
-                             sc.nav_config_path + ")");
-    }
-  }
+  loadLeaderDriver(doc, kLeaderName, sc.laser, sc.scenario, sc.leader,
+                   sc.nav_config_path);
   if (sc.burger.mass_kg <= 2.0 * sc.burger.wheel_mass_kg)
     throw InputError(doc.originOf("burger", "mass_kg"), "burger", "mass_kg",
                      config::formatReal(sc.burger.mass_kg),
@@ -486,6 +525,39 @@ Scenario loadScenario(config::IniDocument& doc,
     checkFollowerBounds(doc, f);
     sc.dropped_followers.push_back(name);
   }
+  // Extra leaders: robots of their own, each driven by a section with
+  // [leader]'s keys.
+  std::set<std::string> heads;
+  for (const auto& name : sc.scenario.extra_leaders) {
+    if (!isValidRobotName(name))
+      fail("scenario", "extra_leaders", name, kRobotNameRule);
+    const std::string l = lower(name);
+    if (reserved.count(l) || l == kLeaderName || names.count(l) ||
+        dropped.count(l))
+      fail("scenario", "extra_leaders", name,
+           "a leader name that is not 'leader', a follower's nor a section "
+           "name");
+    if (!heads.insert(l).second)
+      fail("scenario", "extra_leaders", name, "unique leader names");
+    if (!doc.hasSection(name))
+      fail(name, "", "",
+           "a section [" + name + "] for leader '" + name +
+               "' listed in [scenario] extra_leaders ([leader]'s keys)");
+    ExtraLeader e;
+    e.name = name;
+    config::load(doc, name, e.params);
+    loadLeaderDriver(doc, name, sc.laser, sc.scenario, e.params,
+                     e.nav_config_path);
+    sc.extra_leaders.push_back(std::move(e));
+  }
+  // Any robot that runs, by its lower-case name.
+  const auto isRobot = [&](const std::string& l) {
+    return l == kLeaderName || names.count(l) || heads.count(l);
+  };
+  const std::string robot_names =
+      heads.empty() ? "'leader' or a name listed in [scenario] followers"
+                    : "'leader', a name listed in [scenario] followers or "
+                      "extra_leaders";
   const auto droppedError = [&](const std::string& who) {
     return "a robot that runs: '" + who +
            "' is in the file's [scenario] followers but not in followers "
@@ -502,7 +574,7 @@ Scenario loadScenario(config::IniDocument& doc,
       fail("formation", "shapes", shape,
            "a shape name of 1 to 32 characters: a letter, then letters, "
            "digits, '_' or '-'");
-    if (reserved.count(ls) || names.count(ls) || ls == kLeaderName)
+    if (reserved.count(ls) || isRobot(ls))
       fail("formation", "shapes", shape,
            "a shape name that is not a robot's nor a section's");
     for (const auto& other : sc.shapes)
@@ -608,9 +680,8 @@ Scenario loadScenario(config::IniDocument& doc,
   // Laser carriers name robots.
   for (const auto& c : sc.laser.carriers) {
     const std::string l = lower(c);
-    if (l != kLeaderName && l != "all" && !names.count(l) && !dropped.count(l))
-      fail("laser", "carriers", c,
-           "'leader', 'all' or names listed in [scenario] followers");
+    if (l != "all" && !isRobot(l) && !dropped.count(l))
+      fail("laser", "carriers", c, "'all', " + robot_names);
   }
   // Each follower's leader(s) resolve, without cycles; the law gets the
   // number of leaders it follows; the filters are registered ones.
@@ -619,9 +690,11 @@ Scenario loadScenario(config::IniDocument& doc,
     const std::string ll = lower(f.leader);
     if (dropped.count(ll))
       fail(f.name, "leader", f.leader, droppedError(f.leader));
-    if (ll != kLeaderName && !names.count(ll))
+    if (!isRobot(ll))
       fail(f.name, "leader", f.leader,
-           "'leader' or the name of another follower");
+           heads.empty() ? "'leader' or the name of another follower"
+                         : "'leader', an extra leader or the name of another "
+                           "follower");
     if (ll == lower(f.name)) fail(f.name, "leader", f.leader, "not itself");
     parents[lower(f.name)].push_back(ll);
     const auto* law = formation::controllers().find(f.controller);
@@ -629,9 +702,10 @@ Scenario loadScenario(config::IniDocument& doc,
       const std::string l2 = lower(f.leader2);
       if (dropped.count(l2))
         fail(f.name, "leader2", f.leader2, droppedError(f.leader2));
-      if (l2.empty() || (l2 != kLeaderName && !names.count(l2)))
+      if (l2.empty() || !isRobot(l2))
         fail(f.name, "leader2", f.leader2,
-             "'leader' or another follower's name: controller = " +
+             "'leader', an extra leader or another follower's name: "
+             "controller = " +
                  f.controller + " keeps distances to two robots");
       if (l2 == lower(f.name)) fail(f.name, "leader2", f.leader2, "not itself");
       if (l2 == ll)
@@ -663,8 +737,9 @@ Scenario loadScenario(config::IniDocument& doc,
   // Leaders before followers: a follower is placed once all the robots it
   // follows are; what cannot be placed is on a cycle.
   {
-    std::set<std::string> placed{kLeaderName};
-    for (bool progress = true; progress && placed.size() <= names.size();) {
+    std::set<std::string> placed = heads;
+    placed.insert(kLeaderName);
+    for (bool progress = true; progress;) {
       progress = false;
       for (const auto& f : sc.followers) {
         const std::string n = lower(f.name);
@@ -677,7 +752,8 @@ Scenario loadScenario(config::IniDocument& doc,
     for (const auto& f : sc.followers)
       if (!placed.count(lower(f.name)))
         fail(f.name, "leader", f.leader,
-             "a chain that ends at 'leader' (found a cycle)");
+             heads.empty() ? "a chain that ends at 'leader' (found a cycle)"
+                           : "a chain that ends at a leader (found a cycle)");
   }
 
   // The link: blackout syntax.
@@ -691,10 +767,8 @@ Scenario loadScenario(config::IniDocument& doc,
                                const std::vector<std::string>& list) {
     for (const auto& c : list) {
       const std::string l = lower(c);
-      if (l != kLeaderName && l != "all" && !names.count(l) &&
-          !dropped.count(l))
-        fail("faults", key, c,
-             "'leader', 'all' or names listed in [scenario] followers");
+      if (l != "all" && !isRobot(l) && !dropped.count(l))
+        fail("faults", key, c, "'all', " + robot_names);
     }
   };
   checkRobots("mismatch_robots", sc.faults.mismatch_robots);

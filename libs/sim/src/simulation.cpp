@@ -41,10 +41,19 @@ struct Simulation::Impl {
   detail::OdometrySensors odometry;
   std::unique_ptr<detail::Lasers> lasers;
   std::unique_ptr<detail::Broadcasts> broadcasts;
-  // The robots' minds: the leader's navigator (driver = reactive_nav) and
-  // the followers, leaders before their followers.
-  std::unique_ptr<nav::SimulatedRobot> leader_robot;
-  std::unique_ptr<nav::ReactiveLeader> leader_nav;
+  // The robots' minds: the leaders' drivers ([leader] first, then the
+  // extra leaders) and the followers, leaders before their followers.
+  struct Head {
+    std::size_t robot = 0;
+    const LeaderParams* params = nullptr;
+    std::unique_ptr<nav::SimulatedRobot> adapter;  ///< reactive_nav only
+    std::unique_ptr<nav::ReactiveLeader> nav;      ///< reactive_nav only
+    int carrier = -1;                              ///< its laser
+    double path_m = 0.0;                           ///< driven (truth)
+    Pose2 prev;
+    std::optional<double> finished_at_s;
+  };
+  std::vector<Head> heads;
   std::vector<FollowerAgent> followers;
   std::vector<std::size_t> order;
   bool perceiving = false;  ///< some follower runs an avoidance filter
@@ -261,10 +270,9 @@ void Simulation::Impl::measureFreeWidth(double leader_path_m) {
 }
 
 namespace {
-/// Lower-case name of robot r ("leader" or the follower's).
-std::string robotName(const Scenario& sc, std::size_t r) {
-  return r == 0 ? std::string(kLeaderName)
-                : config::lower(sc.followers[r - 1].name);
+/// Lower-case name of robot r.
+std::string lowerName(const Scenario& sc, std::size_t r) {
+  return config::lower(robotName(sc, r));
 }
 }  // namespace
 
@@ -281,11 +289,17 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     m.world = std::make_unique<world::OccupancyWorld>(
         sc.world ? *sc.world : world::OccupancyWorld::load(sc.world_path));
     if (sc.clutter.boxes > 0) {
-      std::vector<Point2> keep{{sc.leader.start.x, sc.leader.start.y}};
-      for (const auto& f : sc.followers) keep.push_back({f.start.x, f.start.y});
-      const auto& wp = sc.leader.nav.waypoints_m;
-      for (std::size_t i = 0; i + 1 < wp.size(); i += 2)
-        keep.push_back({wp[i], wp[i + 1]});
+      std::vector<Point2> keep;
+      for (std::size_t r = 0; r < robotCount(sc); ++r) {
+        const Pose2& p = robotStart(sc, r);
+        keep.push_back({p.x, p.y});
+      }
+      for (std::size_t r = 0; r < robotCount(sc); ++r)
+        if (const LeaderParams* lp = leaderParams(sc, r)) {
+          const auto& wp = lp->nav.waypoints_m;
+          for (std::size_t i = 0; i + 1 < wp.size(); i += 2)
+            keep.push_back({wp[i], wp[i + 1]});
+        }
       m.world = std::make_unique<world::OccupancyWorld>(withClutter(
           *m.world,
           generateClutter(sc.clutter,
@@ -301,7 +315,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
 
   // Robots and their odometry. A robot with a wheel-model mismatch
   // integrates its odometry with the wrong wheels too.
-  const std::size_t n_robots = 1 + sc.followers.size();
+  const std::size_t n_robots = robotCount(sc);
   const auto odometryOf = [&sc](const std::string& lname) {
     sensors::OdometryParams p = sc.odometry;
     if (sc.faults.mismatch() && namesRobot(sc.faults.mismatch_robots, lname)) {
@@ -313,9 +327,9 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   std::map<std::string, std::size_t> robot_of;  // lower-cased name -> index
   m.odometry.odometry.reserve(n_robots);
   for (std::size_t r = 0; r < n_robots; ++r) {
-    const Pose2& start = r == 0 ? sc.leader.start : sc.followers[r - 1].start;
+    const Pose2& start = robotStart(sc, r);
     m.backend->addRobot(start);
-    const std::string name = robotName(sc, r);
+    const std::string name = lowerName(sc, r);
     robot_of[name] = r;
     m.odometry.odometry.emplace_back(odometryOf(name), start,
                                      Rng::stream(seed, "odometry/" + name));
@@ -337,7 +351,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   if (sc.faults.any()) {
     std::vector<RobotFaults> rf(n_robots);
     for (std::size_t r = 0; r < n_robots; ++r) {
-      const std::string name = robotName(sc, r);
+      const std::string name = lowerName(sc, r);
       rf[r].mismatch =
           sc.faults.mismatch() && namesRobot(sc.faults.mismatch_robots, name);
       rf[r].slip = sc.faults.slip() && namesRobot(sc.faults.slip_robots, name);
@@ -425,7 +439,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
         if (r == tg.robot) continue;
         detail::NeighbourChannel ch;
         ch.robot = r;
-        const std::string tag = "neighbour/" + name + "/" + robotName(sc, r);
+        const std::string tag = "neighbour/" + name + "/" + lowerName(sc, r);
         ch.link = std::make_unique<sensors::LeaderLink>(
             sc.link, Rng::stream(seed, tag),
             Rng::stream(seed, tag + "/channel"), tolerance);
@@ -458,7 +472,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   std::vector<std::size_t> carriers;
   std::vector<Rng> laser_rng;
   for (std::size_t r = 0; r < n_robots; ++r) {
-    const std::string name = robotName(sc, r);
+    const std::string name = lowerName(sc, r);
     if (!namesRobot(sc.laser.carriers, name)) continue;
     carriers.push_back(r);
     laser_rng.push_back(Rng::stream(seed, "laser/" + name));
@@ -472,25 +486,40 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
       m.perceiving = true;
     }
 
-  // The leader's navigator: MRPT's reactive navigation on the leader's
-  // odometry and laser (the loader checked that it carries one, carrier 0).
-  if (sc.leader.trajectory.driver == nav::kReactiveNavDriver) {
-    m.odometry.needed[0] = 1;
-    m.leader_robot = std::make_unique<nav::SimulatedRobot>(
-        *m.backend, 0, &m.odometry.odometry[0], PoseSource::odometry, &m.t_s);
-    m.leader_robot->setGroundTruth(&m.truth);
-    nav::NavFootprint shape;
-    shape.length_m = sc.burger.length_m;
-    shape.width_m = sc.burger.width_m;
-    shape.centre_x_m = sc.burger.chassis_x_m;
-    m.leader_nav = std::make_unique<nav::ReactiveLeader>(
-        *m.leader_robot, sc.leader.nav, sc.nav_config_path, shape);
+  // The leaders' drivers; a navigator is MRPT's reactive navigation on the
+  // leader's odometry and laser (the loader checked that it carries one).
+  for (std::size_t r = 0; r < n_robots; ++r) {
+    const LeaderParams* lp = leaderParams(sc, r);
+    if (!lp) continue;
+    Impl::Head h;
+    h.robot = r;
+    h.params = lp;
+    h.prev = robotStart(sc, r);
+    if (lp->trajectory.driver == nav::kReactiveNavDriver) {
+      m.odometry.needed[r] = 1;
+      h.adapter = std::make_unique<nav::SimulatedRobot>(
+          *m.backend, r, &m.odometry.odometry[r], PoseSource::odometry, &m.t_s);
+      h.adapter->setGroundTruth(&m.truth);
+      h.carrier = m.lasers->carrierOf(r);
+      nav::NavFootprint shape;
+      shape.length_m = sc.burger.length_m;
+      shape.width_m = sc.burger.width_m;
+      shape.centre_x_m = sc.burger.chassis_x_m;
+      h.nav = std::make_unique<nav::ReactiveLeader>(
+          *h.adapter, lp->nav,
+          r == 0
+              ? sc.nav_config_path
+              : sc.extra_leaders[r - 1 - sc.followers.size()].nav_config_path,
+          shape);
+      h.nav->setName(robotName(sc, r));
+    }
+    m.heads.push_back(std::move(h));
   }
 
   // Leaders before their followers: repeated passes over the config order
   // keep the order stable and deterministic (the loader rejected cycles).
   std::vector<bool> placed(n_robots, false);
-  placed[0] = true;
+  for (const Impl::Head& h : m.heads) placed[h.robot] = true;
   while (m.order.size() < m.followers.size()) {
     for (std::size_t i = 0; i < m.followers.size(); ++i) {
       const detail::FollowerTarget& t = m.followers[i].target;
@@ -520,8 +549,9 @@ const world::OccupancyWorld* Simulation::world() const {
 }
 
 std::vector<std::string> Simulation::robotNames() const {
-  std::vector<std::string> names{kLeaderName};
-  for (const auto& f : impl_->sc.followers) names.push_back(f.name);
+  std::vector<std::string> names;
+  for (std::size_t r = 0; r < robotCount(impl_->sc); ++r)
+    names.push_back(robotName(impl_->sc, r));
   return names;
 }
 
@@ -538,7 +568,8 @@ Result Simulation::run() {
   const bool observed = !m.observers.empty();
   if (observed) m.odometry.needed.assign(m.odometry.needed.size(), 1);
   const bool any_odometry = m.odometry.any();
-  const bool navigating = m.leader_nav != nullptr;
+  bool navigating = false;
+  for (const Impl::Head& h : m.heads) navigating = navigating || h.nav;
   // Scans are taken only when something reads them.
   const bool need_scans =
       !m.lasers->empty() &&
@@ -547,12 +578,9 @@ Result Simulation::run() {
   std::vector<FollowerSample> samples(m.followers.size());
   physics::GroundTruth& gt = m.truth;
   std::size_t next_progress = 0;
-  double leader_path = 0.0;
-  Pose2 leader_prev = backend.pose(0);
   const auto wall0 = std::chrono::steady_clock::now();
   std::size_t ticks_done = n_ticks + 1;
   std::string stopped;
-  std::optional<double> nav_finished_at;
 
   for (std::size_t k = 0; k <= n_ticks; ++k) {
     // k / rate (not k * dt) so that tick times print as the decimals they
@@ -573,9 +601,12 @@ Result Simulation::run() {
     m.broadcasts->tick(t, m.odometry.odometry, m.odometry.poses);
     scans.clear();
     if (need_scans && m.lasers->scanIfDue(t, gt.pose, observed, scans)) {
-      if (navigating)
-        m.leader_robot->setScan(&m.lasers->last(0), &m.lasers->params());
-      if (sc.narrow_shape) m.measureFreeWidth(leader_path);
+      for (const Impl::Head& h : m.heads)
+        if (h.nav && h.carrier >= 0)
+          h.adapter->setScan(
+              &m.lasers->last(static_cast<std::size_t>(h.carrier)),
+              &m.lasers->params());
+      if (sc.narrow_shape) m.measureFreeWidth(m.heads[0].path_m);
       // Each avoiding follower's own scan, with the pose it believes it
       // had when it was taken.
       for (FollowerAgent& a : m.followers) {
@@ -594,19 +625,21 @@ Result Simulation::run() {
       m.updateShapes(t, 1e-9 * control_dt);
     if (!m.truth_trails.empty()) m.updatePathTargets();
 
-    // The leader's driver; its twist as commanded for [t_k, t_k+1).
-    if (navigating) {
-      m.leader_nav->tick(t);
-      if (!nav_finished_at && m.leader_nav->finished() &&
-          !m.leader_nav->failed())
-        nav_finished_at = t;
-    } else {
-      backend.setCommand(0, nav::trajectoryTwist(sc.leader.trajectory, t));
+    // The leaders' drivers; their twists as commanded for [t_k, t_k+1).
+    for (Impl::Head& h : m.heads) {
+      if (h.nav) {
+        h.nav->tick(t);
+        if (!h.finished_at_s && h.nav->finished() && !h.nav->failed())
+          h.finished_at_s = t;
+      } else {
+        backend.setCommand(h.robot,
+                           nav::trajectoryTwist(h.params->trajectory, t));
+      }
+      const std::size_t r = h.robot;
+      gt.twist[r] = backend.twist(r);
+      h.path_m += std::hypot(gt.pose[r].x - h.prev.x, gt.pose[r].y - h.prev.y);
+      h.prev = gt.pose[r];
     }
-    gt.twist[0] = backend.twist(0);
-    leader_path +=
-        std::hypot(gt.pose[0].x - leader_prev.x, gt.pose[0].y - leader_prev.y);
-    leader_prev = gt.pose[0];
 
     for (std::size_t oi : m.order) {
       FollowerAgent& a = m.followers[oi];
@@ -679,19 +712,27 @@ Result Simulation::run() {
       n += c.robot == robot || c.other == static_cast<long>(robot);
     return n;
   };
-  r.leader.collisions = involved(0);
-  r.leader.driver = sc.leader.trajectory.driver;
-  r.leader.path_length_m = leader_path;
-  if (m.leader_nav) {
-    m.leader_nav->flushEvents();
-    r.leader.waypoints_total = m.leader_nav->waypointsTotal();
-    r.leader.waypoints_reached = m.leader_nav->waypointsReached();
-    r.leader.navigation_finished = m.leader_nav->finished();
-    r.leader.navigation_failed = m.leader_nav->failed();
-    r.leader.navigation_failure = m.leader_nav->failure();
-    r.leader.waypoints_skipped = m.leader_nav->waypointsSkipped();
-    r.leader.navigation_finished_at_s = nav_finished_at;
-    r.leader.events = m.leader_nav->events();
+  for (Impl::Head& h : m.heads) {
+    LeaderResult lr;
+    lr.name = robotName(sc, h.robot);
+    lr.collisions = involved(h.robot);
+    lr.driver = h.params->trajectory.driver;
+    lr.path_length_m = h.path_m;
+    if (h.nav) {
+      h.nav->flushEvents();
+      lr.waypoints_total = h.nav->waypointsTotal();
+      lr.waypoints_reached = h.nav->waypointsReached();
+      lr.navigation_finished = h.nav->finished();
+      lr.navigation_failed = h.nav->failed();
+      lr.navigation_failure = h.nav->failure();
+      lr.waypoints_skipped = h.nav->waypointsSkipped();
+      lr.navigation_finished_at_s = h.finished_at_s;
+      lr.events = h.nav->events();
+    }
+    if (h.robot == 0)
+      r.leader = std::move(lr);
+    else
+      r.extra_leaders.push_back(std::move(lr));
   }
   for (std::size_t i = 0; i < m.followers.size(); ++i) {
     const FollowerParams& fp = sc.followers[i];

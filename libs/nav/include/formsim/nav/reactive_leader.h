@@ -64,6 +64,10 @@ struct ReactiveNavParams {
   double waypoint_timeout_s = 0.0;
   bool skip_unreachable = false;  ///< skip it (true) or fail the navigation
   double max_leg_m = 2.0;         ///< longer legs are split; 0: never [m]
+  /// The leader's top speed: the navigator's commands are limited to it
+  /// (slower than the followers' top speed, they can catch up); 0: the
+  /// navigator config's robotMax_V_mps [m/s].
+  double max_v_mps = 0.0;
   void visit(params::Visitor& v);
 };
 
@@ -112,6 +116,8 @@ class ReactiveLeader {
   const std::vector<NavEvent>& events() const;
   /// Prints a pending collapsed repeat to the event stream (the run's end).
   void flushEvents();
+  /// The robot's name on the event stream ("leader" unless set).
+  void setName(const std::string& name);
 
  private:
   struct Impl;

@@ -63,6 +63,10 @@ struct ScenarioParams {
   double physics_dt_s = 0.001;
   double control_rate_hz = 100.0;
   std::vector<std::string> followers{"follower1"};
+  /// Leaders beyond [leader], each a robot driven like it by a section of
+  /// its own with [leader]'s keys; followers may follow them: several
+  /// formations in one world.
+  std::vector<std::string> extra_leaders;
   void visit(params::Visitor& v);
 };
 
@@ -71,6 +75,13 @@ struct LeaderParams {
   nav::TrajectoryParams trajectory;
   nav::ReactiveNavParams nav;  ///< driver = reactive_nav
   void visit(params::Visitor& v);
+};
+
+/// A leader of [scenario] extra_leaders: its section's name and keys.
+struct ExtraLeader {
+  std::string name;
+  LeaderParams params;
+  std::string nav_config_path;  ///< driver = reactive_nav: resolved
 };
 
 struct FollowerParams {
@@ -170,6 +181,8 @@ struct Scenario {
   ScenarioParams scenario;
   LeaderParams leader;
   std::vector<FollowerParams> followers;
+  /// [scenario] extra_leaders, in that order.
+  std::vector<ExtraLeader> extra_leaders;
   /// Parameters of every registered controller, filter and estimator.
   formation::ParamBook components;
   LinkParams link;
@@ -186,6 +199,16 @@ struct Scenario {
   sensors::OdometryParams odometry;
   sensors::LaserParams laser;
 };
+
+/// The robots of a scenario, indexed as in the simulation: the leader,
+/// the followers in [scenario] followers order, then the extra leaders.
+std::size_t robotCount(const Scenario& sc);
+/// Robot r's name as configured (its section's name; "leader" for 0).
+std::string robotName(const Scenario& sc, std::size_t r);
+/// Robot r's start pose.
+const Pose2& robotStart(const Scenario& sc, std::size_t r);
+/// Robot r's driver section, if it is a leader (0 or an extra leader).
+const LeaderParams* leaderParams(const Scenario& sc, std::size_t r);
 
 /// Robot names (follower sections): 1-32 characters, a letter then
 /// letters, digits, '_' or '-'. They reach file names, CSV fields and plot

@@ -48,7 +48,8 @@ namespace formsim::sim {
 
 /// A robot of the simulation: its index in the backend and in every
 /// per-robot vector of a TickView. The leader is kLeaderId; followers come
-/// after it in [scenario] followers order (Simulation::robotOf).
+/// after it in [scenario] followers order (Simulation::robotOf), then the
+/// extra leaders in [scenario] extra_leaders order.
 struct RobotId {
   std::size_t index = 0;
   friend bool operator==(RobotId a, RobotId b) { return a.index == b.index; }
@@ -134,8 +135,9 @@ struct ShapeEvent {
   double free_width_m = 0.0;  ///< narrow / wide: the width measured [m]
 };
 
-/// What the leader did.
+/// What a leader did.
 struct LeaderResult {
+  std::string name;                   ///< "leader" or an extra leader's
   std::string driver;                 ///< [leader] driver
   double path_length_m = 0.0;         ///< ground-truth distance driven [m]
   std::size_t waypoints_total = 0;    ///< reactive_nav: waypoints given
@@ -164,6 +166,8 @@ struct Result {
   std::vector<physics::Collision> collision_log;
   std::vector<FollowerResult> followers;
   LeaderResult leader;
+  /// [scenario] extra_leaders, in that order.
+  std::vector<LeaderResult> extra_leaders;
   /// The stop flag was set (setStopFlag): the run ended after the tick at
   /// sim_time_s.
   bool interrupted = false;
@@ -195,7 +199,8 @@ class Simulation {
 
   Result run();
 
-  /// Robot names, indexed by RobotId::index: "leader", then the followers.
+  /// Robot names, indexed by RobotId::index: "leader", the followers, then
+  /// the extra leaders.
   std::vector<std::string> robotNames() const;
   /// The robot of follower `i` (index into Scenario::followers).
   static RobotId robotOf(std::size_t follower) { return {follower + 1}; }
