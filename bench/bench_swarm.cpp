@@ -5,6 +5,13 @@
 //   bench_swarm N [SIM_SECONDS [ESTIMATOR]]
 //                                runs one swarm in this process (ESTIMATOR:
 //                                svsf (default), ekf or raw)
+//   bench_swarm --ode            the same swarm as ODE Burgers (lean model,
+//                                the default physics step, no walls): 10,
+//                                100 and 1000 followers, each in its own
+//                                child process
+//   bench_swarm --ode N [SIM_SECONDS [MODEL]]
+//                                one ODE swarm in this process (MODEL: lean
+//                                (default) or hinged)
 //
 // The scenario is built in code: kinematic backend, 100 Hz control, 10 ms
 // physics step, a noise-free ground-truth link at 20 Hz (the default
@@ -17,7 +24,8 @@
 // behind it (a tree of chains). Every follower starts exactly on its slot, at
 // rest.
 //
-// Target: 10000 robots at >= 10x real time on one core, peak RSS <= 200 MB.
+// Targets: 10000 robots at >= 10x real time on one core, peak RSS <= 200 MB
+// (kinematic); 100 lean ODE Burgers at >= 20x, 1000 at >= 1x (--ode).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -54,7 +62,8 @@ double peakRssMb() {
 }
 
 sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
-                        const std::string& estimator, double link_hz) {
+                        const std::string& estimator, double link_hz,
+                        const std::string& ode_model = "") {
   sim::Scenario sc;
   sc.source = "bench_swarm";
   sc.scenario.name = "swarm" + std::to_string(n_followers);
@@ -63,6 +72,13 @@ sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
   sc.scenario.backend = "kinematic";
   sc.scenario.control_rate_hz = kControlRateHz;
   sc.scenario.physics_dt_s = 0.01;
+  if (!ode_model.empty()) {
+    // The default physics step (the kinematic backend takes any).
+    sc.scenario.backend = "ode";
+    sc.scenario.physics_dt_s = sim::ScenarioParams{}.physics_dt_s;
+    sc.ode.step_s = sc.scenario.physics_dt_s;
+    sc.burger.model = ode_model;
+  }
   sc.link.rate_hz = link_hz;
   // Ground truth on both sides of the link, as when these figures were
   // first taken: the benchmark measures the formation pipeline, not the
@@ -126,9 +142,11 @@ sim::Scenario makeSwarm(std::size_t n_followers, double duration_s,
 
 int runOne(std::size_t n, double duration_s,
            const std::string& estimator = "svsf",
-           double link_hz = sim::LinkParams{}.rate_hz) {
+           double link_hz = sim::LinkParams{}.rate_hz,
+           const std::string& ode_model = "") {
   const auto t0 = std::chrono::steady_clock::now();
-  const sim::Scenario sc = makeSwarm(n, duration_s, estimator, link_hz);
+  const sim::Scenario sc =
+      makeSwarm(n, duration_s, estimator, link_hz, ode_model);
   sim::Simulation simulation(sc);
   const double build_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
@@ -147,6 +165,20 @@ int runOne(std::size_t n, double duration_s,
       r.wall_time_s * 1e9 /
       (static_cast<double>(n) * static_cast<double>(r.ticks));
 
+  if (!ode_model.empty()) {
+    const double steps = r.sim_time_s / sc.scenario.physics_dt_s;
+    std::printf(
+        "ode %-6s step %.2f ms  robots %5zu  sim %6.1f s  wall %7.3f s  "
+        "real-time x%7.2f  %8.2f us/physics step  %6.3f us/robot-step  "
+        "peak RSS %6.1f MB  collisions %zu  (build %.3f s; final error mean "
+        "%.4f m, max %.4f m)\n",
+        ode_model.c_str(), sc.scenario.physics_dt_s * 1e3, n + 1, r.sim_time_s,
+        r.wall_time_s, r.real_time_factor, r.wall_time_s * 1e6 / steps,
+        r.wall_time_s * 1e6 / steps / static_cast<double>(n + 1), peakRssMb(),
+        r.collisions, build_s, mean_final, max_final);
+    std::fflush(stdout);
+    return 0;
+  }
   std::printf(
       "%s link %3.0f Hz  robots %6zu  sim %7.2f s  wall %6.3f s  "
       "real-time x%7.2f  "
@@ -165,9 +197,56 @@ double defaultDuration(std::size_t n) {
   return std::clamp(std::round(d), 1.0, 600.0);
 }
 
+/// Runs f in a child process (its own peak RSS); false if it failed.
+template <class F>
+bool inChild(F f) {
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    std::perror("fork");
+    return false;
+  }
+  if (pid == 0) _exit(f());
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+/// ODE swarms: about 2e6 robot-steps of physics per run, at least 2 s.
+double odeDuration(std::size_t n) {
+  const double step = sim::ScenarioParams{}.physics_dt_s;
+  return std::clamp(std::round(2e6 * step / static_cast<double>(n + 1)), 2.0,
+                    60.0);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--ode") {
+    if (argc > 2) {
+      const long n = std::strtol(argv[2], nullptr, 10);
+      const double d = argc > 3 ? std::strtod(argv[3], nullptr)
+                                : odeDuration(static_cast<std::size_t>(n));
+      const std::string model = argc > 4 ? argv[4] : "lean";
+      if (n < 1 || !(d > 0.0) || (model != "lean" && model != "hinged")) {
+        std::fprintf(stderr,
+                     "usage: %s --ode [N_FOLLOWERS [SIM_SECONDS [lean|"
+                     "hinged]]]\n",
+                     argv[0]);
+        return 2;
+      }
+      return runOne(static_cast<std::size_t>(n), d, "svsf",
+                    sim::LinkParams{}.rate_hz, model);
+    }
+    bool ok = true;
+    for (std::size_t n : {9, 99, 999})
+      ok = inChild([n] {
+             return runOne(n, odeDuration(n), "svsf", sim::LinkParams{}.rate_hz,
+                           "lean");
+           }) &&
+           ok;
+    return ok ? 0 : 1;
+  }
   if (argc > 1) {
     const long n = std::strtol(argv[1], nullptr, 10);
     if (n < 1) {
@@ -193,17 +272,10 @@ int main(int argc, char** argv) {
   int status_all = 0;
   const std::pair<std::size_t, double> cases[] = {
       {1000, 20.0}, {10000, 20.0}, {10000, 100.0}};
-  for (const auto& [n, link_hz] : cases) {
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid < 0) {
-      std::perror("fork");
-      return 1;
-    }
-    if (pid == 0) _exit(runOne(n, defaultDuration(n), "svsf", link_hz));
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) status_all = 1;
-  }
+  for (const auto& [n, link_hz] : cases)
+    if (!inChild([n = n, link_hz = link_hz] {
+          return runOne(n, defaultDuration(n), "svsf", link_hz);
+        }))
+      status_all = 1;
   return status_all;
 }

@@ -70,6 +70,11 @@ set_tests_properties(install_runs_shipped_scenarios PROPERTIES
 
 formsim_test(test_physics SOURCES test_physics.cpp LIBS formsim::physics
              LABELS unit)
+# The same closed-form tests at every physics step of the convergence study
+# up to the default (test_physics.cpp says how).
+formsim_test(test_physics_steps SOURCES test_physics.cpp
+             LIBS formsim::physics LABELS convergence)
+target_compile_definitions(test_physics_steps PRIVATE FORMSIM_PHYSICS_STEPS)
 find_package(mrpt-obs REQUIRED)
 formsim_test(test_odometry SOURCES test_odometry.cpp
              LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)
@@ -163,3 +168,9 @@ target_compile_definitions(test_figures PRIVATE
 add_dependencies(test_figures formsim formsim-compare)
 formsim_test(test_assignment SOURCES test_assignment.cpp
              LIBS formsim::formation LABELS unit)
+
+# Physics-step convergence of the shipped scenarios (tests/convergence.cpp;
+# scripts/convergence.sh runs the whole study for docs/benchmarks.md).
+add_executable(convergence convergence.cpp)
+target_link_libraries(convergence PRIVATE formsim::run formsim::sim)
+formsim_warnings(convergence)

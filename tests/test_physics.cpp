@@ -1,9 +1,21 @@
 // The ODE Burger against closed-form unicycle motion (as MVSim's tests do),
 // its limits, its contacts, and its determinism; both wheel models.
+//
+// Built twice: test_physics (label unit) runs every closed-form test at the
+// default physics step; test_physics_steps (label convergence, built with
+// FORMSIM_PHYSICS_STEPS) runs the same tests at every step of the
+// convergence study up to the default (0.25 ms ... default), which is what
+// "the default step passes every closed-form test unchanged" means. With
+// FORMSIM_ALL_STEPS=1 in the environment it runs them at every step of the
+// study (0.25 ... 10 ms), some of which fail by design:
+// scripts/convergence.sh tabulates which.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "formsim/core/unicycle.h"
 #include "formsim/physics/kinematic.h"
@@ -14,13 +26,32 @@ using namespace formsim::physics;
 
 namespace {
 
-class OdeBurger : public ::testing::TestWithParam<const char*> {
+struct ModelStep {
+  const char* model;
+  double step_s;
+};
+
+std::string paramName(const ::testing::TestParamInfo<ModelStep>& info) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_%dus", info.param.model,
+                static_cast<int>(std::lround(info.param.step_s * 1e6)));
+  return buf;
+}
+
+class OdeBurger : public ::testing::TestWithParam<ModelStep> {
  protected:
   std::unique_ptr<OdeBackend> make() {
     BurgerParams b;
-    b.model = GetParam();
-    return std::make_unique<OdeBackend>(b, OdeParams{});
+    b.model = GetParam().model;
+    OdeParams o;
+    o.step_s = GetParam().step_s;
+    // FORMSIM_NO_SUBSTEP=1: the hinged model at the step given, not split
+    // by hinged_max_step_s (to show what the rule is for).
+    const char* raw = std::getenv("FORMSIM_NO_SUBSTEP");
+    if (raw && std::string(raw) == "1") o.hinged_max_step_s = 0.0;
+    return std::make_unique<OdeBackend>(b, o);
   }
+  bool lean() const { return std::string(GetParam().model) == "lean"; }
   /// Drives robot 0 with u for t seconds in 10 ms control ticks.
   static void drive(OdeBackend& be, const Twist2& u, double t) {
     be.setCommand(0, u);
@@ -103,7 +134,8 @@ TEST_P(OdeBurger, StopsAtAWall) {
   EXPECT_NEAR(front, 1.0, 0.005);  // no tunnelling, penetration < 5 mm
   EXPECT_NEAR(be->twist(0).v, 0.0, 0.01);
   EXPECT_TRUE(be->inContact(0));
-  EXPECT_EQ(be->collisions(), 1u);  // one onset, however long it pushes
+  EXPECT_EQ(be->collisions(), 1u);         // one onset, however long it pushes
+  EXPECT_LT(be->maxPenetration(), 0.005);  // the collider's depth, too
   EXPECT_NEAR(p.y, 0.0, 0.02);
 }
 
@@ -116,6 +148,7 @@ TEST_P(OdeBurger, RobotsCollideAndPush) {
   // The parked one was pushed (the driver has traction, the other rolls).
   EXPECT_GT(be->pose(1).x, 0.6 + 0.05);
   EXPECT_GT(be->pose(1).x - be->pose(0).x, 0.138 - 0.005);  // no overlap
+  EXPECT_LT(be->maxPenetration(), 0.005);
 }
 
 TEST_P(OdeBurger, EncodersMeasureTheWheels) {
@@ -144,16 +177,17 @@ TEST_P(OdeBurger, SameInputsSameBits) {
   EXPECT_EQ(a.second.y, b.second.y);
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, OdeBurger,
-                         ::testing::Values("lean", "hinged"));
-
-TEST(OdeBurgerModels, LeanAndHingedAgree) {
+TEST_P(OdeBurger, LeanAndHingedAgree) {
+  // Both models at this step, the same wavy path: within 1 cm after 10 s.
+  if (!lean()) GTEST_SKIP() << "compares both models; runs once, as lean";
   Pose2 p[2];
   const char* models[] = {"lean", "hinged"};
   for (int k = 0; k < 2; ++k) {
     BurgerParams b;
     b.model = models[k];
-    OdeBackend be(b, OdeParams{});
+    OdeParams o;
+    o.step_s = GetParam().step_s;
+    OdeBackend be(b, o);
     be.addRobot({0, 0, 0});
     for (int i = 0; i < 1000; ++i) {
       const double t = i * 0.01;
@@ -183,7 +217,7 @@ TEST_P(OdeBurger, FrictionChangesAtRuntime) {
   const double spun =
       0.5 * (be->wheelAngles(1).left_rad + be->wheelAngles(1).right_rad) *
       0.033;
-  if (std::string(GetParam()) == "lean") {
+  if (lean()) {
     EXPECT_NEAR(spun, 0.4, 0.01);  // the servo turns the wheel regardless
   } else {
     EXPECT_GT(spun, 0.3);  // free wheels on ice spin up to speed
@@ -192,6 +226,55 @@ TEST_P(OdeBurger, FrictionChangesAtRuntime) {
   const double x1 = be->pose(1).x;
   for (int k = 0; k < 200; ++k) be->advance(0.01);
   EXPECT_NEAR(be->pose(1).x - x1, 0.4, 0.02);
+}
+
+#ifndef FORMSIM_PHYSICS_STEPS
+INSTANTIATE_TEST_SUITE_P(
+    Models, OdeBurger,
+    ::testing::Values(ModelStep{"lean", OdeParams{}.step_s},
+                      ModelStep{"hinged", OdeParams{}.step_s}),
+    paramName);
+#else
+namespace {
+/// The study's steps (each divides the 10 ms control period), up to the
+/// default or, with FORMSIM_ALL_STEPS=1, all of them.
+std::vector<ModelStep> studySteps() {
+  const char* all = std::getenv("FORMSIM_ALL_STEPS");
+  const bool every = all && std::string(all) == "1";
+  std::vector<ModelStep> out;
+  for (const char* model : {"lean", "hinged"})
+    for (double s : {0.00025, 0.0005, 0.001, 0.002, 0.0025, 0.005, 0.01})
+      if (every || s <= OdeParams{}.step_s + 1e-12) out.push_back({model, s});
+  return out;
+}
+}  // namespace
+INSTANTIATE_TEST_SUITE_P(Steps, OdeBurger, ::testing::ValuesIn(studySteps()),
+                         paramName);
+#endif
+
+#ifndef FORMSIM_PHYSICS_STEPS
+TEST(OdeBurgerModels, HingedStepSplitByItsLimit) {
+  BurgerParams b;
+  OdeParams o;
+  o.step_s = 0.01;
+  EXPECT_DOUBLE_EQ(OdeBackend(b, o).physicsStep(), 0.01);  // lean: as given
+  b.model = "hinged";
+  EXPECT_DOUBLE_EQ(OdeBackend(b, o).physicsStep(), 0.0025);
+  o.step_s = 0.005;
+  EXPECT_DOUBLE_EQ(OdeBackend(b, o).physicsStep(), 0.0025);
+  o.step_s = 0.004;  // 2 sub-steps of 2 ms, not 2.5 + 1.5
+  EXPECT_DOUBLE_EQ(OdeBackend(b, o).physicsStep(), 0.002);
+  o.step_s = 0.002;
+  EXPECT_DOUBLE_EQ(OdeBackend(b, o).physicsStep(), 0.002);
+  o.step_s = 0.01;
+  o.hinged_max_step_s = 0.0;  // never split
+  EXPECT_DOUBLE_EQ(OdeBackend(b, o).physicsStep(), 0.01);
+  // Split or not, advance() takes whole control periods.
+  o.hinged_max_step_s = 0.0025;
+  OdeBackend be(b, o);
+  be.addRobot({0, 0, 0});
+  be.advance(0.01);
+  EXPECT_NEAR(be.time(), 0.01, 1e-12);
 }
 
 TEST(KinematicBackend, HasNoFrictionToChange) {
@@ -219,3 +302,4 @@ TEST(WheelKinematics, RoundTripAndClamp) {
   EXPECT_DOUBLE_EQ(c.left_radps, 6.0);
   EXPECT_DOUBLE_EQ(c.right_radps, 3.0);
 }
+#endif

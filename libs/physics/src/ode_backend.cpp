@@ -33,6 +33,10 @@ void OdeParams::visit(params::Visitor& v) {
   v.real("collision_debounce_s", collision_debounce_s, "s",
          "a contact counts as a new collision only after this long apart",
          params::Range::nonNegative());
+  v.real("hinged_max_step_s", hinged_max_step_s, "s",
+         "model = hinged: a longer [scenario] physics_dt_s is split into "
+         "equal sub-steps no longer than this (0: never)",
+         params::Range::nonNegative());
 }
 
 namespace {
@@ -87,6 +91,7 @@ struct OdeBackend::Impl {
   std::vector<Robot> r;
   std::uint64_t steps = 0;
   std::size_t collisions = 0;
+  double max_depth = 0.0;  // deepest chassis contact so far [m]
   // Last contact time per pair (robot, other robot or kWall), and the
   // pair's current collision in the log.
   struct Touch {
@@ -161,6 +166,7 @@ struct OdeBackend::Impl {
     if (bb >= 0) m->r[static_cast<std::size_t>(bb)].contact = true;
     m->touching.emplace_back(std::max(a, bb), std::min(a, bb));
     for (int k = 0; k < n; ++k) {
+      m->max_depth = std::max(m->max_depth, c[k].geom.depth);
       c[k].surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
       c[k].surface.mu = m->b.body_friction;
       c[k].surface.soft_erp = m->o.contact_erp;
@@ -331,6 +337,12 @@ OdeBackend::OdeBackend(const BurgerParams& burger, const OdeParams& ode)
   Impl& m = *impl_;
   m.b = burger;
   m.o = ode;
+  FORMSIM_CHECK(ode.step_s > 0.0, "physics step must be > 0");
+  if (!m.lean() && ode.hinged_max_step_s > 0.0 &&
+      ode.step_s > ode.hinged_max_step_s) {
+    const double sub = std::ceil(ode.step_s / ode.hinged_max_step_s - 1e-9);
+    m.o.step_s = ode.step_s / sub;
+  }
   m.world = dWorldCreate();
   dWorldSetGravity(m.world, 0.0, 0.0, -9.81);
   dWorldSetERP(m.world, ode.erp);
@@ -504,6 +516,10 @@ const std::vector<Collision>& OdeBackend::collisionLog() const {
 
 bool OdeBackend::inContact(std::size_t i) const { return impl_->r[i].contact; }
 
+double OdeBackend::maxPenetration() const { return impl_->max_depth; }
+
 double OdeBackend::time() const { return impl_->time(); }
+
+double OdeBackend::physicsStep() const { return impl_->o.step_s; }
 
 }  // namespace formsim::physics

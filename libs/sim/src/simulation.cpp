@@ -670,6 +670,7 @@ Result Simulation::run() {
                                   : std::numeric_limits<double>::infinity();
   r.collisions = backend.collisions();
   r.collisions_modelled = backend.modelsContacts();
+  r.max_penetration_m = backend.maxPenetration();
   r.collision_log = backend.collisionLog();
   r.shape_events = m.shape_events;
   r.deadlocks = m.deadlock_events;

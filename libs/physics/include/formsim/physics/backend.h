@@ -83,6 +83,9 @@ class Backend {
   }
   /// Whether robot i touched a wall or a robot during the last advance().
   virtual bool inContact(std::size_t i) const = 0;
+  /// Deepest chassis contact so far (robot-robot or robot-wall; the
+  /// collider's penetration depth) [m]; 0 without contacts.
+  virtual double maxPenetration() const { return 0.0; }
 };
 
 /// Every robot's ground truth at one instant, read from the backend once

@@ -35,7 +35,7 @@ namespace formsim::physics {
 
 struct OdeParams {
   /// Fixed physics step [s]; set by the caller (the scenario's
-  /// physics_dt_s), not part of visit().
+  /// physics_dt_s, whose default this is), not part of visit().
   double step_s = 0.001;
   std::string stepper = "exact";      ///< exact (dWorldStep) | quickstep
   std::int64_t iterations = 20;       ///< QuickStep solver iterations
@@ -44,6 +44,10 @@ struct OdeParams {
   double contact_erp = 0.2;           ///< contact softness: error reduction
   double contact_cfm = 1e-5;          ///< contact softness: force mixing
   double collision_debounce_s = 0.2;  ///< a contact ends after this gap [s]
+  /// The hinged model's largest step [s]: a longer step_s is split into
+  /// equal sub-steps no longer than this (the convergence study: at 5 ms a
+  /// hinged Burger no longer pushes a parked one as at 0.25 ms). 0: never.
+  double hinged_max_step_s = 0.0025;
   void visit(params::Visitor& v);
 };
 
@@ -71,9 +75,13 @@ class OdeBackend final : public Backend {
   std::size_t collisions() const override;
   const std::vector<Collision>& collisionLog() const override;
   bool inContact(std::size_t i) const override;
+  double maxPenetration() const override;
 
   /// Sim time integrated so far [s].
   double time() const;
+  /// The step ODE is actually stepped at [s]: step_s, or for the hinged
+  /// model step_s split by hinged_max_step_s.
+  double physicsStep() const;
   /// Height of robot i's frame B above the ground [m] (for tests: ~0).
   double height(std::size_t i) const;
 

@@ -158,6 +158,8 @@ struct Result {
   std::size_t ticks = 0;
   std::size_t collisions = 0;
   bool collisions_modelled = false;
+  /// Deepest chassis contact of the run (the collider's penetration) [m].
+  double max_penetration_m = 0.0;
   std::vector<ShapeEvent> shape_events;  ///< [formation] schedule switches
   std::vector<DeadlockEvent> deadlocks;  ///< in time order
   /// Every collision: onset, who, what (a wall or a robot), how long.
