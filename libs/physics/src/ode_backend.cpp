@@ -86,6 +86,7 @@ struct OdeBackend::Impl {
   std::vector<std::uint32_t> wall_stamp;
   std::uint32_t stamp = 0;
   std::vector<std::size_t> sweep;  // robot indices sorted by x
+  std::vector<double> xs, ys;      // box centres this step
   double robot_radius = 0.0;       // circumscribed radius of the box
   dJointGroupID contacts = nullptr;
   std::vector<Robot> r;
@@ -106,7 +107,8 @@ struct OdeBackend::Impl {
   double com_x() const { return b.chassis_x_m; }
   double time() const { return static_cast<double>(steps) * o.step_s; }
 
-  bool lean() const { return b.model == "lean"; }
+  bool is_lean = true;  // b.model == "lean", kept (step() asks per robot)
+  bool lean() const { return is_lean; }
 
   /// Traction limit of one lean-model wheel [N]: the motor torque over the
   /// wheel radius, or friction times the static load on the wheel (the
@@ -192,22 +194,19 @@ struct OdeBackend::Impl {
   void collideRobots() {
     const std::size_t n = r.size();
     if (n < 2) return;
-    std::vector<double> xs(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      double y;
-      boxCentre(r[i], xs[i], y);
-    }
-    insertionSortBy(sweep, [&xs](std::size_t i) { return xs[i]; });
+    // Box centres read once per step (a geom's position is recomputed
+    // from its body on each read after the body moved).
+    xs.resize(n);
+    ys.resize(n);
+    for (std::size_t i = 0; i < n; ++i) boxCentre(r[i], xs[i], ys[i]);
+    insertionSortBy(sweep, [this](std::size_t i) { return xs[i]; });
     const double reach = 2.0 * robot_radius;
     for (std::size_t a = 0; a < n; ++a) {
       const std::size_t i = sweep[a];
       for (std::size_t bi = a + 1; bi < n; ++bi) {
         const std::size_t j = sweep[bi];
         if (xs[j] - xs[i] > reach) break;
-        double xi, yi, xj, yj;
-        boxCentre(r[i], xi, yi);
-        boxCentre(r[j], xj, yj);
-        if (std::abs(yj - yi) > reach) continue;
+        if (std::abs(ys[j] - ys[i]) > reach) continue;
         nearCallback(this, r[i].box, r[j].box);
       }
     }
@@ -337,6 +336,7 @@ OdeBackend::OdeBackend(const BurgerParams& burger, const OdeParams& ode)
   Impl& m = *impl_;
   m.b = burger;
   m.o = ode;
+  m.is_lean = burger.model == "lean";
   FORMSIM_CHECK(ode.step_s > 0.0, "physics step must be > 0");
   if (!m.lean() && ode.hinged_max_step_s > 0.0 &&
       ode.step_s > ode.hinged_max_step_s) {
