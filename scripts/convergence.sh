@@ -36,18 +36,29 @@ echo "## Closed-form tests (tests/test_physics.cpp) at every step"
 echo
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+table() {
+  jq -r '
+    [.testsuites[].testsuite[]
+     | select(.result != "SKIPPED")
+     | {name: (.name | split("/")[0]), param: (.name | split("/")[1]),
+        fail: ((.failures // []) | length > 0)}]
+    | group_by(.param)
+    | map({model: (.[0].param | split("_")[0]),
+           ms: ((.[0].param | split("_")[1] | rtrimstr("us") | tonumber) / 1000),
+           n: length, fails: [.[] | select(.fail) | .name]})
+    | sort_by(.model, .ms)
+    | (["| model | step [ms] | closed-form tests passed | failing |",
+        "|---|---:|---:|---|"]
+       + map("| \(.model) | \(.ms) | \(.n - (.fails | length)) / \(.n) | \(.fails | join(", ")) |"))
+    | .[]' "$1"
+}
+# Failures are the point here (steps beyond the default): not an error.
 FORMSIM_ALL_STEPS=1 "$BUILD/tests/test_physics_steps" \
-  --gtest_output="json:$tmp/steps.json" >/dev/null || true
-# One row per model and step: passed / run, and the failing tests.
-jq -r '
-  [.testsuites[].testsuite[]
-   | select(.result != "SKIPPED" and (.skipped // false | not))
-   | (.value_param // "") as $p
-   | {name: (.name | split("/")[0]), fail: ((.failures // []) | length > 0),
-      param: (.name | split("/")[1])}]
-  | group_by(.param)
-  | map({param: .[0].param, n: length, fails: [.[] | select(.fail) | .name]})
-  | sort_by((.param | split("_")[0]), (.param | split("_")[1] | rtrimstr("us") | tonumber))
-  | (["| model | step [ms] | closed-form tests passed | failing |", "|---|---:|---:|---|"]
-     + map("| \(.param | split("_")[0]) | \((.param | split("_")[1] | rtrimstr("us") | tonumber) / 1000) | \(.n - (.fails | length)) / \(.n) | \(.fails | join(", ")) |"))
-  | .[]' "$tmp/steps.json"
+  --gtest_output="json:$tmp/steps.json" >/dev/null 2>&1 || true
+table "$tmp/steps.json"
+echo
+echo "The hinged model at the step given, not split by [ode] hinged_max_step_s:"
+echo
+FORMSIM_NO_SUBSTEP=1 FORMSIM_ALL_STEPS=1 "$BUILD/tests/test_physics_steps" \
+  --gtest_output="json:$tmp/raw.json" >/dev/null 2>&1 || true
+table "$tmp/raw.json" | grep -v '| lean |'

@@ -7,14 +7,18 @@
 // collision count (and the reference's), the deepest chassis contact and the
 // run's real-time factor.
 //
-//   convergence [--steps S1,S2,...] [--check S] [--set SECTION.KEY=VALUE]...
-//               CONFIG.ini...
+//   convergence [--steps S1,S2,...] [--check S [--outcomes-only]]
+//               [--set SECTION.KEY=VALUE]... CONFIG.ini...
 //
+// A step is in seconds or `default` (sim::ScenarioParams' physics_dt_s).
 // --check S: exit 1 (after the table) if at step S any config leaves the
 // bounds the default step is chosen by: position <= 2 mm, heading <= 5 mrad,
 // the same collision count, the same followers settled and each settle time
-// within kSettleTolS. scripts/convergence.sh runs the whole study; the
-// ctest label `convergence` runs --check at the default step.
+// within kSettleTolS. --outcomes-only: only the collision count and which
+// followers settle (for the scenarios whose trajectories do not converge in
+// the step at all: docs/benchmarks.md, "Physics step"). scripts/convergence.sh
+// runs the whole study; the ctest label `convergence` runs --check at the
+// default step.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -82,6 +86,10 @@ std::vector<double> parseSteps(const std::string& s) {
   std::stringstream ss(s);
   std::string item;
   while (std::getline(ss, item, ',')) {
+    if (item == "default") {  // the shipped default step
+      out.push_back(sim::ScenarioParams{}.physics_dt_s);
+      continue;
+    }
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (end == item.c_str() || *end != '\0' || !(v > 0.0))
@@ -106,6 +114,7 @@ int usage(const char* argv0) {
 int main(int argc, char** argv) {
   std::vector<double> steps{0.00025, 0.0005, 0.001, 0.002, 0.0025, 0.005, 0.01};
   std::optional<double> check;
+  bool outcomes_only = false;
   std::vector<std::string> overrides, configs;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -115,6 +124,8 @@ int main(int argc, char** argv) {
         if (a == "--steps") steps = parseSteps(v);
         if (a == "--check") check = parseSteps(v).at(0);
         if (a == "--set") overrides.push_back(v);
+      } else if (a == "--outcomes-only") {
+        outcomes_only = true;
       } else if (!a.empty() && a[0] == '-') {
         return usage(argv[0]);
       } else {
@@ -123,6 +134,7 @@ int main(int argc, char** argv) {
     }
     if (configs.empty()) return usage(argv[0]);
     std::sort(steps.begin(), steps.end());
+    steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
     if (check && std::find(steps.begin(), steps.end(), *check) == steps.end())
       throw std::runtime_error("--check: the step is not one of --steps");
 
@@ -168,10 +180,12 @@ int main(int argc, char** argv) {
         }
         std::string settle;
         bool settle_ok = r.poses.size() == ref->poses.size();
+        bool settled_same = settle_ok;
         for (std::size_t f = 0; f < r.result.followers.size(); ++f) {
           const auto& t = r.result.followers[f].settle_time_s;
           const auto& t0 = ref->result.followers[f].settle_time_s;
           settle += (f ? " / " : "") + fmtSettle(t);
+          if (t.has_value() != t0.has_value()) settled_same = false;
           if (t.has_value() != t0.has_value() ||
               (t && std::abs(*t - *t0) > kSettleTolS))
             settle_ok = false;
@@ -183,14 +197,17 @@ int main(int argc, char** argv) {
             settle.empty() ? "-" : settle.c_str(), n, n0,
             r.result.max_penetration_m * 1e3, r.result.real_time_factor);
         std::fflush(stdout);
-        if (check && step == *check &&
-            (dp > kPosTolM || dh > kHeadTolRad || n != n0 || !settle_ok)) {
+        const bool ok = outcomes_only ? n == n0 && settled_same
+                                      : dp <= kPosTolM && dh <= kHeadTolRad &&
+                                            n == n0 && settle_ok;
+        if (check && step == *check && !ok) {
           char b[256];
           std::snprintf(b, sizeof b,
                         "%s at %g ms: position %.3f mm, heading %.3f mrad, "
                         "collisions %zu vs %zu, settle times %s",
                         name.c_str(), step * 1e3, dp * 1e3, dh * 1e3, n, n0,
-                        settle_ok ? "within bounds" : "moved");
+                        settled_same ? (settle_ok ? "within bounds" : "moved")
+                                     : "a different set settled");
           failures.emplace_back(b);
         }
       }

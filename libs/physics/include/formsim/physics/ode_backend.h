@@ -36,7 +36,7 @@ namespace formsim::physics {
 struct OdeParams {
   /// Fixed physics step [s]; set by the caller (the scenario's
   /// physics_dt_s, whose default this is), not part of visit().
-  double step_s = 0.001;
+  double step_s = 0.002;
   std::string stepper = "exact";      ///< exact (dWorldStep) | quickstep
   std::int64_t iterations = 20;       ///< QuickStep solver iterations
   double erp = 0.2;                   ///< joint error reduction [-]

@@ -60,7 +60,9 @@ struct ScenarioParams {
   std::int64_t seed = 1;
   std::string backend = "kinematic";
   std::string world;  ///< world .ini, relative to the scenario file
-  double physics_dt_s = 0.001;
+  /// The largest step at which the shipped scenarios keep their results
+  /// (docs/benchmarks.md, "Physics step"; scripts/convergence.sh).
+  double physics_dt_s = 0.002;
   double control_rate_hz = 100.0;
   std::vector<std::string> followers{"follower1"};
   void visit(params::Visitor& v);
