@@ -176,14 +176,10 @@ target_link_libraries(convergence PRIVATE formsim::run formsim::sim)
 formsim_warnings(convergence)
 # The scenarios whose trajectories converge in the step: within 2 mm and
 # 5 mrad of their 0.25 ms runs at the default step, the same collisions and
-# settle times (seed_s_fl: its first 300 s of 900, to keep the label short).
-foreach(cfg seed_rounded_lyapunov seed_rounded_fl seed_s_lyapunov seed_s_fl)
-  set(extra)
-  if(cfg STREQUAL "seed_s_fl")
-    set(extra --set scenario.duration_s=300)
-  endif()
+# settle times.
+foreach(cfg seed_rounded_lyapunov seed_rounded_fl seed_s_lyapunov)
   add_test(NAME convergence_${cfg}
-           COMMAND convergence --steps 0.00025,default --check default ${extra}
+           COMMAND convergence --steps 0.00025,default --check default
                    ${PROJECT_SOURCE_DIR}/config/${cfg}.ini)
 endforeach()
 # The kinematic ones (1 kHz control; exact arcs): bit-identical at any step.
@@ -193,14 +189,21 @@ add_test(NAME convergence_kinematic
                  ${PROJECT_SOURCE_DIR}/config/seed_matlab_kanayama.ini
                  ${PROJECT_SOURCE_DIR}/config/seed_matlab_ll.ini
                  ${PROJECT_SOURCE_DIR}/config/seed_matlab_lyapunov.ini)
-# The cluttered and navigating ones do not converge in the step at all (their
-# runs part within seconds at any two steps: docs/benchmarks.md): at the
-# default step, their outcomes (collisions, which followers settle) are the
-# 0.25 ms run's.
-foreach(cfg clutter_random corridor_wedge hexagon_pillars office_nav office_wedge)
+# The cluttered and navigating ones, and seed_s_fl (its slow third follower
+# parts at 99 s), do not converge in the step at all (their runs part at any
+# two steps: docs/benchmarks.md, "Physics step"): at the default step, their
+# outcomes (collisions, which followers settle) are the 0.25 ms run's
+# (seed_s_fl: its first 300 s of 900, to keep the label short).
+foreach(cfg clutter_random corridor_wedge hexagon_pillars office_nav office_wedge
+            seed_s_fl)
+  set(extra)
+  if(cfg STREQUAL "seed_s_fl")
+    set(extra --set scenario.duration_s=300)
+  endif()
   add_test(NAME convergence_${cfg}
            COMMAND convergence --steps 0.00025,default --check default
-                   --outcomes-only ${PROJECT_SOURCE_DIR}/config/${cfg}.ini)
+                   --outcomes-only ${extra}
+                   ${PROJECT_SOURCE_DIR}/config/${cfg}.ini)
 endforeach()
 get_property(conv_tests DIRECTORY PROPERTY TESTS)
 list(FILTER conv_tests INCLUDE REGEX "^convergence_")

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ struct ModelStep {
   const char* model;
   double step_s;
 };
+
+void PrintTo(const ModelStep& p, std::ostream* os) {
+  *os << p.model << " at " << p.step_s * 1e3 << " ms";
+}
 
 std::string paramName(const ::testing::TestParamInfo<ModelStep>& info) {
   char buf[64];
@@ -177,16 +182,18 @@ TEST_P(OdeBurger, SameInputsSameBits) {
   EXPECT_EQ(a.second.y, b.second.y);
 }
 
-TEST_P(OdeBurger, LeanAndHingedAgree) {
+/// Both models at one step.
+class OdeBurgerModels : public ::testing::TestWithParam<double> {};
+
+TEST_P(OdeBurgerModels, LeanAndHingedAgree) {
   // Both models at this step, the same wavy path: within 1 cm after 10 s.
-  if (!lean()) GTEST_SKIP() << "compares both models; runs once, as lean";
   Pose2 p[2];
   const char* models[] = {"lean", "hinged"};
   for (int k = 0; k < 2; ++k) {
     BurgerParams b;
     b.model = models[k];
     OdeParams o;
-    o.step_s = GetParam().step_s;
+    o.step_s = GetParam();
     OdeBackend be(b, o);
     be.addRobot({0, 0, 0});
     for (int i = 0; i < 1000; ++i) {
@@ -234,6 +241,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(ModelStep{"lean", OdeParams{}.step_s},
                       ModelStep{"hinged", OdeParams{}.step_s}),
     paramName);
+INSTANTIATE_TEST_SUITE_P(DefaultStep, OdeBurgerModels,
+                         ::testing::Values(OdeParams{}.step_s));
 #else
 namespace {
 /// The study's steps (each divides the 10 ms control period), up to the
@@ -250,10 +259,20 @@ std::vector<ModelStep> studySteps() {
 }  // namespace
 INSTANTIATE_TEST_SUITE_P(Steps, OdeBurger, ::testing::ValuesIn(studySteps()),
                          paramName);
+namespace {
+std::vector<double> studyStepsOnly() {
+  std::vector<double> out;
+  for (const ModelStep& m : studySteps())
+    if (std::string(m.model) == "lean") out.push_back(m.step_s);
+  return out;
+}
+}  // namespace
+INSTANTIATE_TEST_SUITE_P(Steps, OdeBurgerModels,
+                         ::testing::ValuesIn(studyStepsOnly()));
 #endif
 
 #ifndef FORMSIM_PHYSICS_STEPS
-TEST(OdeBurgerModels, HingedStepSplitByItsLimit) {
+TEST(OdeBurgerStep, HingedSplitByItsLimit) {
   BurgerParams b;
   OdeParams o;
   o.step_s = 0.01;
