@@ -174,12 +174,13 @@ formsim_test(test_assignment SOURCES test_assignment.cpp
 add_executable(convergence convergence.cpp)
 target_link_libraries(convergence PRIVATE formsim::run formsim::sim)
 formsim_warnings(convergence)
-# The scenarios whose trajectories converge in the step: within 2 mm and
-# 5 mrad of their 0.25 ms runs at the default step, the same collisions and
-# settle times.
+# Each shipped scenario at its own step (the 2 ms default; office_wedge
+# 1 ms) against its 0.25 ms run. The ones whose trajectories converge in
+# the step: within 2 mm and 5 mrad, the same collisions, settle times and
+# stuck followers.
 foreach(cfg seed_rounded_lyapunov seed_rounded_fl seed_s_lyapunov)
   add_test(NAME convergence_${cfg}
-           COMMAND convergence --steps 0.00025,default --check default
+           COMMAND convergence --steps 0.00025,config --check config
                    ${PROJECT_SOURCE_DIR}/config/${cfg}.ini)
 endforeach()
 # The kinematic ones (1 kHz control; exact arcs): bit-identical at any step.
@@ -191,8 +192,9 @@ add_test(NAME convergence_kinematic
                  ${PROJECT_SOURCE_DIR}/config/seed_matlab_lyapunov.ini)
 # The cluttered and navigating ones, and seed_s_fl (its slow third follower
 # parts at 99 s), do not converge in the step at all (their runs part at any
-# two steps: docs/benchmarks.md, "Physics step"): at the default step, their
-# outcomes (collisions, which followers settle) are the 0.25 ms run's
+# two steps: docs/benchmarks.md, "Physics step"): at their own step, their
+# outcomes (collisions, which followers settle and which get stuck) are the
+# 0.25 ms run's
 # (seed_s_fl: its first 300 s of 900, to keep the label short).
 foreach(cfg clutter_random corridor_wedge hexagon_pillars office_nav office_wedge
             seed_s_fl)
@@ -201,7 +203,7 @@ foreach(cfg clutter_random corridor_wedge hexagon_pillars office_nav office_wedg
     set(extra --set scenario.duration_s=300)
   endif()
   add_test(NAME convergence_${cfg}
-           COMMAND convergence --steps 0.00025,default --check default
+           COMMAND convergence --steps 0.00025,config --check config
                    --outcomes-only ${extra}
                    ${PROJECT_SOURCE_DIR}/config/${cfg}.ini)
 endforeach()

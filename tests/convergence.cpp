@@ -10,12 +10,14 @@
 //   convergence [--steps S1,S2,...] [--check S [--outcomes-only]]
 //               [--set SECTION.KEY=VALUE]... CONFIG.ini...
 //
-// A step is in seconds or `default` (sim::ScenarioParams' physics_dt_s).
+// A step is in seconds, `default` (sim::ScenarioParams' physics_dt_s) or
+// `config` (each config's own [scenario] physics_dt_s).
 // --check S: exit 1 (after the table) if at step S any config leaves the
 // bounds the default step is chosen by: position <= 2 mm, heading <= 5 mrad,
 // the same collision count, the same followers settled and each settle time
-// within kSettleTolS. --outcomes-only: only the collision count and which
-// followers settle (for the scenarios whose trajectories do not converge in
+// within kSettleTolS, the same followers stuck (FollowerResult::stuck_time_s
+// > 0). --outcomes-only: only the collision count and which followers
+// settle and get stuck (for the scenarios whose trajectories do not converge in
 // the step at all: docs/benchmarks.md, "Physics step"). scripts/convergence.sh
 // runs the whole study; the ctest label `convergence` runs --check at the
 // default step.
@@ -38,6 +40,8 @@ using namespace formsim;
 namespace {
 
 constexpr double kPosTolM = 0.002;
+/// Stands for "the config's own physics_dt_s" in a step list.
+constexpr double kOwnStep = -1.0;
 constexpr double kHeadTolRad = 0.005;
 /// Settle times may move by this much [s]: the first tick after which the
 /// error stays under its threshold moves by whole ticks when the error
@@ -90,6 +94,10 @@ std::vector<double> parseSteps(const std::string& s) {
       out.push_back(sim::ScenarioParams{}.physics_dt_s);
       continue;
     }
+    if (item == "config") {  // each config's own step (kOwnStep)
+      out.push_back(kOwnStep);
+      continue;
+    }
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (end == item.c_str() || *end != '\0' || !(v > 0.0))
@@ -133,24 +141,29 @@ int main(int argc, char** argv) {
       }
     }
     if (configs.empty()) return usage(argv[0]);
-    std::sort(steps.begin(), steps.end());
-    steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
     if (check && std::find(steps.begin(), steps.end(), *check) == steps.end())
       throw std::runtime_error("--check: the step is not one of --steps");
 
     std::printf(
         "| scenario | step [ms] | max position dev [mm] | max heading dev "
-        "[mrad] | out of bounds from | settle times [s] | collisions (ref) | "
-        "max "
-        "penetration [mm] | RTF "
-        "|\n|---|---:|---:|---:|---|---|---|---:|---:|\n");
+        "[mrad] | out of bounds from | settle times [s] | longest stuck [s] "
+        "| collisions (ref) | max penetration [mm] | RTF |\n"
+        "|---|---:|---:|---:|---|---|---:|---|---:|---:|\n");
     std::vector<std::string> failures;
     for (const std::string& path : configs) {
       const run::RunConfig cfg = run::loadRunConfig(path, overrides, nullptr);
       const sim::Scenario& sc = cfg.scenario;
       const std::string name = sc.scenario.name;
       std::optional<Run> ref;
-      for (double step : steps) {
+      // This config's steps: "config" resolved, finest first.
+      std::vector<double> own = steps;
+      double own_check = check.value_or(0.0);
+      for (double& st : own)
+        if (st == kOwnStep) st = sc.scenario.physics_dt_s;
+      if (own_check == kOwnStep) own_check = sc.scenario.physics_dt_s;
+      std::sort(own.begin(), own.end());
+      own.erase(std::unique(own.begin(), own.end()), own.end());
+      for (double step : own) {
         if (!divides(step, sc.scenario.control_rate_hz)) continue;
         Run r = runAt(sc, step);
         if (!ref) ref = r;
@@ -179,12 +192,20 @@ int main(int argc, char** argv) {
           apart = b;
         }
         std::string settle;
+        // Longest stuck time of a follower (error > [metrics] stuck_error_m
+        // for > stuck_after_s), and whether the same followers got stuck.
+        double stuck = 0.0;
+        bool stuck_same = true;
         bool settle_ok = r.poses.size() == ref->poses.size();
         bool settled_same = settle_ok;
         for (std::size_t f = 0; f < r.result.followers.size(); ++f) {
           const auto& t = r.result.followers[f].settle_time_s;
           const auto& t0 = ref->result.followers[f].settle_time_s;
           settle += (f ? " / " : "") + fmtSettle(t);
+          const double st = r.result.followers[f].stuck_time_s;
+          stuck = std::max(stuck, st);
+          if ((st > 0.0) != (ref->result.followers[f].stuck_time_s > 0.0))
+            stuck_same = false;
           if (t.has_value() != t0.has_value()) settled_same = false;
           if (t.has_value() != t0.has_value() ||
               (t && std::abs(*t - *t0) > kSettleTolS))
@@ -192,22 +213,25 @@ int main(int argc, char** argv) {
         }
         const std::size_t n = r.result.collisions, n0 = ref->result.collisions;
         std::printf(
-            "| %s | %g | %.3f | %.3f | %s | %s | %zu (%zu) | %.2f | %.0f |\n",
+            "| %s | %g | %.3f | %.3f | %s | %s | %.1f | %zu (%zu) | %.2f | "
+            "%.0f |\n",
             name.c_str(), step * 1e3, dp * 1e3, dh * 1e3, apart.c_str(),
-            settle.empty() ? "-" : settle.c_str(), n, n0,
+            settle.empty() ? "-" : settle.c_str(), stuck, n, n0,
             r.result.max_penetration_m * 1e3, r.result.real_time_factor);
         std::fflush(stdout);
-        const bool ok = outcomes_only ? n == n0 && settled_same
+        const bool ok = outcomes_only ? n == n0 && settled_same && stuck_same
                                       : dp <= kPosTolM && dh <= kHeadTolRad &&
-                                            n == n0 && settle_ok;
-        if (check && step == *check && !ok) {
+                                            n == n0 && settle_ok && stuck_same;
+        if (check && step == own_check && !ok) {
           char b[256];
           std::snprintf(b, sizeof b,
                         "%s at %g ms: position %.3f mm, heading %.3f mrad, "
-                        "collisions %zu vs %zu, settle times %s",
+                        "collisions %zu vs %zu, settle times %s, %s",
                         name.c_str(), step * 1e3, dp * 1e3, dh * 1e3, n, n0,
                         settled_same ? (settle_ok ? "within bounds" : "moved")
-                                     : "a different set settled");
+                                     : "a different set settled",
+                        stuck_same ? "the same followers stuck"
+                                   : "other followers stuck");
           failures.emplace_back(b);
         }
       }
