@@ -7,7 +7,8 @@
 #     deepest contact (tests/convergence.cpp);
 #  2. the closed-form tests of tests/test_physics.cpp (straight line, spin,
 #     arc, top speed, wall stop, push, wheel slip, both Burger models) at
-#     every one of those steps: how many pass, and which fail.
+#     every one of those steps: how many pass, and which fail (the
+#     both-models comparison, LeanAndHingedAgree/N, on a line of its own).
 # Usage: scripts/convergence.sh [--build DIR] [--set SECTION.KEY=VALUE]...
 #   --set goes to every scenario (e.g. --set scenario.duration_s=60 for a
 #   quick look; without it each runs its full duration, several minutes in
@@ -39,7 +40,7 @@ trap 'rm -rf "$tmp"' EXIT
 table() {
   jq -r '
     [.testsuites[].testsuite[]
-     | select(.result != "SKIPPED")
+     | select(.result != "SKIPPED" and (.name | test("_[0-9]+us$")))
      | {name: (.name | split("/")[0]), param: (.name | split("/")[1]),
         fail: ((.failures // []) | length > 0)}]
     | group_by(.param)
@@ -56,6 +57,10 @@ table() {
 FORMSIM_ALL_STEPS=1 "$BUILD/tests/test_physics_steps" \
   --gtest_output="json:$tmp/steps.json" >/dev/null 2>&1 || true
 table "$tmp/steps.json"
+echo
+jq -r '[.testsuites[].testsuite[] | select(.name | startswith("LeanAndHingedAgree/"))]
+  | "Both models on one wavy path within 1 cm (LeanAndHingedAgree): \([.[] | select((.failures // []) | length == 0)] | length) of \(length) steps."' \
+  "$tmp/steps.json"
 echo
 echo "The hinged model at the step given, not split by [ode] hinged_max_step_s:"
 echo
