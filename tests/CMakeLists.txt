@@ -70,6 +70,11 @@ set_tests_properties(install_runs_shipped_scenarios PROPERTIES
 
 formsim_test(test_physics SOURCES test_physics.cpp LIBS formsim::physics
              LABELS unit)
+# The same closed-form tests at every physics step of the convergence study
+# up to the default (test_physics.cpp says how).
+formsim_test(test_physics_steps SOURCES test_physics.cpp
+             LIBS formsim::physics LABELS convergence)
+target_compile_definitions(test_physics_steps PRIVATE FORMSIM_PHYSICS_STEPS)
 find_package(mrpt-obs REQUIRED)
 formsim_test(test_odometry SOURCES test_odometry.cpp
              LIBS formsim::sensors formsim::physics mrpt::obs LABELS unit)
@@ -163,3 +168,45 @@ target_compile_definitions(test_figures PRIVATE
 add_dependencies(test_figures formsim formsim-compare)
 formsim_test(test_assignment SOURCES test_assignment.cpp
              LIBS formsim::formation LABELS unit)
+
+# Physics-step convergence of the shipped scenarios (tests/convergence.cpp;
+# scripts/convergence.sh runs the whole study for docs/benchmarks.md).
+add_executable(convergence convergence.cpp)
+target_link_libraries(convergence PRIVATE formsim::run formsim::sim)
+formsim_warnings(convergence)
+# Each shipped scenario at its own step (the 2 ms default; office_wedge
+# 1 ms) against its 0.25 ms run. The ones whose trajectories converge in
+# the step: within 2 mm and 5 mrad, the same collisions, settle times and
+# stuck followers.
+foreach(cfg seed_rounded_lyapunov seed_rounded_fl seed_s_lyapunov)
+  add_test(NAME convergence_${cfg}
+           COMMAND convergence --steps 0.00025,config --check config
+                   ${PROJECT_SOURCE_DIR}/config/${cfg}.ini)
+endforeach()
+# The kinematic ones (1 kHz control; exact arcs): bit-identical at any step.
+add_test(NAME convergence_kinematic
+         COMMAND convergence --steps 0.00025,0.001 --check 0.001
+                 ${PROJECT_SOURCE_DIR}/config/seed_matlab_fl.ini
+                 ${PROJECT_SOURCE_DIR}/config/seed_matlab_kanayama.ini
+                 ${PROJECT_SOURCE_DIR}/config/seed_matlab_ll.ini
+                 ${PROJECT_SOURCE_DIR}/config/seed_matlab_lyapunov.ini)
+# The cluttered and navigating ones, and seed_s_fl (its slow third follower
+# parts at 99 s), do not converge in the step at all (their runs part at any
+# two steps: docs/benchmarks.md, "Physics step"): at their own step, their
+# outcomes (collisions, which followers settle and which get stuck) are the
+# 0.25 ms run's
+# (seed_s_fl: its first 300 s of 900, to keep the label short).
+foreach(cfg clutter_random corridor_wedge hexagon_pillars office_nav office_wedge
+            seed_s_fl)
+  set(extra)
+  if(cfg STREQUAL "seed_s_fl")
+    set(extra --set scenario.duration_s=300)
+  endif()
+  add_test(NAME convergence_${cfg}
+           COMMAND convergence --steps 0.00025,config --check config
+                   --outcomes-only ${extra}
+                   ${PROJECT_SOURCE_DIR}/config/${cfg}.ini)
+endforeach()
+get_property(conv_tests DIRECTORY PROPERTY TESTS)
+list(FILTER conv_tests INCLUDE REGEX "^convergence_")
+set_tests_properties(${conv_tests} PROPERTIES LABELS convergence TIMEOUT 600)
