@@ -1,5 +1,5 @@
 add_executable(formsim main.cpp)
-target_link_libraries(formsim PRIVATE formsim::run formsim::world)
+target_link_libraries(formsim PRIVATE formsim::run formsim::world formsim::viz)
 target_compile_definitions(formsim PRIVATE FORMSIM_VERSION="${PROJECT_VERSION}")
 formsim_warnings(formsim)
 install(TARGETS formsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

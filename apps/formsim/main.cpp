@@ -1,6 +1,7 @@
 // formsim: runs one leader-follower formation scenario headless.
 //
 //   formsim CONFIG.ini [--out DIR] [--seed N] [--set SECTION.KEY=VALUE]...
+//           [--gui [--speed X] [--gui-snapshot FILE@T]...]
 //   formsim --write-reference FILE
 //   formsim --describe-world WORLD.ini
 //
@@ -8,6 +9,8 @@
 #include <tclap/CmdLine.h>
 
 #include <chrono>
+#include <cmath>
+#include <memory>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -19,6 +22,7 @@
 #include "formsim/io/summary.h"
 #include "formsim/nav/trajectory.h"
 #include "formsim/run/run.h"
+#include "formsim/viz/live.h"
 #include "formsim/world/world.h"
 
 #ifndef FORMSIM_VERSION
@@ -105,6 +109,21 @@ int main(int argc, char** argv) {
         "Load a world .ini, print its bounds, resolution, cells (occupied, "
         "unknown, free), wall boxes and load time as JSON, and exit",
         false, "", "WORLD.ini", cmd);
+    TCLAP::SwitchArg gui("", "gui",
+                         "Show the run in a live 3-D window (docs/gui.md); "
+                         "needs an X display",
+                         cmd);
+    TCLAP::ValueArg<double> speed(
+        "", "speed",
+        "With --gui: sim seconds per wall second (default 1, real time; 0: "
+        "as fast as possible; 0 by default with --gui-snapshot)",
+        false, 1.0, "X", cmd);
+    TCLAP::MultiArg<std::string> snapshot(
+        "", "gui-snapshot",
+        "Write a PNG of the view (top-down) at sim time T, and FILE.json "
+        "with its camera (repeatable; implies --gui; the run continues to "
+        "its end, then the window closes)",
+        false, "FILE@T", cmd);
     cmd.setExceptionHandling(false);
     cmd.parse(argc, argv);
 
@@ -128,6 +147,23 @@ int main(int argc, char** argv) {
       throw formsim::InputError(
           "command line: missing CONFIG.ini (see formsim --help)");
 
+    formsim::viz::LiveOptions live_opt;
+    const bool show = gui.getValue() || snapshot.isSet();
+    for (const auto& q : snapshot.getValue())
+      live_opt.snapshots.push_back(
+          formsim::viz::parseSnapshot(q, "--gui-snapshot"));
+    if (speed.isSet() && !show)
+      throw formsim::InputError("--speed", "", "",
+                                std::to_string(speed.getValue()),
+                                "--speed only with --gui");
+    if (!(speed.getValue() >= 0.0) || !std::isfinite(speed.getValue()))
+      throw formsim::InputError("--speed", "", "",
+                                std::to_string(speed.getValue()),
+                                "a finite speed >= 0 (0: as fast as possible)");
+    live_opt.speed =
+        speed.isSet() ? speed.getValue() : (snapshot.isSet() ? 0.0 : 1.0);
+    live_opt.stop = &g_signal;
+
     const std::int64_t seed_value = seed.getValue();
     const auto cfg =
         formsim::run::loadRunConfig(config.getValue(), set.getValue(),
@@ -137,7 +173,19 @@ int main(int argc, char** argv) {
     opt.quiet = quiet.getValue();
     opt.progress = true;
     opt.stop = &g_signal;
+    // The GUI only when asked for: headless runs create no window object
+    // and add no observer.
+    std::unique_ptr<formsim::viz::LiveView> live;
+    if (show) {
+      formsim::viz::requireDisplay("--gui");
+      opt.observe = [&](const formsim::sim::Simulation& simu) {
+        live = std::make_unique<formsim::viz::LiveView>(simu, cfg.scenario,
+                                                        live_opt);
+        return live.get();
+      };
+    }
     const auto r = formsim::run::runScenario(cfg, opt);
+    if (live) live->finish(r);
     if (g_signal != 0) {
       std::fprintf(stderr,
                    "formsim: interrupted (%s) at t = %.2f s; outputs written "

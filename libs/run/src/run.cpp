@@ -182,6 +182,8 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   // Build everything first (this loads the world: a bad world file must
   // fail before anything is written).
   sim::Simulation simu(cfg.scenario);
+  if (opt.observe)
+    if (sim::Observer* o = opt.observe(simu)) simu.addObserver(o);
   const fs::path dir(opt.out_dir);
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))

@@ -632,6 +632,16 @@ Result Simulation::run() {
         s.command = st.command;
         s.estimate_valid = st.estimate_valid;
         s.estimate = a.component->estimator().state();
+        const Pose2& L = gt.pose[a.target.leader];
+        const double cl = gt.cos_th[a.target.leader],
+                     sl = gt.sin_th[a.target.leader];
+        s.slot_W = {L.x + cl * a.target.p_L.x - sl * a.target.p_L.y,
+                    L.y + sl * a.target.p_L.x + cl * a.target.p_L.y};
+        for (const auto& msg : a.inbox)
+          if (!(msg.stamp_s <= s.link_stamp_s)) s.link_stamp_s = msg.stamp_s;
+        const sensors::LinkStats& ls = a.link->stats();
+        s.link_sent = ls.sent;
+        s.link_lost = ls.lost_blackout + ls.lost_burst + ls.lost_drop;
       }
     }
 

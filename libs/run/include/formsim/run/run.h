@@ -7,6 +7,7 @@
 #pragma once
 
 #include <csignal>
+#include <functional>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -73,6 +74,10 @@ struct RunOptions {
   /// non-zero (a signal handler's flag); the outputs are then written for
   /// what was simulated. Null: never.
   const volatile std::sig_atomic_t* stop = nullptr;
+  /// Called once the simulation is built, before the output directory is
+  /// touched (an exception leaves nothing written); the observer it returns
+  /// (null: none) is told about every tick (formsim --gui).
+  std::function<sim::Observer*(const sim::Simulation&)> observe;
 };
 
 /// Runs the scenario and writes every enabled output into out_dir (created

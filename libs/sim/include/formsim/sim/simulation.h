@@ -24,6 +24,7 @@
 
 #include <csignal>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -67,6 +68,12 @@ struct FollowerSample {
   Twist2 command;                                ///< filtered, sent
   bool estimate_valid = false;
   formation::LeaderState estimate;  ///< its estimate of its leader
+  /// The metrics' target: its slot's desired point in W (ground truth).
+  Point2 slot_W;
+  /// Its link from its leader: send stamp of the newest message received
+  /// so far (NaN: none yet), messages sent and lost so far.
+  double link_stamp_s = std::numeric_limits<double>::quiet_NaN();
+  std::size_t link_sent = 0, link_lost = 0;
 };
 
 /// Everything observers see at one control tick.
