@@ -163,3 +163,14 @@ target_compile_definitions(test_figures PRIVATE
 add_dependencies(test_figures formsim formsim-compare)
 formsim_test(test_assignment SOURCES test_assignment.cpp
              LIBS formsim::formation LABELS unit)
+
+# formsim --gui and formsim-replay: snapshots under xvfb-run checked against
+# the run's trajectories; no display and bad flags (label gui: not in the
+# sanitizer run).
+find_package(mrpt-img REQUIRED)
+formsim_test(test_gui SOURCES test_gui.cpp
+             LIBS formsim::core mrpt::img nlohmann_json::nlohmann_json
+             LABELS gui)
+target_compile_definitions(test_gui PRIVATE
+  FORMSIM_REPLAY_APP="$<TARGET_FILE:formsim-replay>")
+add_dependencies(test_gui formsim formsim-replay)

@@ -298,13 +298,13 @@ void FormationScene::update(const Frame& f,
     }
     lines.emplace_back(line, tcf(robotColour(i)));
   }
-  constexpr double kLine_px = 18.0;
+  constexpr double kLine_px = 16.0;
   const double hud_px = 8.0 + kLine_px * static_cast<double>(lines.size());
   auto hud = m.scene->getViewport("hud");
   hud->setViewportPosition(0.0, 0.0, 1.0, hud_px);
   gl::TFontParams fp;
   fp.vfont_name = "mono";
-  fp.vfont_scale = 14;
+  fp.vfont_scale = 12;
   fp.draw_shadow = false;
   std::size_t id = 0;
   for (const auto& [text, colour] : lines) {
