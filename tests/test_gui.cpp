@@ -26,15 +26,21 @@ constexpr double kChassisX = -0.032;  // the Burger's footprint centre [m]
 
 /// argv under a virtual X server with a 24-bit screen.
 std::vector<std::string> underX(std::vector<std::string> argv) {
-  argv.insert(argv.begin(),
-              {"xvfb-run", "-a", "-s", "-screen 0 1280x1024x24"});
+  argv.insert(argv.begin(), {"xvfb-run", "-a", "-s", "-screen 0 1280x1024x24"});
   return argv;
 }
 
 /// The office wedge for 6 s (navigation check off: it cannot finish).
 std::vector<std::string> liveArgs(const fs::path& out) {
-  return {kApp,    kConfig, "--out", out.string(), "-q",
-          "--set", "scenario.duration_s=6", "--set", "checks.navigation=false"};
+  return {kApp,
+          kConfig,
+          "--out",
+          out.string(),
+          "-q",
+          "--set",
+          "scenario.duration_s=6",
+          "--set",
+          "checks.navigation=false"};
 }
 
 struct Rgb {
@@ -112,10 +118,12 @@ void checkSnapshot(const fs::path& png, const fs::path& trajectories,
     const double y = X[1] + kChassisX * std::sin(X[2]);
     const double px = 0.5 * W + (x - cx) * s, py = 0.5 * H - (y - cy) * s;
     ASSERT_TRUE(px >= 0 && px < W && py >= 0 && py < H) << name;
-    // A point of the top face beside the white heading arrow: 0.04 m to
-    // the robot's right of the footprint centre.
-    const double qx = px + 0.04 * s * std::sin(X[2]),
-                 qy = py + 0.04 * s * std::cos(X[2]);
+    // A point of the top face clear of the white heading arrow: 0.045 m
+    // behind the footprint centre and 0.06 m to the robot's right (the
+    // footprint is 0.138 x 0.178 m); image rows grow downwards.
+    const double bx = -0.045, by = -0.06;
+    const double qx = px + s * (bx * std::cos(X[2]) - by * std::sin(X[2])),
+                 qy = py - s * (bx * std::sin(X[2]) + by * std::cos(X[2]));
     const Rgb p = pixel(im, static_cast<int>(qx), static_cast<int>(qy));
     std::string nearest;
     int best = 1 << 30;
@@ -136,7 +144,8 @@ TEST(Gui, LiveSnapshotShowsTheRobotsWhereTheyAre) {
       << "xvfb-run missing: scripts/install-deps.sh installs it";
   const fs::path out = scratch("live");
   auto argv = liveArgs(out);
-  argv.insert(argv.end(), {"--gui-snapshot", (out / "snap.png").string() + "@5"});
+  argv.insert(argv.end(),
+              {"--gui-snapshot", (out / "snap.png").string() + "@5"});
   const auto r = run(underX(argv), "live");
   ASSERT_EQ(r.code, 0) << r.err;
   checkSnapshot(out / "snap.png", out / "trajectories.csv", 5.0);

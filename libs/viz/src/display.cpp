@@ -19,8 +19,8 @@ void requireDisplay(const std::string& flag) {
                      "xvfb-run -a ...)");
   Display* x = XOpenDisplay(nullptr);
   if (x == nullptr)
-    throw InputError(flag + ": cannot open the X display DISPLAY=" +
-                     std::string(d) +
+    throw InputError(flag +
+                     ": cannot open the X display DISPLAY=" + std::string(d) +
                      " (is the X server running and may this user connect "
                      "to it?)");
   XCloseDisplay(x);

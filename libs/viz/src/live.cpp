@@ -207,8 +207,9 @@ void LiveView::onTick(const sim::TickView& tick) {
   if (tick.scans)
     for (const sensors::LaserScan& s : *tick.scans) {
       ScanView sv = scanView(s, m.sc.laser);
-      auto it = std::find_if(f.scans.begin(), f.scans.end(),
-                             [&](const ScanView& o) { return o.robot == s.robot; });
+      auto it =
+          std::find_if(f.scans.begin(), f.scans.end(),
+                       [&](const ScanView& o) { return o.robot == s.robot; });
       if (it == f.scans.end())
         f.scans.push_back(std::move(sv));
       else

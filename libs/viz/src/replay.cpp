@@ -39,8 +39,7 @@ class Csv {
     for (const std::string& n : needed) {
       const auto it = std::find(cols.begin(), cols.end(), n);
       if (it == cols.end())
-        throw InputError(path, "", "", header,
-                         "a header with the column " + n);
+        throw InputError(path, "", "", header, "a header with the column " + n);
       index_[n] = static_cast<std::size_t>(it - cols.begin());
     }
   }
@@ -182,23 +181,22 @@ Recording loadRecording(const std::string& dir, const sim::Scenario& sc,
         if (!scan->getScanRangeValidity(k)) continue;
         const double a = v.sensor_W.theta + scan->getScanAngle(k);
         const double rg = scan->getScanRange(k);
-        v.hits_W.push_back({v.sensor_W.x + rg * std::cos(a),
-                            v.sensor_W.y + rg * std::sin(a)});
+        v.hits_W.push_back(
+            {v.sensor_W.x + rg * std::cos(a), v.sensor_W.y + rg * std::sin(a)});
       }
       rec.scans.push_back(std::move(v));
     }
-    std::stable_sort(rec.scans.begin(), rec.scans.end(),
-                     [](const ScanView& a, const ScanView& b) {
-                       return a.t_s < b.t_s;
-                     });
+    std::stable_sort(
+        rec.scans.begin(), rec.scans.end(),
+        [](const ScanView& a, const ScanView& b) { return a.t_s < b.t_s; });
   }
   return rec;
 }
 
 std::size_t frameAt(const Recording& rec, double t_s) {
-  const auto it = std::upper_bound(
-      rec.frames.begin(), rec.frames.end(), t_s,
-      [](double t, const Frame& f) { return t < f.t_s; });
+  const auto it =
+      std::upper_bound(rec.frames.begin(), rec.frames.end(), t_s,
+                       [](double t, const Frame& f) { return t < f.t_s; });
   return it == rec.frames.begin()
              ? 0
              : static_cast<std::size_t>(it - rec.frames.begin()) - 1;
@@ -207,9 +205,9 @@ std::size_t frameAt(const Recording& rec, double t_s) {
 Frame frameWithScans(const Recording& rec, std::size_t k) {
   Frame f = rec.frames[k];
   const double t = f.t_s;
-  auto it = std::upper_bound(
-      rec.scans.begin(), rec.scans.end(), t + 1e-9,
-      [](double x, const ScanView& s) { return x < s.t_s; });
+  auto it =
+      std::upper_bound(rec.scans.begin(), rec.scans.end(), t + 1e-9,
+                       [](double x, const ScanView& s) { return x < s.t_s; });
   while (it != rec.scans.begin()) {
     --it;
     if (it->t_s < t - 1.0) break;
@@ -221,8 +219,8 @@ Frame frameWithScans(const Recording& rec, std::size_t k) {
   return f;
 }
 
-std::vector<std::vector<Point2>> trailsUpTo(const Recording& rec,
-                                            std::size_t k, double kept_s) {
+std::vector<std::vector<Point2>> trailsUpTo(const Recording& rec, std::size_t k,
+                                            double kept_s) {
   Trails tr(kept_s);
   const double t = rec.frames[k].t_s;
   std::size_t first = frameAt(rec, t - kept_s);

@@ -45,7 +45,7 @@ Rgb lighter(const Rgb& c, double s) {
 const TColor kWall(72, 80, 96);
 const TColor kLinkOk(110, 110, 110), kLinkLate(255, 140, 0),
     kLinkLost(200, 0, 200);
-constexpr float kLineZ = 0.005f;  ///< lines just above the floor [m]
+constexpr float kLineZ = 0.02f;  ///< lines just above the floor [m]
 
 /// The merged wall boxes as one mesh (top and sides; the floor hides the
 /// bottoms).
@@ -54,19 +54,20 @@ gl::CSetOfTriangles::Ptr wallMesh(const world::OccupancyWorld& w) {
   const auto& boxes = w.wallBoxes();
   mesh->reserve(10 * boxes.size());
   const float h = static_cast<float>(w.wallHeight());
-  const auto quad = [&mesh](const mrpt::math::TPoint3Df& a,
-                            const mrpt::math::TPoint3Df& b,
-                            const mrpt::math::TPoint3Df& c,
-                            const mrpt::math::TPoint3Df& d) {
-    gl::TTriangle t1(a, b, c), t2(a, c, d);
-    t1.setColor(kWall);
-    t2.setColor(kWall);
-    mesh->insertTriangle(t1);
-    mesh->insertTriangle(t2);
-  };
+  const auto quad =
+      [&mesh](const mrpt::math::TPoint3Df& a, const mrpt::math::TPoint3Df& b,
+              const mrpt::math::TPoint3Df& c, const mrpt::math::TPoint3Df& d) {
+        gl::TTriangle t1(a, b, c), t2(a, c, d);
+        t1.setColor(kWall);
+        t2.setColor(kWall);
+        mesh->insertTriangle(t1);
+        mesh->insertTriangle(t2);
+      };
   for (const world::Box& b : boxes) {
-    const float x0 = static_cast<float>(b.x_min), x1 = static_cast<float>(b.x_max);
-    const float y0 = static_cast<float>(b.y_min), y1 = static_cast<float>(b.y_max);
+    const float x0 = static_cast<float>(b.x_min),
+                x1 = static_cast<float>(b.x_max);
+    const float y0 = static_cast<float>(b.y_min),
+                y1 = static_cast<float>(b.y_max);
     using P = mrpt::math::TPoint3Df;
     quad(P(x0, y0, h), P(x1, y0, h), P(x1, y1, h), P(x0, y1, h));  // top
     quad(P(x0, y0, 0), P(x1, y0, 0), P(x1, y0, h), P(x0, y0, h));  // -y
@@ -134,6 +135,8 @@ void FormationScene::build(gl::COpenGLScene& scene) {
   m.scene = &scene;
   auto view = scene.getViewport();
   view->setCustomBackgroundColor(TColorf(0.97f, 0.97f, 0.96f));
+  // Depth resolution at the snapshots' ~40 m: ~1 mm with a 0.1 m near plane.
+  view->setViewportClipDistances(0.1f, 5000.0f);
   // The floor grid: over the map, or 40 m around the origin.
   double x0 = -20, x1 = 20, y0 = -20, y1 = 20;
   if (info_.world) {
@@ -182,17 +185,18 @@ void FormationScene::build(gl::COpenGLScene& scene) {
         mrpt::math::TPoint3D(info_.chassis_x_m + hl, hw, info_.height_m));
     box->setColor_u8(tc(c));
     r.body->insert(box);
-    // The heading: a white arrow on the top face, axle to front edge.
-    auto arrow = gl::CSetOfTriangles::Create();
-    const float z = static_cast<float>(info_.height_m) + 0.002f;
-    const float tip = static_cast<float>(info_.chassis_x_m + hl - 0.01);
-    const float back = static_cast<float>(info_.chassis_x_m - hl + 0.025);
-    const float half = static_cast<float>(0.6 * hw);
-    gl::TTriangle t(mrpt::math::TPoint3Df(tip, 0, z),
-                    mrpt::math::TPoint3Df(back, half, z),
-                    mrpt::math::TPoint3Df(back, -half, z));
-    t.setColor(TColor(255, 255, 255));
-    arrow->insertTriangle(t);
+    // The heading: a white arrow on the top face, from behind the axle to
+    // the front edge.
+    auto arrow = gl::CSetOfLines::Create();
+    const double z = info_.height_m + 0.01;
+    const double tip = info_.chassis_x_m + hl - 0.012;
+    const double back = info_.chassis_x_m - hl + 0.02;
+    const double head = 0.045, half = 0.5 * hw;
+    arrow->appendLine(back, 0, z, tip, 0, z);
+    arrow->appendLine(tip, 0, z, tip - head, half, z);
+    arrow->appendLine(tip, 0, z, tip - head, -half, z);
+    arrow->setColor_u8(TColor(255, 255, 255));
+    arrow->setLineWidth(2.5f);
     r.body->insert(arrow);
     scene.insert(r.body);
     r.label = gl::CText::Create(info_.names[i]);
@@ -326,7 +330,8 @@ void Trails::add(double t_s, const std::vector<Pose2>& poses) {
     auto& p = paths_[i];
     auto& t = times_[i];
     const Point2 q{poses[i].x, poses[i].y};
-    if (!p.empty() && std::hypot(q.x - p.back().x, q.y - p.back().y) < min_step_m_)
+    if (!p.empty() &&
+        std::hypot(q.x - p.back().x, q.y - p.back().y) < min_step_m_)
       continue;
     p.push_back(q);
     t.push_back(t_s);

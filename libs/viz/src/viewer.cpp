@@ -134,6 +134,7 @@ struct Viewer::Impl {
   FormationScene scene;
   mrpt::gui::CDisplayWindow3D::Ptr win;
   bool follow = true, top = false;
+  bool was_open = false;  ///< the window has been seen open
   explicit Impl(SceneInfo info, Options o)
       : opt(std::move(o)), scene(std::move(info)) {}
 };
@@ -145,6 +146,12 @@ Viewer::Viewer(SceneInfo info, Options opt)
                                               m.opt.height_px);
   m.scene.build(*m.win->get3DSceneAndLock());
   m.win->unlockAccess3DScene();
+  // The window is created by MRPT's GUI thread: wait for it (up to 10 s),
+  // else "not open" would read as "closed by the user".
+  for (int i = 0; i < 1000 && !m.win->isOpen(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  m.win->wait_for_GL_context(10.0);
+  m.was_open = m.win->isOpen();
   m.win->setCameraElevationDeg(55.0f);
   m.win->setCameraAzimuthDeg(-90.0f);
   m.win->setCameraZoom(9.0f);
@@ -154,7 +161,8 @@ Viewer::~Viewer() = default;
 
 bool Viewer::isOpen() const { return impl_->win->isOpen(); }
 
-void Viewer::show(const Frame& f, const std::vector<std::vector<Point2>>& trails,
+void Viewer::show(const Frame& f,
+                  const std::vector<std::vector<Point2>>& trails,
                   const std::vector<std::string>& status) {
   Impl& m = *impl_;
   {
@@ -174,9 +182,10 @@ std::vector<Action> Viewer::poll() {
   std::vector<Action> out;
   Impl& m = *impl_;
   if (!m.win->isOpen()) {
-    out.push_back(Action::quit);
+    if (m.was_open) out.push_back(Action::quit);  // closed by the user
     return out;
   }
+  m.was_open = true;
   while (m.win->keyHit()) {
     const Action a = actionOfKey(m.win->getPushedKey());
     if (a != Action::none) out.push_back(a);
@@ -216,15 +225,23 @@ void Viewer::snapshot(const std::string& path, const Frame& f,
   const double margin = 1.5;
   const double half_x = std::max(c.x - x0, x1 - c.x) + margin;
   const double half_y = std::max(c.y - y0, y1 - c.y) + margin;
-  const double scale = std::clamp(
-      std::min(0.5 * W / half_x, 0.5 * H / half_y), 20.0, 400.0);
-  // MRPT's orthographic camera shows zoom / 2 metres over the shorter side.
+  const double scale =
+      std::clamp(std::min(0.5 * W / half_x, 0.5 * H / half_y), 20.0, 400.0);
+  // Straight down with a narrow perspective (MRPT 2.5's orthographic
+  // camera loses the depth test off-screen: boxes then hide what lies on
+  // them). The ground (z = 0) is seen at `scale`: its visible height is
+  // 2 D tan(fov / 2) at distance D; a robot's top face (0.19 m up, D ~ 40 m)
+  // is 0.5 % larger.
+  constexpr float kFov_deg = 10.0f;
+  const double D =
+      H / (2.0 * scale * std::tan(0.5 * kFov_deg * 3.14159265358979 / 180.0));
   mrpt::opengl::CCamera cam;
-  cam.setProjectiveModel(false);
+  cam.setProjectiveModel(true);
+  cam.setProjectiveFOVdeg(kFov_deg);
   cam.setElevationDegrees(90.0f);
   cam.setAzimuthDegrees(-90.0f);
   cam.setPointingAt(static_cast<float>(c.x), static_cast<float>(c.y), 0.0f);
-  cam.setZoomDistance(static_cast<float>(2.0 * std::min(W, H) / scale));
+  cam.setZoomDistance(static_cast<float>(D));
   mrpt::opengl::CFBORender::Parameters rp;
   rp.width = W;
   rp.height = H;

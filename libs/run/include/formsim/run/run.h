@@ -7,8 +7,8 @@
 #pragma once
 
 #include <csignal>
-#include <functional>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>

@@ -56,9 +56,9 @@ struct Frame {
 
 /// What does not change over a run.
 struct SceneInfo {
-  std::vector<std::string> names;  ///< per robot
+  std::vector<std::string> names;                              ///< per robot
   double length_m = 0.138, width_m = 0.178, height_m = 0.192;  ///< Burger
-  double chassis_x_m = -0.032;  ///< footprint centre ahead of the axle
+  double chassis_x_m = -0.032;   ///< footprint centre ahead of the axle
   double scan_height_m = 0.172;  ///< laser height above ground
   /// A message older than this counts as late [s] (two broadcast periods).
   double link_late_s = 0.1;

@@ -36,8 +36,7 @@ std::size_t frameAt(const Recording& rec, double t_s);
 /// Frame k with its newest scans (at most 1 s old) filled in.
 Frame frameWithScans(const Recording& rec, std::size_t k);
 /// The trails up to frame k: the last kept_s seconds.
-std::vector<std::vector<Point2>> trailsUpTo(const Recording& rec,
-                                            std::size_t k,
+std::vector<std::vector<Point2>> trailsUpTo(const Recording& rec, std::size_t k,
                                             double kept_s = 60.0);
 
 struct ReplayOptions {

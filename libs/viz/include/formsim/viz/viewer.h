@@ -29,18 +29,18 @@ void requireDisplay(const std::string& flag);
 /// What the keys do; applied by Playback::key().
 enum class Action {
   none,
-  quit,         ///< q, Esc (or the window closed)
-  pause,        ///< space: pause / resume
-  step,         ///< s, '.', right arrow: one tick (live), one frame (replay)
-  step_back,    ///< left arrow (replay)
-  faster,       ///< + or =: speed x2
-  slower,       ///< -: speed / 2
-  jump_forward, ///< page down, up arrow: +10 s (replay)
-  jump_back,    ///< page up, down arrow: -10 s (replay)
-  to_start,     ///< home (replay)
-  to_end,       ///< end (replay)
-  follow,       ///< c: camera following the formation on / off
-  top_view,     ///< t: top-down / oblique view
+  quit,          ///< q, Esc (or the window closed)
+  pause,         ///< space: pause / resume
+  step,          ///< s, '.', right arrow: one tick (live), one frame (replay)
+  step_back,     ///< left arrow (replay)
+  faster,        ///< + or =: speed x2
+  slower,        ///< -: speed / 2
+  jump_forward,  ///< page down, up arrow: +10 s (replay)
+  jump_back,     ///< page up, down arrow: -10 s (replay)
+  to_start,      ///< home (replay)
+  to_end,        ///< end (replay)
+  follow,        ///< c: camera following the formation on / off
+  top_view,      ///< t: top-down / oblique view
 };
 /// The action of an MRPT key code (mrpt/gui/keycodes.h).
 Action actionOfKey(int mrpt_key);
@@ -92,7 +92,8 @@ class Viewer {
   void apply(Action a);
 
   /// Writes `path` (PNG) of `f`: the scene of the window rendered off-screen
-  /// at the window's size, seen from straight above (orthographic) centred
+  /// at the window's size, seen from straight above (a 10 degree perspective
+  /// from high up: the ground at a known scale, px_per_m) centred
   /// on the robots' centroid, at a scale that fits every robot with a 1.5 m
   /// margin (20 to 400 px per metre); and `path`.json beside it: t_s,
   /// width_px, height_px, centre_x_m, centre_y_m, px_per_m and per robot its
