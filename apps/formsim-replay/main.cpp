@@ -38,7 +38,8 @@ std::string configOf(const fs::path& dir, const std::string& given,
   if (!in)
     throw formsim::InputError(summary.string(), "", "", "",
                               "a finished run's summary.json (is " +
-                                  dir.string() + " a formsim --out directory?)");
+                                  dir.string() +
+                                  " a formsim --out directory?)");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
@@ -46,8 +47,8 @@ std::string configOf(const fs::path& dir, const std::string& given,
     throw formsim::InputError(summary.string(), "", "", "",
                               std::string("JSON (") + e.what() + ")");
   }
-  if (!j.contains("config") || !j["config"].is_string() || !j.contains("seed") ||
-      !j["seed"].is_number_integer())
+  if (!j.contains("config") || !j["config"].is_string() ||
+      !j.contains("seed") || !j["seed"].is_number_integer())
     throw formsim::InputError(summary.string(), "", "config", "",
                               "\"config\" (a path) and \"seed\" (an integer)");
   seed = j["seed"].get<std::int64_t>();
@@ -55,10 +56,10 @@ std::string configOf(const fs::path& dir, const std::string& given,
   const fs::path c = j["config"].get<std::string>();
   for (const fs::path& p : {c, dir / c, dir.parent_path() / c})
     if (fs::is_regular_file(p)) return p.string();
-  throw formsim::InputError(
-      summary.string(), "", "config", c.string(),
-      "a config file found from here, from " + dir.string() +
-          " or its parent; give it with --config");
+  throw formsim::InputError(summary.string(), "", "config", c.string(),
+                            "a config file found from here, from " +
+                                dir.string() +
+                                " or its parent; give it with --config");
 }
 
 }  // namespace
@@ -71,8 +72,8 @@ int main(int argc, char** argv) {
         "(docs/gui.md). Exit codes: 0 success; 1 failure; 2 bad input "
         "(command line, run files, no X display).",
         ' ', FORMSIM_VERSION);
-    TCLAP::UnlabeledValueArg<std::string> dir("outdir", "A run's --out directory",
-                                              true, "", "OUTDIR", cmd);
+    TCLAP::UnlabeledValueArg<std::string> dir(
+        "outdir", "A run's --out directory", true, "", "OUTDIR", cmd);
     TCLAP::ValueArg<std::string> config(
         "", "config", "The run's config (default: summary.json's)", false, "",
         "FILE", cmd);
@@ -80,8 +81,8 @@ int main(int argc, char** argv) {
                                   "Sim seconds per wall second (default 1; "
                                   "0: every frame as fast as possible)",
                                   false, 1.0, "X", cmd);
-    TCLAP::ValueArg<double> start("", "start", "Start at sim time T [s]",
-                                  false, 0.0, "T", cmd);
+    TCLAP::ValueArg<double> start("", "start", "Start at sim time T [s]", false,
+                                  0.0, "T", cmd);
     TCLAP::MultiArg<std::string> snapshot(
         "", "gui-snapshot",
         "Write a PNG of the view (top-down) at sim time T and FILE.json with "
@@ -116,10 +117,8 @@ int main(int argc, char** argv) {
         formsim::viz::loadRecording(out.string(), cfg.scenario, names);
     opt.title = out.filename().empty() ? out.parent_path().filename().string()
                                        : out.filename().string();
-    formsim::viz::replay(rec,
-                         formsim::viz::sceneInfo(cfg.scenario, names,
-                                                 simu.world()),
-                         opt);
+    formsim::viz::replay(
+        rec, formsim::viz::sceneInfo(cfg.scenario, names, simu.world()), opt);
     return 0;
   } catch (const TCLAP::ExitException& e) {
     return e.getExitStatus();

@@ -6,23 +6,25 @@
 //   formsim --describe-world WORLD.ini
 //
 // Exit codes: see kExitCodes (formsim --help).
+#include <dlfcn.h>
 #include <tclap/CmdLine.h>
 
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "formsim/core/error.h"
 #include "formsim/io/summary.h"
 #include "formsim/nav/trajectory.h"
 #include "formsim/run/run.h"
-#include "formsim/viz/live.h"
+#include "formsim/viz/options.h"
 #include "formsim/world/world.h"
 
 #ifndef FORMSIM_VERSION
@@ -75,6 +77,34 @@ int describeWorld(const std::string& path) {
   j["load_time_s"] = load_s;
   std::cout << j.dump(2) << "\n";
   return 0;
+}
+
+/// The GUI module (formsim/viz/options.h): beside the executable (a build
+/// tree) or in <exe>/../<libdir>/formsim (an install). Throws InputError
+/// naming --gui if it cannot be loaded.
+const formsim::viz::GuiPlugin& loadGui() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe_dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  std::string tried, why;
+  for (const fs::path& p : {exe_dir / formsim::viz::kGuiPluginFile,
+                            exe_dir / ".." / FORMSIM_LIBDIR / "formsim" /
+                                formsim::viz::kGuiPluginFile}) {
+    tried += (tried.empty() ? "" : ", ") + p.string();
+    if (!fs::exists(p)) continue;
+    void* h = dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (h == nullptr) {
+      why = dlerror();
+      continue;
+    }
+    using Entry = const formsim::viz::GuiPlugin* (*)();
+    auto entry =
+        reinterpret_cast<Entry>(dlsym(h, formsim::viz::kGuiPluginEntry));
+    if (entry != nullptr) return *entry();
+    why = p.string() + " has no " + formsim::viz::kGuiPluginEntry;
+  }
+  throw formsim::InputError("--gui: cannot load the GUI module (tried " +
+                            tried + (why.empty() ? "" : "; " + why) + ")");
 }
 
 }  // namespace
@@ -175,17 +205,17 @@ int main(int argc, char** argv) {
     opt.stop = &g_signal;
     // The GUI only when asked for: headless runs create no window object
     // and add no observer.
-    std::unique_ptr<formsim::viz::LiveView> live;
-    if (show) {
-      formsim::viz::requireDisplay("--gui");
+    const formsim::viz::GuiPlugin* gui_api = show ? &loadGui() : nullptr;
+    std::unique_ptr<formsim::sim::Observer> live;
+    if (gui_api) {
+      gui_api->require_display("--gui");
       opt.observe = [&](const formsim::sim::Simulation& simu) {
-        live = std::make_unique<formsim::viz::LiveView>(simu, cfg.scenario,
-                                                        live_opt);
+        live = gui_api->make_live_view(simu, cfg.scenario, live_opt);
         return live.get();
       };
     }
     const auto r = formsim::run::runScenario(cfg, opt);
-    if (live) live->finish(r);
+    if (live) gui_api->finish(*live, r);
     if (g_signal != 0) {
       std::fprintf(stderr,
                    "formsim: interrupted (%s) at t = %.2f s; outputs written "

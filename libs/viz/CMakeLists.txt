@@ -16,3 +16,15 @@ if(FORMSIM_SANITIZE)
   set_source_files_properties(src/scene.cpp src/viewer.cpp PROPERTIES
     COMPILE_OPTIONS -fno-sanitize=alignment)
 endif()
+
+# formsim-gui.so: what `formsim --gui` loads (dlopen), so that the formsim
+# app itself links no GUI library. Built beside the formsim executable;
+# installed in <libdir>/formsim.
+add_library(formsim_gui_plugin MODULE src/plugin.cpp)
+target_link_libraries(formsim_gui_plugin PRIVATE formsim::viz)
+set_target_properties(formsim_gui_plugin PROPERTIES
+  PREFIX "" OUTPUT_NAME formsim-gui
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps/formsim)
+formsim_warnings(formsim_gui_plugin)
+install(TARGETS formsim_gui_plugin
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/formsim)

@@ -28,24 +28,6 @@ double wallNow() {
 }
 }  // namespace
 
-SnapshotRequest parseSnapshot(const std::string& text,
-                              const std::string& flag) {
-  const auto at = text.rfind('@');
-  const std::string expected =
-      "FILE@T: a PNG path, '@', a sim time T >= 0 in seconds (e.g. "
-      "snap.png@12.5)";
-  if (at == std::string::npos || at == 0 || at + 1 == text.size())
-    throw InputError(flag, "", "", text, expected);
-  SnapshotRequest r;
-  r.path = text.substr(0, at);
-  const std::string t = text.substr(at + 1);
-  char* end = nullptr;
-  r.t_s = std::strtod(t.c_str(), &end);
-  if (end == t.c_str() || *end != '\0' || !std::isfinite(r.t_s) || r.t_s < 0)
-    throw InputError(flag, "", "", text, expected);
-  return r;
-}
-
 Action actionOfKey(int k) {
   switch (k) {
     case 'q':

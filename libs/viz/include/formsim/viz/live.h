@@ -19,15 +19,6 @@
 
 namespace formsim::viz {
 
-struct LiveOptions {
-  double speed = 1.0;  ///< sim s per wall s; 0: as fast as possible
-  /// Written at the first tick at or after each time (sorted here).
-  std::vector<SnapshotRequest> snapshots;
-  /// Set to SIGINT when the user quits (null: quitting only closes).
-  volatile std::sig_atomic_t* stop = nullptr;
-  unsigned width_px = 1024, height_px = 768;
-};
-
 class LiveView : public sim::Observer {
  public:
   /// Opens the window (requireDisplay() first: throws InputError without

@@ -8,18 +8,10 @@
 #include <vector>
 
 #include "formsim/viz/frame.h"
+#include "formsim/viz/options.h"
 #include "formsim/viz/scene.h"
 
 namespace formsim::viz {
-
-/// "FILE@T" of --gui-snapshot: write FILE (PNG) at sim time T [s].
-struct SnapshotRequest {
-  std::string path;
-  double t_s = 0.0;
-};
-/// Parses "FILE@T" (the last '@' splits; T >= 0, finite). Throws
-/// InputError naming `flag` and what was expected.
-SnapshotRequest parseSnapshot(const std::string& text, const std::string& flag);
 
 /// Throws InputError (where = `flag`) if no X display can be opened:
 /// DISPLAY unset or empty, or the server named by it unreachable. Call
