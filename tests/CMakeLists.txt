@@ -174,3 +174,7 @@ formsim_test(test_gui SOURCES test_gui.cpp
 target_compile_definitions(test_gui PRIVATE
   FORMSIM_REPLAY_APP="$<TARGET_FILE:formsim-replay>")
 add_dependencies(test_gui formsim formsim-replay)
+find_package(mrpt-gui REQUIRED)
+formsim_test(test_viz SOURCES test_viz.cpp
+             LIBS formsim::viz formsim::run formsim::config mrpt::gui
+             LABELS gui)

@@ -129,9 +129,11 @@ std::vector<std::string> LiveView::Impl::status() const {
     std::snprintf(speed, sizeof speed, "max");
   else
     std::snprintf(speed, sizeof speed, "x%g", playback.speed());
+  char rtf_text[32] = "-";  // not measured yet (the first second)
+  if (rtf > 0.0) std::snprintf(rtf_text, sizeof rtf_text, "x%.3g", rtf);
   std::snprintf(buf, sizeof buf,
-                "%s   t = %7.2f / %.2f s   speed %s   real time x%.3g%s%s",
-                scenario_name.c_str(), frame.t_s, duration_s, speed, rtf,
+                "%s   t = %7.2f / %.2f s   speed %s   real time %s%s%s",
+                scenario_name.c_str(), frame.t_s, duration_s, speed, rtf_text,
                 playback.paused() ? "   PAUSED" : "",
                 outcome.empty() ? "" : ("   " + outcome).c_str());
   std::vector<std::string> lines{buf, keysHelp(false)};
