@@ -149,8 +149,12 @@ TEST(Gui, LiveSnapshotShowsTheRobotsWhereTheyAre) {
   const auto r = run(underX(argv), "live");
   ASSERT_EQ(r.code, 0) << r.err;
   checkSnapshot(out / "snap.png", out / "trajectories.csv", 5.0);
-  // The run wrote its outputs as a headless run does.
-  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  // The window only observes: the run's files are a headless run's bytes.
+  const fs::path headless = scratch("live_headless");
+  ASSERT_EQ(run(liveArgs(headless), "live_headless").code, 0);
+  for (const char* f : {"metrics.csv", "trajectories.csv", "run.rawlog"})
+    EXPECT_EQ(formsim::test::slurp(out / f), formsim::test::slurp(headless / f))
+        << f;
 }
 
 TEST(Gui, ReplayDrawsWhatTheLiveViewDrew) {
