@@ -12,7 +12,7 @@ PKGS=(
   libmrpt-math-dev libmrpt-random-dev libmrpt-serialization-dev libmrpt-io-dev
   libmrpt-obs-dev libmrpt-maps-dev libmrpt-nav-dev libmrpt-opengl-dev
   libmrpt-img-dev libmrpt-tclap-dev libmrpt-kinematics-dev libmrpt-slam-dev
-  libmrpt-gui-dev xvfb xauth
+  libmrpt-gui-dev libx11-dev xvfb xauth
   mrpt-apps mrpt-common
   libopenmpi-dev openmpi-bin
 )
