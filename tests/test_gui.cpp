@@ -24,9 +24,13 @@ const std::string kConfig =
     std::string(FORMSIM_SOURCE_DIR) + "/config/office_wedge.ini";
 constexpr double kChassisX = -0.032;  // the Burger's footprint centre [m]
 
-/// argv under a virtual X server with a 24-bit screen.
+/// argv under a virtual X server with a 24-bit screen. -a takes the first
+/// free display from -n on: starting from one of this process's own keeps
+/// tests run in parallel (ctest -j) from racing for the same number.
 std::vector<std::string> underX(std::vector<std::string> argv) {
-  argv.insert(argv.begin(), {"xvfb-run", "-a", "-s", "-screen 0 1280x1024x24"});
+  const std::string first = std::to_string(100 + getpid() % 5000);
+  argv.insert(argv.begin(),
+              {"xvfb-run", "-a", "-n", first, "-s", "-screen 0 1280x1024x24"});
   return argv;
 }
 
