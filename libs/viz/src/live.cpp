@@ -28,8 +28,8 @@ SceneInfo sceneInfo(const sim::Scenario& sc,
 }
 
 std::string keysHelp(bool replay) {
-  return replay ? "keys: space play/pause  <- -> frame  up/down 10 s  "
-                  "home/end  +/- speed  c follow  t top view  q quit"
+  return replay ? "keys: space play  <- -> frame  up/down 10 s  home/end  "
+                  "+/- speed  c follow  t top  q quit"
                 : "keys: space pause  s step  +/- speed  c follow  t top "
                   "view  q quit";
 }

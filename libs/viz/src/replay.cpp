@@ -251,7 +251,17 @@ void replay(const Recording& rec, const SceneInfo& info,
                   "%s%s",
                   opt.title.c_str(), rec.frames[i].t_s, t_end, i, last, speed,
                   play.paused() ? "   PAUSED" : (i == last ? "   END" : ""));
-    std::vector<std::string> lines{buf, keysHelp(true)};
+    // A time bar: where frame i lies in the run.
+    constexpr int kBar = 60;
+    const int at =
+        t_end > 0.0
+            ? static_cast<int>(std::lround(kBar * rec.frames[i].t_s / t_end))
+            : kBar;
+    std::string bar = "0 s [" + std::string(static_cast<std::size_t>(at), '=') +
+                      "|" +
+                      std::string(static_cast<std::size_t>(kBar - at), ' ') +
+                      "] " + config::formatReal(t_end) + " s";
+    std::vector<std::string> lines{buf, bar, keysHelp(true)};
     for (auto& l : symbolsHelp(info, false)) lines.push_back(l);
     return lines;
   };
