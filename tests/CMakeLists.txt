@@ -210,3 +210,17 @@ endforeach()
 get_property(conv_tests DIRECTORY PROPERTY TESTS)
 list(FILTER conv_tests INCLUDE REGEX "^convergence_")
 set_tests_properties(${conv_tests} PROPERTIES LABELS convergence TIMEOUT 600)
+# formsim --gui and formsim-replay: snapshots under xvfb-run checked against
+# the run's trajectories; no display and bad flags (label gui: not in the
+# sanitizer run).
+find_package(mrpt-img REQUIRED)
+formsim_test(test_gui SOURCES test_gui.cpp
+             LIBS formsim::core mrpt::img nlohmann_json::nlohmann_json
+             LABELS gui)
+target_compile_definitions(test_gui PRIVATE
+  FORMSIM_REPLAY_APP="$<TARGET_FILE:formsim-replay>")
+add_dependencies(test_gui formsim formsim-replay)
+find_package(mrpt-gui REQUIRED)
+formsim_test(test_viz SOURCES test_viz.cpp
+             LIBS formsim::viz formsim::run formsim::config mrpt::gui
+             LABELS gui)
