@@ -1363,6 +1363,41 @@ TEST(WorldBudget, CheckerboardIsRejectedQuicklyByTheWallBoxBudget) {
                         "ros_example.ini", "ros_example_gridmap.ini"})
     EXPECT_LT(OccupancyWorld::load(kWorlds + w).wallBoxes().size(), 1000u) << w;
 }
+// The ray-casting grid is written cell by cell; it must hold exactly what
+// MRPT's loadFromBitmap() makes of the binary picture (black = wall, white
+// = free, one padding frame of wall), which is how it was built before.
+TEST(WorldGrid, SameCellsAsMrptBitmapLoader) {
+  const int nx = 37, ny = 23;
+  const float res = 0.1f, x0 = -1.5f, y0 = 2.0f;
+  const auto occ = randomOccupancy(nx, ny, 0.2, 7);
+  const auto w = OccupancyWorld::fromGrid(makeGrid(x0, y0, nx, ny, res, occ));
+  const auto& g = w.grid();
+  const int gw = nx + 2, gh = ny + 2;
+  ASSERT_EQ(g.getSizeX(), static_cast<unsigned>(gw));
+  ASSERT_EQ(g.getSizeY(), static_cast<unsigned>(gh));
+  mrpt::img::CImage img(gw, gh, mrpt::img::CH_GRAY);
+  for (int y = 0; y < gh; ++y)
+    for (int x = 0; x < gw; ++x) {
+      const int i = x - 1, j = y - 1;
+      const bool wall = i < 0 || j < 0 || i >= nx || j >= ny || occ[i + j * nx];
+      *img(x, gh - 1 - y) = wall ? 0 : 255;
+    }
+  COccupancyGridMap2D ref;
+  const float gx = x0 - res, gy = y0 - res;
+  ref.setSize(gx, gx + gw * res, gy, gy + gh * res, res, 0.5f);
+  ASSERT_TRUE(ref.loadFromBitmap(
+      img, res, mrpt::math::TPoint2D(-double(gx) / res, -double(gy) / res)));
+  EXPECT_EQ(g.getXMin(), ref.getXMin());
+  EXPECT_EQ(g.getYMin(), ref.getYMin());
+  std::size_t differ = 0, walls = 0;
+  for (int y = 0; y < gh; ++y)
+    for (int x = 0; x < gw; ++x) {
+      differ += g.getRow(y)[x] != ref.getRow(y)[x];
+      walls += g.getCell(x, y) < 0.5f;
+    }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(walls, w.occupiedCellCount() + 2 * gw + 2 * ny);
+}
 
 }  // namespace
 }  // namespace formsim::world

@@ -5,7 +5,9 @@
 //   formsim --describe-world WORLD.ini
 //
 // Exit codes: see kExitCodes (formsim --help).
+#include <link.h>
 #include <tclap/CmdLine.h>
+#include <time.h>
 
 #include <chrono>
 #include <csignal>
@@ -73,9 +75,50 @@ int describeWorld(const std::string& path) {
   return 0;
 }
 
+/// CPU time the process has used so far [s].
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+/// formsim --profile: where the run's time went, on stderr.
+void printProfile(double pre_main_cpu_s, const formsim::run::Profile& p,
+                  double total_s) {
+  int objects = 0;
+  dl_iterate_phdr(
+      [](dl_phdr_info*, std::size_t, void* n) {
+        ++*static_cast<int*>(n);
+        return 0;
+      },
+      &objects);
+  const double startup = pre_main_cpu_s + p.config_s + p.setup_s +
+                         p.outputs_setup_s + p.first_tick_s;
+  const auto ms = [](double s) { return 1e3 * s; };
+  std::fprintf(stderr,
+               "formsim: profile [ms]: start-up %.1f = before main %.1f (CPU: "
+               "loading %d shared objects, static initialisers) + config %.1f "
+               "+ set-up %.1f (world, bodies, robots, navigator) + outputs "
+               "set-up %.1f + first tick %.1f\n",
+               ms(startup), ms(pre_main_cpu_s), objects, ms(p.config_s),
+               ms(p.setup_s), ms(p.outputs_setup_s), ms(p.first_tick_s));
+  std::fprintf(stderr,
+               "formsim: profile [ms]: simulation %.1f, outputs after it "
+               "%.1f, summary %.1f; main to exit %.1f\n",
+               ms(p.simulation_s), ms(p.finish_s), ms(p.summary_s),
+               ms(total_s));
+  for (const auto& o : p.outputs)
+    std::fprintf(stderr,
+                 "formsim: profile [ms]:   %-26s in the loop %7.1f, after "
+                 "it %7.1f\n",
+                 o.name.c_str(), ms(o.observe_s), ms(o.finish_s));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  const double pre_main_cpu_s = processCpuSeconds();
+  const auto main0 = std::chrono::steady_clock::now();
   installStopHandlers();
   try {
     TCLAP::CmdLine cmd(
@@ -96,6 +139,12 @@ int main(int argc, char** argv) {
                                      "Override a config value (repeatable)",
                                      false, "SECTION.KEY=VALUE", cmd);
     TCLAP::SwitchArg quiet("q", "quiet", "No progress line", cmd);
+    TCLAP::SwitchArg profile(
+        "", "profile",
+        "Print where the time went on stderr: start-up phases (CPU before "
+        "main, config, set-up, first tick), the simulation, each output in "
+        "the loop and after it",
+        cmd);
     TCLAP::ValueArg<std::string> write_ref(
         "", "write-reference",
         "Write the reference config (every key, unit, default) and exit", false,
@@ -129,15 +178,26 @@ int main(int argc, char** argv) {
           "command line: missing CONFIG.ini (see formsim --help)");
 
     const std::int64_t seed_value = seed.getValue();
+    formsim::run::Profile prof;
+    const auto config0 = std::chrono::steady_clock::now();
     const auto cfg =
         formsim::run::loadRunConfig(config.getValue(), set.getValue(),
                                     seed.isSet() ? &seed_value : nullptr);
+    prof.config_s = std::chrono::duration<double>(
+                        std::chrono::steady_clock::now() - config0)
+                        .count();
     formsim::run::RunOptions opt;
     opt.out_dir = out.getValue();
     opt.quiet = quiet.getValue();
     opt.progress = true;
     opt.stop = &g_signal;
+    if (profile.getValue()) opt.profile = &prof;
     const auto r = formsim::run::runScenario(cfg, opt);
+    if (profile.getValue())
+      printProfile(pre_main_cpu_s, prof,
+                   std::chrono::duration<double>(
+                       std::chrono::steady_clock::now() - main0)
+                       .count());
     if (g_signal != 0) {
       std::fprintf(stderr,
                    "formsim: interrupted (%s) at t = %.2f s; outputs written "

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -176,12 +177,36 @@ void progressLine(double t, double duration) {
                duration > 0 ? 100.0 * t / duration : 100.0);
   std::fflush(stderr);
 }
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// An observer that times the one it forwards to (--profile).
+class TimedObserver final : public sim::Observer {
+ public:
+  TimedObserver(sim::Observer* o, double* seconds) : o_(o), s_(seconds) {}
+  void onTick(const sim::TickView& tick) override {
+    const auto t0 = Clock::now();
+    o_->onTick(tick);
+    *s_ += since(t0);
+  }
+
+ private:
+  sim::Observer* o_;
+  double* s_;
+};
 }  // namespace
 
 sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
+  Profile* prof = opt.profile;
+  auto t0 = Clock::now();
   // Build everything first (this loads the world: a bad world file must
   // fail before anything is written).
   sim::Simulation simu(cfg.scenario);
+  if (prof) prof->setup_s = since(t0);
+  t0 = Clock::now();
   const fs::path dir(opt.out_dir);
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -203,19 +228,45 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   ctx.world = simu.world();
   ctx.quiet = opt.quiet;
   std::vector<std::unique_ptr<io::OutputWriter>> writers;
+  std::vector<std::unique_ptr<TimedObserver>> timers;
+  if (prof) {
+    prof->outputs.clear();
+    prof->outputs.reserve(io::outputWriters().size());
+  }
   for (const io::OutputSpec& spec : io::outputWriters()) {
     if (!spec.enabled(cfg.output, cfg.scenario)) continue;
     writers.push_back(spec.make(ctx));
-    if (sim::Observer* o = writers.back()->observer()) simu.addObserver(o);
+    sim::Observer* o = writers.back()->observer();
+    if (prof) {
+      prof->outputs.push_back({spec.name});
+      if (o) {
+        timers.push_back(std::make_unique<TimedObserver>(
+            o, &prof->outputs.back().observe_s));
+        o = timers.back().get();
+      }
+    }
+    if (o) simu.addObserver(o);
   }
   const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
-  if (show) simu.setProgress(progressLine);
+  // The progress callback runs at the end of tick 0 (and every 1 %): it
+  // also marks the first tick for the profile.
+  Clock::time_point run0;
+  bool first = true;
+  if (show || prof)
+    simu.setProgress([&](double t, double duration) {
+      if (prof && first) prof->first_tick_s = since(run0);
+      first = false;
+      if (show) progressLine(t, duration);
+    });
   simu.setStopFlag(opt.stop);
+  if (prof) prof->outputs_setup_s = since(t0);
 
   // MRPT's navigation events stream to stderr as they happen.
   nav::streamEventsTo(opt.quiet ? nullptr : stderr);
+  run0 = Clock::now();
   sim::Result r = simu.run();
   nav::streamEventsTo(nullptr);
+  if (prof) prof->simulation_s = r.wall_time_s;
   // A signal after the last tick still marks the run (its exit code says
   // interrupted).
   if (opt.stop && *opt.stop && !r.interrupted) {
@@ -225,9 +276,17 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (show) std::fprintf(stderr, "\n");
   // What was simulated is written, whether the run reached its end or not
   // (r.stopped); summary.json last.
-  for (auto& w : writers) w->finish(r);
+  t0 = Clock::now();
+  for (std::size_t i = 0; i < writers.size(); ++i) {
+    const auto tw = Clock::now();
+    writers[i]->finish(r);
+    if (prof) prof->outputs[i].finish_s = since(tw);
+  }
+  if (prof) prof->finish_s = since(t0);
+  t0 = Clock::now();
   io::writeSummary((dir / "summary.json").string(), cfg.scenario, r,
                    evaluateChecks(cfg.checks, cfg.scenario, r));
+  if (prof) prof->summary_s = since(t0);
   return r;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 
 namespace formsim::world::detail {
@@ -21,7 +22,14 @@ inline std::size_t idx(int i, int j, int stride) {
 std::vector<CellRect> mergeOccupied(const std::vector<std::uint8_t>& occ,
                                     int nx, int ny, std::size_t max_rects) {
   // todo = occupied and not yet covered by an emitted rectangle.
-  std::vector<std::uint8_t> todo(occ);
+  // A free map (the empty arena: 4 million cells) needs no working copy.
+  if (std::count(occ.begin(), occ.end(), 0) ==
+      static_cast<std::ptrdiff_t>(occ.size()))
+    return {};
+  // (0 or 1, so that memchr finds the next one.)
+  std::vector<std::uint8_t> todo(occ.size());
+  std::transform(occ.begin(), occ.end(), todo.begin(),
+                 [](std::uint8_t c) { return std::uint8_t{c != 0}; });
   auto at = [&](int i, int j) { return todo[idx(i, j, nx)] != 0; };
   auto rowAll = [&](int i0, int j, int w) {
     for (int i = i0; i < i0 + w; ++i)
@@ -36,8 +44,14 @@ std::vector<CellRect> mergeOccupied(const std::vector<std::uint8_t>& occ,
 
   std::vector<CellRect> out;
   for (int j = 0; j < ny; ++j) {
+    const std::uint8_t* row = todo.data() + idx(0, j, nx);
     for (int i = 0; i < nx; ++i) {
-      if (!at(i, j)) continue;
+      // Skip to the row's next cell to cover (memchr: a free map's rows
+      // cost next to nothing).
+      const void* next =
+          std::memchr(row + i, 1, static_cast<std::size_t>(nx - i));
+      if (!next) break;
+      i = static_cast<int>(static_cast<const std::uint8_t*>(next) - row);
       // Candidate A: the longest run to the right, then as many rows up.
       int wa = 1;
       while (i + wa < nx && at(i + wa, j)) ++wa;

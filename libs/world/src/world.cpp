@@ -1,6 +1,5 @@
 #include "formsim/world/world.h"
 
-#include <mrpt/img/CImage.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/math/TPoint2D.h>
 
@@ -180,31 +179,40 @@ std::shared_ptr<OccupancyWorld::Data> build(std::vector<std::uint8_t> occ,
   const int pad = border ? 1 : 0;
   const int gw = nx + 2 * pad, gh = ny + 2 * pad;
 
-  // The ray-casting grid, through MRPT's own image loader (which also marks
-  // the grid as non-empty): black (P(free) clamped to 0.01) = occupied.
-  mrpt::img::CImage img(static_cast<unsigned>(gw), static_cast<unsigned>(gh),
-                        mrpt::img::CH_GRAY);
-  for (int y = 0; y < gh; ++y) {
-    auto* row = img.ptrLine<std::uint8_t>(static_cast<unsigned>(gh - 1 - y));
-    for (int x = 0; x < gw; ++x) {
-      const int i = x - pad, j = y - pad;
-      const bool wall =
-          i < 0 || j < 0 || i >= nx || j >= ny ||
-          occ[static_cast<std::size_t>(i) + static_cast<std::size_t>(j) * nx] !=
-              0;
-      row[x] = wall ? 0 : 255;
-    }
-  }
+  // The ray-casting grid: the cells MRPT's loadFromBitmap() would store for
+  // a black (occupied) or white (free) pixel, its P(free) clamped to
+  // [0.01, 0.99], written row by row (going through an image cost ~0.1 s
+  // for the 200 m arena's 4 million cells).
   const float gx_min = x_min - pad * res, gy_min = y_min - pad * res;
   d->grid.setSize(gx_min, gx_min + gw * res, gy_min, gy_min + gh * res, res,
                   0.5f);
   FORMSIM_CHECK(d->grid.getSizeX() == static_cast<unsigned>(gw) &&
                     d->grid.getSizeY() == static_cast<unsigned>(gh),
                 "grid size after setSize");
-  const bool loaded = d->grid.loadFromBitmap(
-      img, res,
-      mrpt::math::TPoint2D(-double(gx_min) / res, -double(gy_min) / res));
-  FORMSIM_CHECK(loaded, "loadFromBitmap of the binarised grid");
+  const auto wall_cell = COccupancyGridMap2D::p2l(0.01f);
+  const auto free_cell = COccupancyGridMap2D::p2l(0.99f);
+  for (int y = 0; y < gh; ++y) {
+    auto* row = d->grid.getRow(y);
+    const int j = y - pad;
+    if (j < 0 || j >= ny) {
+      std::fill(row, row + gw, wall_cell);
+      continue;
+    }
+    const std::uint8_t* occ_row = occ.data() + static_cast<std::size_t>(j) * nx;
+    // (An OR over the row, which vectorises, unlike an early-exit search.)
+    std::uint8_t any = 0;
+    for (int i = 0; i < nx; ++i) any |= occ_row[i];
+    if (any == 0) {
+      std::fill(row, row + gw, free_cell);
+      std::fill(row, row + pad, wall_cell);
+      std::fill(row + gw - pad, row + gw, wall_cell);
+      continue;
+    }
+    for (int x = 0; x < gw; ++x) {
+      const int i = x - pad;
+      row[x] = i < 0 || i >= nx || occ_row[i] != 0 ? wall_cell : free_cell;
+    }
+  }
 
   d->gx0 = d->grid.getXMin();
   d->gy0 = d->grid.getYMin();
@@ -214,8 +222,8 @@ std::shared_ptr<OccupancyWorld::Data> build(std::vector<std::uint8_t> occ,
   d->ny = ny;
   d->border = border;
   d->wall_height = wall_height;
-  d->occupied_count = static_cast<std::size_t>(
-      std::count_if(occ.begin(), occ.end(), [](std::uint8_t c) { return c; }));
+  d->occupied_count = occ.size() - static_cast<std::size_t>(
+                                       std::count(occ.begin(), occ.end(), 0));
 
   // Boxes: cell rectangles, then the border. Edges come from one formula per
   // lattice index, so neighbouring boxes share edges exactly.

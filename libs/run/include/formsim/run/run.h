@@ -65,6 +65,31 @@ RunConfig loadRunConfig(const std::string& path,
 /// doc. The result is itself a valid scenario.
 void writeReferenceConfig(std::ostream& os);
 
+/// Where a run's time went, phase by phase (formsim --profile). Wall-clock
+/// seconds (steady_clock) unless a name says CPU.
+struct Profile {
+  /// Loading and validating the config (loadRunConfig; the caller times it).
+  double config_s = 0.0;
+  /// Building the simulation: world, physics bodies, robots, navigator.
+  double setup_s = 0.0;
+  /// The output directory cleaned and the writers made.
+  double outputs_setup_s = 0.0;
+  /// From the start of Simulation::run() to the end of the first tick.
+  double first_tick_s = 0.0;
+  /// The whole simulation loop (Result::wall_time_s), observers included.
+  double simulation_s = 0.0;
+  /// Per output (io's table name): time in its observer during the loop,
+  /// and time to write its files after it.
+  struct Output {
+    std::string name;
+    double observe_s = 0.0, finish_s = 0.0;
+  };
+  std::vector<Output> outputs;
+  /// Writing the outputs after the loop (all of them, as they ran).
+  double finish_s = 0.0;
+  double summary_s = 0.0;
+};
+
 struct RunOptions {
   std::string out_dir = "out";
   bool quiet = false;     ///< no progress line
@@ -73,6 +98,9 @@ struct RunOptions {
   /// non-zero (a signal handler's flag); the outputs are then written for
   /// what was simulated. Null: never.
   const volatile std::sig_atomic_t* stop = nullptr;
+  /// Filled with the phases' times if set (it times each observer's ticks,
+  /// which costs two clock reads per output per tick).
+  Profile* profile = nullptr;
 };
 
 /// Runs the scenario and writes every enabled output into out_dir (created
