@@ -103,10 +103,11 @@ void printProfile(double pre_main_cpu_s, const formsim::run::Profile& p,
                ms(startup), ms(pre_main_cpu_s), objects, ms(p.config_s),
                ms(p.setup_s), ms(p.outputs_setup_s), ms(p.first_tick_s));
   std::fprintf(stderr,
-               "formsim: profile [ms]: simulation %.1f, outputs after it "
-               "%.1f, summary %.1f; main to exit %.1f\n",
-               ms(p.simulation_s), ms(p.finish_s), ms(p.summary_s),
-               ms(total_s));
+               "formsim: profile [ms]: simulation %.1f, outputs' thread "
+               "catching up %.1f, outputs after it %.1f, summary %.1f; main "
+               "to exit %.1f\n",
+               ms(p.simulation_s), ms(p.drain_s), ms(p.finish_s),
+               ms(p.summary_s), ms(total_s));
   for (const auto& o : p.outputs)
     std::fprintf(stderr,
                  "formsim: profile [ms]:   %-26s in the loop %7.1f, after "

@@ -3,6 +3,9 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <future>
+#include <iostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "formsim/config/ini.h"
@@ -214,14 +217,28 @@ class PlotsOutput final : public OutputWriter {
         rec_(*c.scenario, c.robot_names, 4000, true,
              c.output->animation && c.output->plot.animation_scans) {}
   sim::Observer* observer() override { return &rec_; }
+  /// gnuplot runs while the other outputs finish; its notes wait for
+  /// finish(), so stderr reads the same every run.
+  void start(const sim::Result& r) override {
+    job_ = std::async(std::launch::async, [this, &r] {
+      writePlots(c_.out_dir, *c_.output, rec_, c_.world,
+                 PlotContext{&r, c_.scenario, c_.quiet, &log_});
+    });
+  }
   void finish(const sim::Result& r) override {
-    writePlots(c_.out_dir, *c_.output, rec_, c_.world,
-               PlotContext{&r, c_.scenario, c_.quiet});
+    if (!job_.valid()) start(r);
+    job_.get();  // rethrows an OutputError
+    std::cerr << log_.str();
+  }
+  ~PlotsOutput() override {
+    if (job_.valid()) job_.wait();
   }
 
  private:
   OutputContext c_;
   PlotRecorder rec_;
+  std::ostringstream log_;
+  std::future<void> job_;
 };
 
 class SceneOutput final : public OutputWriter {

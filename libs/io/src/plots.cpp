@@ -1132,18 +1132,19 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   if (world)
     commitFile((stage.dir / "world_map.png").string(),
                (dir / "world_map.png").string());
+  std::ostream& err = ctx.log ? *ctx.log : std::cerr;
   if (!rc.ok() || !bad.empty()) {
-    std::cerr << "formsim: warning: gnuplot ";
+    err << "formsim: warning: gnuplot ";
     if (rc.ok())
-      std::cerr << "made no complete " << bad;
+      err << "made no complete " << bad;
     else
-      std::cerr << rc.describe();
-    std::cerr << "; plots not made";
+      err << rc.describe();
+    err << "; plots not made";
     if (!rc.started)
-      std::cerr << " (install gnuplot-nox, then run gnuplot plots.gp in "
-                << out_dir << ")";
-    std::cerr << "\n";
-    if (!rc.output.empty()) std::cerr << rc.output;
+      err << " (install gnuplot-nox, then run gnuplot plots.gp in " << out_dir
+          << ")";
+    err << "\n";
+    if (!rc.output.empty()) err << rc.output;
     return false;
   }
   // formation.mp4 beside the GIF, if ffmpeg is there (not a dependency).
@@ -1161,10 +1162,10 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
     if (mp4.ok() && fs::file_size(stage.dir / "formation.mp4", ec) > 0 && !ec)
       images.push_back("formation.mp4");
     else if (!ctx.quiet)
-      std::cerr << "formsim: note: formation.mp4 not made ("
-                << (mp4.started ? "ffmpeg " + mp4.describe()
-                                : std::string("ffmpeg not on PATH"))
-                << ")\n";
+      err << "formsim: note: formation.mp4 not made ("
+          << (mp4.started ? "ffmpeg " + mp4.describe()
+                          : std::string("ffmpeg not on PATH"))
+          << ")\n";
   }
   for (const auto& im : images)
     commitFile((stage.dir / im).string(), (dir / im).string());

@@ -13,6 +13,7 @@
 #include "formsim/io/summary.h"
 #include "formsim/nav/reactive_leader.h"
 #include "formsim/nav/trajectory.h"
+#include "observer_thread.h"
 
 namespace fs = std::filesystem;
 
@@ -229,6 +230,7 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   ctx.quiet = opt.quiet;
   std::vector<std::unique_ptr<io::OutputWriter>> writers;
   std::vector<std::unique_ptr<TimedObserver>> timers;
+  std::vector<sim::Observer*> observers;
   if (prof) {
     prof->outputs.clear();
     prof->outputs.reserve(io::outputWriters().size());
@@ -245,7 +247,14 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
         o = timers.back().get();
       }
     }
-    if (o) simu.addObserver(o);
+    if (o) observers.push_back(o);
+  }
+  // The outputs observe the ticks on a thread of their own (declared after
+  // the writers: it stops before they go).
+  std::unique_ptr<detail::ObserverThread> feed;
+  if (!observers.empty()) {
+    feed = std::make_unique<detail::ObserverThread>(std::move(observers));
+    simu.addObserver(feed.get());
   }
   const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
   // The progress callback runs at the end of tick 0 (and every 1 %): it
@@ -267,6 +276,9 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   sim::Result r = simu.run();
   nav::streamEventsTo(nullptr);
   if (prof) prof->simulation_s = r.wall_time_s;
+  t0 = Clock::now();
+  if (feed) feed->drain();
+  if (prof) prof->drain_s = since(t0);
   // A signal after the last tick still marks the run (its exit code says
   // interrupted).
   if (opt.stop && *opt.stop && !r.interrupted) {
@@ -276,7 +288,10 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (show) std::fprintf(stderr, "\n");
   // What was simulated is written, whether the run reached its end or not
   // (r.stopped); summary.json last.
+  // The writers that work in the background (the plots' gnuplot
+  // processes) start first, then each finishes in the table's order.
   t0 = Clock::now();
+  for (auto& w : writers) w->start(r);
   for (std::size_t i = 0; i < writers.size(); ++i) {
     const auto tw = Clock::now();
     writers[i]->finish(r);

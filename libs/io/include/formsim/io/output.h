@@ -80,6 +80,9 @@ class OutputWriter {
   virtual ~OutputWriter() = default;
   /// What observes the ticks (null: it needs only the result).
   virtual sim::Observer* observer() { return nullptr; }
+  /// Once the run has ended, before any finish(): starts what can run in
+  /// the background while the other outputs finish (the plots' gnuplot).
+  virtual void start(const sim::Result&) {}
   /// Writes its files once the run has ended.
   virtual void finish(const sim::Result& r) = 0;
 };

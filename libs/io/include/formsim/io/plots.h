@@ -1,6 +1,8 @@
 // formsim io: the run's plots (gnuplot) and the data they are drawn from.
 #pragma once
 
+#include <iosfwd>
+
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -117,6 +119,8 @@ struct PlotContext {
   const sim::Result* result = nullptr;
   const sim::Scenario* scenario = nullptr;  ///< limits, footprint; or null
   bool quiet = false;  ///< no notes on stderr (warnings still)
+  /// Where the warnings and notes go; null: std::cerr.
+  std::ostream* log = nullptr;
 };
 
 /// Writes plots.gp (self-contained: the data is inlined) and runs gnuplot on

@@ -78,14 +78,19 @@ struct Profile {
   double first_tick_s = 0.0;
   /// The whole simulation loop (Result::wall_time_s), observers included.
   double simulation_s = 0.0;
-  /// Per output (io's table name): time in its observer during the loop,
-  /// and time to write its files after it.
+  /// Per output (io's table name): time in its observer during the loop
+  /// (on the outputs' thread), and time to write its files after it (the
+  /// plots: the wait for gnuplot).
   struct Output {
     std::string name;
     double observe_s = 0.0, finish_s = 0.0;
   };
   std::vector<Output> outputs;
-  /// Writing the outputs after the loop (all of them, as they ran).
+  /// Waiting, after the loop, for the outputs' thread to replay the last
+  /// ticks to them.
+  double drain_s = 0.0;
+  /// Writing the outputs after the loop (all of them, as they ran; the
+  /// plots' gnuplot runs alongside the others).
   double finish_s = 0.0;
   double summary_s = 0.0;
 };
