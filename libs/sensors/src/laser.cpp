@@ -5,6 +5,7 @@
 #include <mrpt/poses/CPose2D.h>
 #include <mrpt/poses/CPose3D.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -81,6 +82,29 @@ double rayHitsFootprint(double ox, double oy, double dx, double dy,
   return t0;
 }
 
+namespace {
+/// What a scan needs besides its output, kept between scans (one per
+/// thread: a LaserSimulator may be shared): MRPT's scan object (its
+/// vectors) and the ranges of the beams.
+struct Scratch {
+  mrpt::obs::CObservation2DRangeScan o;
+  std::vector<double> r, dx, dy;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+/// Whether no occupied cell lies within `reach_m` of (x, y): then MRPT's
+/// march, whose samples all lie within the range of the sensor, hits
+/// nothing on any beam. The world's clearance is never below the true
+/// distance and at most sqrt(2) cells above it.
+bool nothingWithin(const world::OccupancyWorld& w, double x, double y,
+                   double reach_m) {
+  return w.clearance(x, y) - 1.5 * w.resolution() > reach_m;
+}
+}  // namespace
+
 void LaserSimulator::scan(const Pose2& X_WB,
                           const std::vector<Footprint>& others, Rng& rng,
                           LaserScan& out) const {
@@ -89,12 +113,83 @@ void LaserSimulator::scan(const Pose2& X_WB,
   out.sensor_W = S;
   out.ranges.assign(n, static_cast<float>(p_.range_max_m));
   out.valid.assign(n, 0);
-  std::vector<double> r(n, std::numeric_limits<double>::infinity());
-  if (world_) {
+  Scratch& sc = scratch();
+  std::vector<double>& r = sc.r;
+  r.assign(n, std::numeric_limits<double>::infinity());
+  // Other robots: each footprint's frame computed once per scan, a bounding
+  // circle test before the slab test, and only on the beams whose bearing
+  // lies within the circle's angular extent (plus one beam each side).
+  const double step = p_.fov_rad / (static_cast<double>(n) - 1.0);
+  const double two_pi = 2.0 * M_PI;
+  const auto turn = static_cast<long>(std::lround(two_pi / step));
+  bool directions = false;
+  for (const Footprint& f : others) {
+    const double ox = f.centre_W.x - S.x, oy = f.centre_W.y - S.y;
+    const double rad = std::hypot(f.half_length_m, f.half_width_m);
+    const double reach = p_.range_max_m + rad;
+    const double d2 = ox * ox + oy * oy;
+    if (d2 > reach * reach) continue;  // out of range
+    if (!directions) {
+      // The beams' directions, each the previous rotated by one step.
+      sc.dx.resize(n);
+      sc.dy.resize(n);
+      const double cs = std::cos(step), ss = std::sin(step);
+      double dx = std::cos(S.theta - 0.5 * p_.fov_rad);
+      double dy = std::sin(S.theta - 0.5 * p_.fov_rad);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i > 0) {
+          const double ndx = cs * dx - ss * dy;
+          dy = ss * dx + cs * dy;
+          dx = ndx;
+        }
+        sc.dx[i] = dx;
+        sc.dy[i] = dy;
+      }
+      directions = true;
+    }
+    const double c = std::cos(f.centre_W.theta), s = std::sin(f.centre_W.theta);
+    const double reach2 = rad * rad;
+    const auto test = [&](long i) {
+      const double dx = sc.dx[i], dy = sc.dy[i];
+      // Closest approach of the beam to the box centre vs its circle.
+      const double along = ox * dx + oy * dy;
+      const double across = ox * dy - oy * dx;
+      if (along < 0.0 || across * across > reach2) return;
+      r[i] = std::min(r[i], rayHitsFootprint(S.x, S.y, dx, dy, f, c, s));
+    };
+    const auto last = static_cast<long>(n) - 1;
+    const double d = std::sqrt(d2);
+    if (!(d > rad)) {  // the sensor within the circle: every beam
+      for (long i = 0; i <= last; ++i) test(i);
+      continue;
+    }
+    // Bearing of the centre from the first beam, in [0, 2 pi); the beams
+    // lo..hi, taken modulo a full turn of beams, each once.
+    double a = std::atan2(oy, ox) - S.theta + 0.5 * p_.fov_rad;
+    a -= two_pi * std::floor(a / two_pi);
+    const double half = std::asin(rad / d);
+    const long lo = static_cast<long>(std::floor((a - half) / step)) - 1;
+    const long hi = static_cast<long>(std::ceil((a + half) / step)) + 1;
+    std::vector<char>& seen = out.valid;  // still all 0: scratch here
+    for (long k = lo; k <= hi; ++k)
+      for (long i : {k, k + turn, k - turn})
+        if (i >= 0 && i <= last && !seen[static_cast<std::size_t>(i)]) {
+          seen[static_cast<std::size_t>(i)] = 1;
+          test(i);
+        }
+    std::fill(seen.begin(), seen.end(), 0);
+  }
+  // With no wall in reach (a free arena: the default scenario's walls are
+  // 100 m away) every beam would come back without a hit: MRPT is not
+  // asked. The margin covers its march's last step and float rounding.
+  const bool walls =
+      world_ && !nothingWithin(*world_, S.x, S.y,
+                               p_.range_max_m + 2.0 * world_->resolution());
+  mrpt::obs::CObservation2DRangeScan& o = sc.o;
+  if (walls) {
     // MRPT casts from the robot pose plus the scan's sensor pose; we give
     // it the sensor pose directly. Its beam layout matches ours: N rays
     // over the aperture, the first at -aperture/2, counter-clockwise.
-    mrpt::obs::CObservation2DRangeScan o;
     o.aperture = static_cast<float>(p_.fov_rad);
     // MRPT marches RAYTRACE_STEP_SIZE_IN_CELL_UNITS (0.8) cells a step but
     // stops after max range / cell size steps: given range_max it would
@@ -107,43 +202,13 @@ void LaserSimulator::scan(const Pose2& X_WB,
     o.sensorPose = mrpt::poses::CPose3D();
     world_->grid().laserScanSimulator(
         o, mrpt::poses::CPose2D(S.x, S.y, S.theta), 0.5f, n, 0.0f, 1, 0.0f);
-    for (std::size_t i = 0; i < n && i < o.getScanSize(); ++i)
-      if (o.getScanRangeValidity(i)) r[i] = o.getScanRange(i);
   }
-  // Other robots: each footprint's frame computed once per scan, a bounding
-  // circle test before the slab test.
-  struct Box {
-    Footprint f;
-    double c, s, reach2;
-  };
-  std::vector<Box> boxes;
-  boxes.reserve(others.size());
-  for (const Footprint& f : others) {
-    const double dx = f.centre_W.x - S.x, dy = f.centre_W.y - S.y;
-    const double rad = std::hypot(f.half_length_m, f.half_width_m);
-    const double reach = p_.range_max_m + rad;
-    if (dx * dx + dy * dy > reach * reach) continue;  // out of range
-    boxes.push_back(
-        {f, std::cos(f.centre_W.theta), std::sin(f.centre_W.theta), rad * rad});
-  }
-  const double step = p_.fov_rad / (static_cast<double>(n) - 1.0);
-  const double cs = std::cos(step), ss = std::sin(step);
-  double dx = std::cos(S.theta - 0.5 * p_.fov_rad);
-  double dy = std::sin(S.theta - 0.5 * p_.fov_rad);
+  const std::size_t m = walls ? std::min(n, o.getScanSize()) : 0;
+  const float* mrpt_range = m > 0 ? &o.getScanRange(0) : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
-    if (i > 0) {  // rotate the beam direction by one step
-      const double ndx = cs * dx - ss * dy;
-      dy = ss * dx + cs * dy;
-      dx = ndx;
-    }
-    for (const Box& b : boxes) {
-      // Closest approach of the beam to the box centre vs its circle.
-      const double ox = b.f.centre_W.x - S.x, oy = b.f.centre_W.y - S.y;
-      const double along = ox * dx + oy * dy;
-      const double across = ox * dy - oy * dx;
-      if (along < 0.0 || across * across > b.reach2) continue;
-      r[i] = std::min(r[i], rayHitsFootprint(S.x, S.y, dx, dy, b.f, b.c, b.s));
-    }
+    // The nearer of the wall (MRPT's hit) and the robots.
+    if (i < m && o.getScanRangeValidity(i))
+      r[i] = std::min(r[i], static_cast<double>(mrpt_range[i]));
     if (r[i] > p_.range_max_m || r[i] < p_.range_min_m) continue;
     const double noisy =
         std::clamp(rng.normal(r[i], p_.range_noise_m), 0.0, p_.range_max_m);
