@@ -153,6 +153,9 @@ formsim_test(test_outputs SOURCES test_outputs.cpp
                   nlohmann_json::nlohmann_json
              LABELS e2e)
 add_dependencies(test_outputs formsim)
+formsim_test(test_observer_thread SOURCES test_observer_thread.cpp
+             LIBS formsim::run formsim::core LABELS e2e)
+add_dependencies(test_observer_thread formsim)
 find_package(ZLIB REQUIRED)
 formsim_test(test_figures SOURCES test_figures.cpp
              LIBS formsim::io formsim::core nlohmann_json::nlohmann_json
