@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -376,19 +377,44 @@ std::string margins(double l, double r, double b, double t) {
   return buf;
 }
 
+/// A datablock row: numbers formatted as printf's %.Nf / %.Ng would (which
+/// std::to_chars with a precision is specified to match), a few times
+/// faster than snprintf: the datablocks are tens of thousands of rows.
+class Row {
+ public:
+  Row& f(double v, int prec) { return put(v, std::chars_format::fixed, prec); }
+  Row& g(double v, int prec) {
+    return put(v, std::chars_format::general, prec);
+  }
+  void endTo(std::ostringstream& os) {
+    s_ += '\n';
+    os << s_;
+    s_.clear();
+  }
+
+ private:
+  Row& put(double v, std::chars_format fmt, int prec) {
+    if (!s_.empty()) s_ += ' ';
+    char b[64];
+    const auto r = std::to_chars(b, b + sizeof b, v, fmt, prec);
+    s_.append(b, r.ptr);
+    return *this;
+  }
+  std::string s_;
+};
+
 /// A datablock of (t, y) at the kept indices; values below `floor` are
 /// raised to it (log scales).
 void block(std::ostringstream& gp, const std::string& name,
            const std::vector<double>& t, const std::vector<double>& y,
            const std::vector<std::size_t>& keep,
            double floor = -std::numeric_limits<double>::infinity()) {
-  char buf[96];
+  Row row;
   gp << name << " << EOD\n";
-  for (std::size_t k : keep) {
-    std::snprintf(buf, sizeof buf, "%.4f %.7g\n", t[k],
-                  std::isnan(y[k]) ? y[k] : std::max(y[k], floor));
-    gp << buf;
-  }
+  for (std::size_t k : keep)
+    row.f(t[k], 4)
+        .g(std::isnan(y[k]) ? y[k] : std::max(y[k], floor), 7)
+        .endTo(gp);
   gp << "EOD\n";
 }
 
@@ -630,11 +656,9 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   for (std::size_t i = 0; i < series.size(); ++i) {
     const auto& s = series[i];
     gp << "$r" << i << " << EOD\n";
-    for (std::size_t k : thinPath(s.x, s.y, eps)) {
-      std::snprintf(buf, sizeof buf, "%.4f %.6g %.6g\n", s.t[k], s.x[k],
-                    s.y[k]);
-      gp << buf;
-    }
+    Row row;
+    for (std::size_t k : thinPath(s.x, s.y, eps))
+      row.f(s.t[k], 4).g(s.x[k], 6).g(s.y[k], 6).endTo(gp);
     gp << "EOD\n";
   }
 
