@@ -291,11 +291,18 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   // The writers that work in the background (the plots' gnuplot
   // processes) start first, then each finishes in the table's order.
   t0 = Clock::now();
-  for (auto& w : writers) w->start(r);
-  for (std::size_t i = 0; i < writers.size(); ++i) {
-    const auto tw = Clock::now();
-    writers[i]->finish(r);
-    if (prof) prof->outputs[i].finish_s = since(tw);
+  try {
+    for (auto& w : writers) w->start(r);
+    for (std::size_t i = 0; i < writers.size(); ++i) {
+      const auto tw = Clock::now();
+      writers[i]->finish(r);
+      if (prof) prof->outputs[i].finish_s = since(tw);
+    }
+  } catch (...) {
+    // The writers go (waiting for their background work) while the result
+    // they read is still there.
+    writers.clear();
+    throw;
   }
   if (prof) prof->finish_s = since(t0);
   t0 = Clock::now();
