@@ -2,6 +2,8 @@
 // robot in front), min/max range, and noise statistics.
 #include <gtest/gtest.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/poses/CPose2D.h>
 
 #include <cmath>
 
@@ -36,6 +38,70 @@ double roomRange(double sx, double sy, double a) {
   if (dy > 1e-12) t = std::min(t, (2.0 - sy) / dy);
   if (dy < -1e-12) t = std::min(t, (-2.0 - sy) / dy);
   return t;
+}
+
+// The scan against MRPT's own ray casting and a brute-force robot test
+// from poses all over a room and near the range limit (walls 3.2-3.9 m
+// away, where the culling that skips MRPT with no wall in reach decides),
+// robots around: the culling, the reused scan object and the beam
+// windows of the robots change no range and no validity.
+TEST(Laser, SameAsMrptAndEveryRobotOnEveryBeam) {
+  mrpt::maps::COccupancyGridMap2D g(-6.0f, 6.0f, -6.0f, 6.0f, 0.05f);
+  for (unsigned cx = 0; cx < g.getSizeX(); ++cx)
+    for (unsigned cy = 0; cy < g.getSizeY(); ++cy) {
+      const double x = g.idx2x(cx), y = g.idx2y(cy);
+      g.setCell(cx, cy, std::abs(x) > 5.5 && std::abs(y) < 1.0 ? 0.0f : 1.0f);
+    }
+  const auto w = world::OccupancyWorld::fromGrid(g, 0.5, false, 0.5);
+  LaserParams p;
+  p.range_noise_m = 0.0;
+  LaserSimulator las(p, &w);
+  Rng rng(3);
+  LaserScan s;
+  std::size_t hits = 0, robot_hits = 0;
+  for (int k = 0; k < 400; ++k) {
+    // x from 1.4 to 2.4: the walls at |x| = 5.5 are 3.1-4.1 m away.
+    const Pose2 X{1.4 + 0.0025 * k, -0.8 + 0.004 * k, 0.037 * k};
+    std::vector<Footprint> others;
+    for (int r = 0; r < 3; ++r) {
+      const double a = 0.9 * k + 2.1 * r, d = 0.3 + 0.9 * r + 0.001 * k;
+      others.push_back(
+          {{X.x + d * std::cos(a), X.y + d * std::sin(a), 0.3 * k + r},
+           0.069,
+           0.089});
+    }
+    las.scan(X, others, rng, s);
+    const Pose2 S = las.sensorPose(X);
+    mrpt::obs::CObservation2DRangeScan o;
+    o.aperture = static_cast<float>(p.fov_rad);
+    o.maxRange = static_cast<float>(
+        p.range_max_m /
+        mrpt::maps::COccupancyGridMap2D::RAYTRACE_STEP_SIZE_IN_CELL_UNITS);
+    o.rightToLeft = true;
+    w.grid().laserScanSimulator(o, mrpt::poses::CPose2D(S.x, S.y, S.theta),
+                                0.5f, static_cast<std::size_t>(p.beams), 0.0f,
+                                1, 0.0f);
+    const double step = p.fov_rad / (p.beams - 1.0);
+    for (std::size_t i = 0; i < s.ranges.size(); ++i) {
+      double r = o.getScanRangeValidity(i) ? o.getScanRange(i) : 1e9;
+      const double a = S.theta - 0.5 * p.fov_rad + step * double(i);
+      double rr = 1e9;
+      for (const Footprint& f : others)
+        rr = std::min(rr,
+                      rayHitsFootprint(S.x, S.y, std::cos(a), std::sin(a), f));
+      r = std::min(r, rr);
+      const bool valid = r <= p.range_max_m && r >= p.range_min_m;
+      ASSERT_EQ(bool(s.valid[i]), valid) << "pose " << k << " beam " << i;
+      if (!valid) continue;
+      ++hits;
+      robot_hits += rr == r;
+      // The beam direction is rotated step by step in the scan, computed
+      // directly here: equal to rounding.
+      ASSERT_NEAR(s.ranges[i], r, 1e-5) << "pose " << k << " beam " << i;
+    }
+  }
+  EXPECT_GT(hits, 1000u);
+  EXPECT_GT(robot_hits, 1000u);
 }
 
 }  // namespace
