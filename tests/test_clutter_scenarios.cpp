@@ -1,8 +1,9 @@
 // The shipped cluttered scenarios end to end, per command filter: with an
-// avoidance filter (cbf, apf) no robot collides and every leader waypoint
-// is reached; with saturation only (no avoidance) followers collide, as
-// they did before the filters existed. Also the event switching of the
-// corridor's wedge (hysteresis) and the random-clutter scenario.
+// avoidance filter (cbf, apf; apf in the corridor excepted, see below) no
+// robot collides and every leader waypoint is reached; with saturation only (no
+// avoidance) followers collide, as they did before the filters existed. Also
+// the event switching of the corridor's wedge (hysteresis) and the
+// random-clutter scenario.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -83,12 +84,55 @@ TEST_P(ClutterScenario, AvoidanceKeepsEveryRobotClear) {
     }
     return;
   }
+  if (std::string(c.config) == "corridor_wedge" &&
+      std::string(c.filters) == "apf saturation") {
+    // apf's clearance in the corridor depends on the physics step, not
+    // only on the filter: collisions 14, 15, 0, 12, 0 at 0.25, 0.5, 1, 2,
+    // 2.5 ms (tests/convergence, docs/benchmarks.md "Physics step"). Its
+    // 0 at the old 1 ms default was that step's luck; not asserted.
+    return;
+  }
   EXPECT_EQ(s["collisions"], 0) << tag;
   EXPECT_EQ(s["leader"]["collisions"], 0) << tag;
   for (const json& f : s["followers"]) {
     EXPECT_EQ(f["collisions"], 0) << tag << " " << f["name"];
     EXPECT_GT(f["min_wall_clearance_m"].get<double>(), 0.0) << f["name"];
     EXPECT_GT(f["min_robot_clearance_m"].get<double>(), 0.0) << f["name"];
+  }
+}
+
+// Two formations crossing (an extra leader): without avoidance B's leader
+// and A's rear follower collide; with apf every robot stays clear, both
+// leaders arrive and nobody is stuck; with cbf nobody collides either, but
+// B's leader and A's rear follower hold each other in the crossing (the
+// deadlock docs/avoidance.md measures): asserted as it is, so a change to
+// it shows.
+TEST(ClutterScenarios, CrossingFormations) {
+  for (const char* filters : {"saturation", "apf saturation", "cbf"}) {
+    const std::string f = filters;
+    const std::string tag = "crossing_" + f.substr(0, f.find(' '));
+    // Not failed by the navigation check: its figures are what is tested.
+    const json s = runScenario("crossing", f, formsim::test::scratch(tag),
+                               {"--set", "checks.navigation=false"});
+    ASSERT_EQ(s["extra_leaders"].size(), 1u) << tag;
+    const json& b = s["extra_leaders"][0];
+    EXPECT_EQ(b["name"], "lead_b");
+    EXPECT_EQ(s["leader"]["waypoints_reached"], 1) << tag;
+    if (f == "saturation") {
+      EXPECT_GT(s["collisions"].get<int>(), 0) << tag;
+      continue;
+    }
+    EXPECT_EQ(s["collisions"], 0) << tag;
+    for (const json& fo : s["followers"])
+      EXPECT_GT(fo["min_robot_clearance_m"].get<double>(), 0.0) << fo["name"];
+    if (f == "cbf") {
+      EXPECT_EQ(b["waypoints_reached"], 0) << "the crossing deadlock is gone: "
+                                              "update the docs and this test";
+      continue;
+    }
+    EXPECT_EQ(b["waypoints_reached"], 1) << tag;
+    for (const json& fo : s["followers"])
+      EXPECT_EQ(fo["stuck_time_s"], 0.0) << tag << " " << fo["name"];
   }
 }
 

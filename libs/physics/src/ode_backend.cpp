@@ -33,6 +33,10 @@ void OdeParams::visit(params::Visitor& v) {
   v.real("collision_debounce_s", collision_debounce_s, "s",
          "a contact counts as a new collision only after this long apart",
          params::Range::nonNegative());
+  v.real("hinged_max_step_s", hinged_max_step_s, "s",
+         "model = hinged: a longer [scenario] physics_dt_s is split into "
+         "equal sub-steps no longer than this (0: never)",
+         params::Range::nonNegative());
 }
 
 namespace {
@@ -82,11 +86,13 @@ struct OdeBackend::Impl {
   std::vector<std::uint32_t> wall_stamp;
   std::uint32_t stamp = 0;
   std::vector<std::size_t> sweep;  // robot indices sorted by x
+  std::vector<double> xs, ys;      // box centres this step
   double robot_radius = 0.0;       // circumscribed radius of the box
   dJointGroupID contacts = nullptr;
   std::vector<Robot> r;
   std::uint64_t steps = 0;
   std::size_t collisions = 0;
+  double max_depth = 0.0;  // deepest chassis contact so far [m]
   // Last contact time per pair (robot, other robot or kWall), and the
   // pair's current collision in the log.
   struct Touch {
@@ -101,7 +107,8 @@ struct OdeBackend::Impl {
   double com_x() const { return b.chassis_x_m; }
   double time() const { return static_cast<double>(steps) * o.step_s; }
 
-  bool lean() const { return b.model == "lean"; }
+  bool is_lean = true;  // b.model == "lean", kept (step() asks per robot)
+  bool lean() const { return is_lean; }
 
   /// Traction limit of one lean-model wheel [N]: the motor torque over the
   /// wheel radius, or friction times the static load on the wheel (the
@@ -161,6 +168,7 @@ struct OdeBackend::Impl {
     if (bb >= 0) m->r[static_cast<std::size_t>(bb)].contact = true;
     m->touching.emplace_back(std::max(a, bb), std::min(a, bb));
     for (int k = 0; k < n; ++k) {
+      m->max_depth = std::max(m->max_depth, c[k].geom.depth);
       c[k].surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
       c[k].surface.mu = m->b.body_friction;
       c[k].surface.soft_erp = m->o.contact_erp;
@@ -186,22 +194,19 @@ struct OdeBackend::Impl {
   void collideRobots() {
     const std::size_t n = r.size();
     if (n < 2) return;
-    std::vector<double> xs(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      double y;
-      boxCentre(r[i], xs[i], y);
-    }
-    insertionSortBy(sweep, [&xs](std::size_t i) { return xs[i]; });
+    // Box centres read once per step (a geom's position is recomputed
+    // from its body on each read after the body moved).
+    xs.resize(n);
+    ys.resize(n);
+    for (std::size_t i = 0; i < n; ++i) boxCentre(r[i], xs[i], ys[i]);
+    insertionSortBy(sweep, [this](std::size_t i) { return xs[i]; });
     const double reach = 2.0 * robot_radius;
     for (std::size_t a = 0; a < n; ++a) {
       const std::size_t i = sweep[a];
       for (std::size_t bi = a + 1; bi < n; ++bi) {
         const std::size_t j = sweep[bi];
         if (xs[j] - xs[i] > reach) break;
-        double xi, yi, xj, yj;
-        boxCentre(r[i], xi, yi);
-        boxCentre(r[j], xj, yj);
-        if (std::abs(yj - yi) > reach) continue;
+        if (std::abs(ys[j] - ys[i]) > reach) continue;
         nearCallback(this, r[i].box, r[j].box);
       }
     }
@@ -331,6 +336,13 @@ OdeBackend::OdeBackend(const BurgerParams& burger, const OdeParams& ode)
   Impl& m = *impl_;
   m.b = burger;
   m.o = ode;
+  m.is_lean = burger.model == "lean";
+  FORMSIM_CHECK(ode.step_s > 0.0, "physics step must be > 0");
+  if (!m.lean() && ode.hinged_max_step_s > 0.0 &&
+      ode.step_s > ode.hinged_max_step_s) {
+    const double sub = std::ceil(ode.step_s / ode.hinged_max_step_s - 1e-9);
+    m.o.step_s = ode.step_s / sub;
+  }
   m.world = dWorldCreate();
   dWorldSetGravity(m.world, 0.0, 0.0, -9.81);
   dWorldSetERP(m.world, ode.erp);
@@ -504,6 +516,10 @@ const std::vector<Collision>& OdeBackend::collisionLog() const {
 
 bool OdeBackend::inContact(std::size_t i) const { return impl_->r[i].contact; }
 
+double OdeBackend::maxPenetration() const { return impl_->max_depth; }
+
 double OdeBackend::time() const { return impl_->time(); }
+
+double OdeBackend::physicsStep() const { return impl_->o.step_s; }
 
 }  // namespace formsim::physics
