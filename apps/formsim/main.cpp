@@ -1,26 +1,32 @@
 // formsim: runs one leader-follower formation scenario headless.
 //
 //   formsim CONFIG.ini [--out DIR] [--seed N] [--set SECTION.KEY=VALUE]...
+//           [--gui [--speed X] [--gui-snapshot FILE@T]...]
 //   formsim --write-reference FILE
 //   formsim --describe-world WORLD.ini
 //
 // Exit codes: see kExitCodes (formsim --help).
+#include <dlfcn.h>
 #include <link.h>
 #include <tclap/CmdLine.h>
 #include <time.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "formsim/core/error.h"
 #include "formsim/io/summary.h"
 #include "formsim/nav/trajectory.h"
 #include "formsim/run/run.h"
+#include "formsim/viz/options.h"
 #include "formsim/world/world.h"
 
 #ifndef FORMSIM_VERSION
@@ -115,6 +121,34 @@ void printProfile(double pre_main_cpu_s, const formsim::run::Profile& p,
                  o.name.c_str(), ms(o.observe_s), ms(o.finish_s));
 }
 
+/// The GUI module (formsim/viz/options.h): beside the executable (a build
+/// tree) or in <exe>/../<libdir>/formsim (an install). Throws InputError
+/// naming --gui if it cannot be loaded.
+const formsim::viz::GuiPlugin& loadGui() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe_dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  std::string tried, why;
+  for (const fs::path& p : {exe_dir / formsim::viz::kGuiPluginFile,
+                            exe_dir / ".." / FORMSIM_LIBDIR / "formsim" /
+                                formsim::viz::kGuiPluginFile}) {
+    tried += (tried.empty() ? "" : ", ") + p.string();
+    if (!fs::exists(p)) continue;
+    void* h = dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (h == nullptr) {
+      why = dlerror();
+      continue;
+    }
+    using Entry = const formsim::viz::GuiPlugin* (*)();
+    auto entry =
+        reinterpret_cast<Entry>(dlsym(h, formsim::viz::kGuiPluginEntry));
+    if (entry != nullptr) return *entry();
+    why = p.string() + " has no " + formsim::viz::kGuiPluginEntry;
+  }
+  throw formsim::InputError("--gui: cannot load the GUI module (tried " +
+                            tried + (why.empty() ? "" : "; " + why) + ")");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -155,6 +189,21 @@ int main(int argc, char** argv) {
         "Load a world .ini, print its bounds, resolution, cells (occupied, "
         "unknown, free), wall boxes and load time as JSON, and exit",
         false, "", "WORLD.ini", cmd);
+    TCLAP::SwitchArg gui("", "gui",
+                         "Show the run in a live 3-D window (docs/gui.md); "
+                         "needs an X display",
+                         cmd);
+    TCLAP::ValueArg<double> speed(
+        "", "speed",
+        "With --gui: sim seconds per wall second (default 1, real time; 0: "
+        "as fast as possible; 0 by default with --gui-snapshot)",
+        false, 1.0, "X", cmd);
+    TCLAP::MultiArg<std::string> snapshot(
+        "", "gui-snapshot",
+        "Write a PNG of the view (top-down) at sim time T, and FILE.json "
+        "with its camera (repeatable; implies --gui; the run continues to "
+        "its end, then the window closes)",
+        false, "FILE@T", cmd);
     cmd.setExceptionHandling(false);
     cmd.parse(argc, argv);
 
@@ -178,6 +227,23 @@ int main(int argc, char** argv) {
       throw formsim::InputError(
           "command line: missing CONFIG.ini (see formsim --help)");
 
+    formsim::viz::LiveOptions live_opt;
+    const bool show = gui.getValue() || snapshot.isSet();
+    for (const auto& q : snapshot.getValue())
+      live_opt.snapshots.push_back(
+          formsim::viz::parseSnapshot(q, "--gui-snapshot"));
+    if (speed.isSet() && !show)
+      throw formsim::InputError("--speed", "", "",
+                                std::to_string(speed.getValue()),
+                                "--speed only with --gui");
+    if (!(speed.getValue() >= 0.0) || !std::isfinite(speed.getValue()))
+      throw formsim::InputError("--speed", "", "",
+                                std::to_string(speed.getValue()),
+                                "a finite speed >= 0 (0: as fast as possible)");
+    live_opt.speed =
+        speed.isSet() ? speed.getValue() : (snapshot.isSet() ? 0.0 : 1.0);
+    live_opt.stop = &g_signal;
+
     const std::int64_t seed_value = seed.getValue();
     formsim::run::Profile prof;
     const auto config0 = std::chrono::steady_clock::now();
@@ -193,7 +259,19 @@ int main(int argc, char** argv) {
     opt.progress = true;
     opt.stop = &g_signal;
     if (profile.getValue()) opt.profile = &prof;
+    // The GUI only when asked for: headless runs create no window object
+    // and add no observer.
+    const formsim::viz::GuiPlugin* gui_api = show ? &loadGui() : nullptr;
+    std::unique_ptr<formsim::sim::Observer> live;
+    if (gui_api) {
+      gui_api->require_display("--gui");
+      opt.observe = [&](const formsim::sim::Simulation& simu) {
+        live = gui_api->make_live_view(simu, cfg.scenario, live_opt);
+        return live.get();
+      };
+    }
     const auto r = formsim::run::runScenario(cfg, opt);
+    if (live) gui_api->finish(*live, r);
     if (profile.getValue())
       printProfile(pre_main_cpu_s, prof,
                    std::chrono::duration<double>(

@@ -220,6 +220,10 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   sim::Simulation simu(cfg.scenario);
   if (prof) prof->setup_s = since(t0);
   t0 = Clock::now();
+  // The live view (formsim --gui) observes the simulation thread itself
+  // (it paces the run); the outputs observe through their own thread.
+  if (opt.observe)
+    if (sim::Observer* o = opt.observe(simu)) simu.addObserver(o);
   const fs::path dir(opt.out_dir);
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))

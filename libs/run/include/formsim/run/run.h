@@ -8,6 +8,7 @@
 
 #include <csignal>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -106,6 +107,10 @@ struct RunOptions {
   /// Filled with the phases' times if set (it times each observer's ticks,
   /// which costs two clock reads per output per tick).
   Profile* profile = nullptr;
+  /// Called once the simulation is built, before the output directory is
+  /// touched (an exception leaves nothing written); the observer it returns
+  /// (null: none) is told about every tick (formsim --gui).
+  std::function<sim::Observer*(const sim::Simulation&)> observe;
 };
 
 /// Runs the scenario and writes every enabled output into out_dir (created
