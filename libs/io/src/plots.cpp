@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -376,19 +377,44 @@ std::string margins(double l, double r, double b, double t) {
   return buf;
 }
 
+/// A datablock row: numbers formatted as printf's %.Nf / %.Ng would (which
+/// std::to_chars with a precision is specified to match), a few times
+/// faster than snprintf: the datablocks are tens of thousands of rows.
+class Row {
+ public:
+  Row& f(double v, int prec) { return put(v, std::chars_format::fixed, prec); }
+  Row& g(double v, int prec) {
+    return put(v, std::chars_format::general, prec);
+  }
+  void endTo(std::ostringstream& os) {
+    s_ += '\n';
+    os << s_;
+    s_.clear();
+  }
+
+ private:
+  Row& put(double v, std::chars_format fmt, int prec) {
+    if (!s_.empty()) s_ += ' ';
+    char b[64];
+    const auto r = std::to_chars(b, b + sizeof b, v, fmt, prec);
+    s_.append(b, r.ptr);
+    return *this;
+  }
+  std::string s_;
+};
+
 /// A datablock of (t, y) at the kept indices; values below `floor` are
 /// raised to it (log scales).
 void block(std::ostringstream& gp, const std::string& name,
            const std::vector<double>& t, const std::vector<double>& y,
            const std::vector<std::size_t>& keep,
            double floor = -std::numeric_limits<double>::infinity()) {
-  char buf[96];
+  Row row;
   gp << name << " << EOD\n";
-  for (std::size_t k : keep) {
-    std::snprintf(buf, sizeof buf, "%.4f %.7g\n", t[k],
-                  std::isnan(y[k]) ? y[k] : std::max(y[k], floor));
-    gp << buf;
-  }
+  for (std::size_t k : keep)
+    row.f(t[k], 4)
+        .g(std::isnan(y[k]) ? y[k] : std::max(y[k], floor), 7)
+        .endTo(gp);
   gp << "EOD\n";
 }
 
@@ -630,11 +656,9 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   for (std::size_t i = 0; i < series.size(); ++i) {
     const auto& s = series[i];
     gp << "$r" << i << " << EOD\n";
-    for (std::size_t k : thinPath(s.x, s.y, eps)) {
-      std::snprintf(buf, sizeof buf, "%.4f %.6g %.6g\n", s.t[k], s.x[k],
-                    s.y[k]);
-      gp << buf;
-    }
+    Row row;
+    for (std::size_t k : thinPath(s.x, s.y, eps))
+      row.f(s.t[k], 4).g(s.x[k], 6).g(s.y[k], 6).endTo(gp);
     gp << "EOD\n";
   }
 
@@ -1132,18 +1156,19 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   if (world)
     commitFile((stage.dir / "world_map.png").string(),
                (dir / "world_map.png").string());
+  std::ostream& err = ctx.log ? *ctx.log : std::cerr;
   if (!rc.ok() || !bad.empty()) {
-    std::cerr << "formsim: warning: gnuplot ";
+    err << "formsim: warning: gnuplot ";
     if (rc.ok())
-      std::cerr << "made no complete " << bad;
+      err << "made no complete " << bad;
     else
-      std::cerr << rc.describe();
-    std::cerr << "; plots not made";
+      err << rc.describe();
+    err << "; plots not made";
     if (!rc.started)
-      std::cerr << " (install gnuplot-nox, then run gnuplot plots.gp in "
-                << out_dir << ")";
-    std::cerr << "\n";
-    if (!rc.output.empty()) std::cerr << rc.output;
+      err << " (install gnuplot-nox, then run gnuplot plots.gp in " << out_dir
+          << ")";
+    err << "\n";
+    if (!rc.output.empty()) err << rc.output;
     return false;
   }
   // formation.mp4 beside the GIF, if ffmpeg is there (not a dependency).
@@ -1161,10 +1186,10 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
     if (mp4.ok() && fs::file_size(stage.dir / "formation.mp4", ec) > 0 && !ec)
       images.push_back("formation.mp4");
     else if (!ctx.quiet)
-      std::cerr << "formsim: note: formation.mp4 not made ("
-                << (mp4.started ? "ffmpeg " + mp4.describe()
-                                : std::string("ffmpeg not on PATH"))
-                << ")\n";
+      err << "formsim: note: formation.mp4 not made ("
+          << (mp4.started ? "ffmpeg " + mp4.describe()
+                          : std::string("ffmpeg not on PATH"))
+          << ")\n";
   }
   for (const auto& im : images)
     commitFile((stage.dir / im).string(), (dir / im).string());

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,6 +13,7 @@
 #include "formsim/io/summary.h"
 #include "formsim/nav/reactive_leader.h"
 #include "formsim/nav/trajectory.h"
+#include "observer_thread.h"
 
 namespace fs = std::filesystem;
 
@@ -188,12 +190,38 @@ void progressLine(double t, double duration) {
                duration > 0 ? 100.0 * t / duration : 100.0);
   std::fflush(stderr);
 }
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// An observer that times the one it forwards to (--profile).
+class TimedObserver final : public sim::Observer {
+ public:
+  TimedObserver(sim::Observer* o, double* seconds) : o_(o), s_(seconds) {}
+  void onTick(const sim::TickView& tick) override {
+    const auto t0 = Clock::now();
+    o_->onTick(tick);
+    *s_ += since(t0);
+  }
+
+ private:
+  sim::Observer* o_;
+  double* s_;
+};
 }  // namespace
 
 sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
+  Profile* prof = opt.profile;
+  auto t0 = Clock::now();
   // Build everything first (this loads the world: a bad world file must
   // fail before anything is written).
   sim::Simulation simu(cfg.scenario);
+  if (prof) prof->setup_s = since(t0);
+  t0 = Clock::now();
+  // The live view (formsim --gui) observes the simulation thread itself
+  // (it paces the run); the outputs observe through their own thread.
   if (opt.observe)
     if (sim::Observer* o = opt.observe(simu)) simu.addObserver(o);
   const fs::path dir(opt.out_dir);
@@ -217,19 +245,56 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   ctx.world = simu.world();
   ctx.quiet = opt.quiet;
   std::vector<std::unique_ptr<io::OutputWriter>> writers;
+  std::vector<std::unique_ptr<TimedObserver>> timers;
+  std::vector<sim::Observer*> observers;
+  if (prof) {
+    prof->outputs.clear();
+    prof->outputs.reserve(io::outputWriters().size());
+  }
   for (const io::OutputSpec& spec : io::outputWriters()) {
     if (!spec.enabled(cfg.output, cfg.scenario)) continue;
     writers.push_back(spec.make(ctx));
-    if (sim::Observer* o = writers.back()->observer()) simu.addObserver(o);
+    sim::Observer* o = writers.back()->observer();
+    if (prof) {
+      prof->outputs.push_back({spec.name});
+      if (o) {
+        timers.push_back(std::make_unique<TimedObserver>(
+            o, &prof->outputs.back().observe_s));
+        o = timers.back().get();
+      }
+    }
+    if (o) observers.push_back(o);
+  }
+  // The outputs observe the ticks on a thread of their own (declared after
+  // the writers: it stops before they go).
+  std::unique_ptr<detail::ObserverThread> feed;
+  if (!observers.empty()) {
+    feed = std::make_unique<detail::ObserverThread>(std::move(observers));
+    simu.addObserver(feed.get());
   }
   const bool show = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
-  if (show) simu.setProgress(progressLine);
+  // The progress callback runs at the end of tick 0 (and every 1 %): it
+  // also marks the first tick for the profile.
+  Clock::time_point run0;
+  bool first = true;
+  if (show || prof)
+    simu.setProgress([&](double t, double duration) {
+      if (prof && first) prof->first_tick_s = since(run0);
+      first = false;
+      if (show) progressLine(t, duration);
+    });
   simu.setStopFlag(opt.stop);
+  if (prof) prof->outputs_setup_s = since(t0);
 
   // MRPT's navigation events stream to stderr as they happen.
   nav::streamEventsTo(opt.quiet ? nullptr : stderr);
+  run0 = Clock::now();
   sim::Result r = simu.run();
   nav::streamEventsTo(nullptr);
+  if (prof) prof->simulation_s = r.wall_time_s;
+  t0 = Clock::now();
+  if (feed) feed->drain();
+  if (prof) prof->drain_s = since(t0);
   // A signal after the last tick still marks the run (its exit code says
   // interrupted).
   if (opt.stop && *opt.stop && !r.interrupted) {
@@ -239,9 +304,27 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (show) std::fprintf(stderr, "\n");
   // What was simulated is written, whether the run reached its end or not
   // (r.stopped); summary.json last.
-  for (auto& w : writers) w->finish(r);
+  // The writers that work in the background (the plots' gnuplot
+  // processes) start first, then each finishes in the table's order.
+  t0 = Clock::now();
+  try {
+    for (auto& w : writers) w->start(r);
+    for (std::size_t i = 0; i < writers.size(); ++i) {
+      const auto tw = Clock::now();
+      writers[i]->finish(r);
+      if (prof) prof->outputs[i].finish_s = since(tw);
+    }
+  } catch (...) {
+    // The writers go (waiting for their background work) while the result
+    // they read is still there.
+    writers.clear();
+    throw;
+  }
+  if (prof) prof->finish_s = since(t0);
+  t0 = Clock::now();
   io::writeSummary((dir / "summary.json").string(), cfg.scenario, r,
                    evaluateChecks(cfg.checks, cfg.scenario, r));
+  if (prof) prof->summary_s = since(t0);
   return r;
 }
 
