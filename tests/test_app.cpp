@@ -681,7 +681,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "[scenario]\nfollowers = f\n[f]\n[faults]\n"
                  "stall_robots = g\nstall_duration_s = 2\n",
                  "",
-                 {"[faults]", "stall_robots", "'g'", "listed in [scenario] followers"}},
+                 {"[faults]", "stall_robots", "'g'",
+                  "listed in [scenario] followers"}},
         BadInput{"faults_slip_on_kinematic",
                  "[scenario]\nfollowers = f\n[f]\n[faults]\n"
                  "slip_robots = f\n",

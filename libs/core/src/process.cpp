@@ -119,4 +119,15 @@ std::string gnuplotQuote(const std::string& s) {
   return q + "'";
 }
 
+std::string gnuplotLabel(const std::string& s) {
+  std::string e;
+  for (char c : s) {
+    if (c == '_' || c == '^' || c == '{' || c == '}' || c == '@' || c == '&' ||
+        c == '~' || c == '\\')
+      e += '\\';
+    e += c;
+  }
+  return gnuplotQuote(e);
+}
+
 }  // namespace formsim

@@ -265,7 +265,7 @@ bool compareRuns(const CompareOptions& opt) {
         std::snprintf(
             buf, sizeof buf, "%s using 1:2 with lines lc rgb '%s' dt %d %s",
             name.c_str(), colour, kDt[fi % 5],
-            fi == 0 ? ("title " + gnuplotQuote(r.label)).c_str() : "notitle");
+            fi == 0 ? ("title " + gnuplotLabel(r.label)).c_str() : "notitle");
         curves[q].push_back(buf);
       }
     }

@@ -357,7 +357,7 @@ std::string keyAndTop(const Look& k, double h, std::size_t entries,
     std::snprintf(b, sizeof b,
                   "set key at screen %.4g,%.4g left top box opaque\n"
                   "set title %s\n",
-                  k.r + 0.01, top, gnuplotQuote(title).c_str());
+                  k.r + 0.01, top, gnuplotLabel(title).c_str());
     s = b;
   }
   return s;
@@ -701,7 +701,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
       const auto& s = series[i];
       if (i) b << ", \\\n     ";
       b << "$r" << i << " using 2:3 with linespoints" << style(i, true)
-        << " title " << gnuplotQuote(names[i]);
+        << " title " << gnuplotLabel(names[i]);
       if (!s.t.empty()) {
         std::snprintf(buf, sizeof buf,
                       ", '+' using (%.6g):(%.6g) every ::0::0 with points pt 6 "
@@ -786,7 +786,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
         const std::size_t i = followers[j];
         b << (j ? ", \\\n     " : "") << panels[p].block << i
           << " using 1:2 with linespoints" << style(i, true) << " title "
-          << gnuplotQuote(names[i]);
+          << gnuplotLabel(names[i]);
       }
       if (p == 0)
         b << ", keyentry with lines lc rgb '#404040' dt 3 lw 1.5 title "
@@ -819,7 +819,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
                     "%d pi %zu ps %s title %s",
                     i ? ", \\\n     " : "", q == 0 ? "v" : "w", i, colour(i),
                     pointType(i), pointEvery(i), look.paper ? "0.5" : "0.8",
-                    gnuplotQuote(names[i]).c_str());
+                    gnuplotLabel(names[i]).c_str());
       b << buf;
       if (!series[i].error.empty()) {
         std::snprintf(buf, sizeof buf,
@@ -942,7 +942,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
           "with circles lc rgb '%s' lw 1.5 notitle, '+' using "
           "(%.6g):(%.6g):(%.6g):(%.6g) every ::0::0 with vectors head "
           "filled lw 2 lc rgb '%s' notitle",
-          i, colour(i), dashType(i), gnuplotQuote(names[i]).c_str(),
+          i, colour(i), dashType(i), gnuplotLabel(names[i]).c_str(),
           sr.x.front(), sr.y.front(), colour(i), cx, cy, radius, colour(i),
           sr.x.back(), sr.y.back(), 2.5 * radius * std::cos(th),
           2.5 * radius * std::sin(th), colour(i));
@@ -1019,7 +1019,7 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
     for (std::size_t i = 0; i < names.size(); ++i) {
       std::snprintf(buf, sizeof buf,
                     ", keyentry with linespoints pt 7 lc rgb '%s' title %s",
-                    colour(i), gnuplotQuote(names[i]).c_str());
+                    colour(i), gnuplotLabel(names[i]).c_str());
       key += buf;
     }
     std::snprintf(buf, sizeof buf,

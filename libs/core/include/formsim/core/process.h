@@ -46,5 +46,9 @@ inline ProcessResult runProcess(const std::vector<std::string>& argv,
 /// only escape gnuplot has there) and control characters replaced by '?',
 /// so no text can end the string or the command line.
 std::string gnuplotQuote(const std::string& s);
+/// gnuplotQuote for text an enhanced terminal draws (titles, keys): its
+/// markup characters (_ ^ { } @ & ~ \) escaped, so "lead_b" is not drawn
+/// as "lead" with a subscript b.
+std::string gnuplotLabel(const std::string& s);
 
 }  // namespace formsim
