@@ -306,14 +306,11 @@ int main(int argc, char** argv) {
                   cfg.scenario.scenario.name.c_str(), r.sim_time_s,
                   r.wall_time_s, r.real_time_factor);
       const auto& L = r.leader;
-      std::vector<const formsim::sim::LeaderResult*> leaders{&L};
-      for (const auto& e : r.extra_leaders) leaders.push_back(&e);
-      for (const auto* lp : leaders)
+      for (const auto* lp : r.leaders())
         if (lp->driver == formsim::nav::kReactiveNavDriver)
           std::printf(
               "  %-12s %zu of %zu waypoints reached%s%s, %.2f m driven\n",
-              lp->name.empty() ? "leader" : lp->name.c_str(),
-              lp->waypoints_reached, lp->waypoints_total,
+              lp->name.c_str(), lp->waypoints_reached, lp->waypoints_total,
               lp->waypoints_skipped
                   ? (", " + std::to_string(lp->waypoints_skipped) + " skipped")
                         .c_str()

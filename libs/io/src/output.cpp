@@ -342,14 +342,13 @@ class NavEventsOutput final : public OutputWriter {
  public:
   explicit NavEventsOutput(const OutputContext& c) : c_(c) {}
   void finish(const sim::Result& r) override {
-    if (r.leader.driver == nav::kReactiveNavDriver)
-      writeNavEvents((fs::path(c_.out_dir) / "nav_events.csv").string(),
-                     r.leader.events, c_.quiet);
-    for (const auto& l : r.extra_leaders)
-      if (l.driver == nav::kReactiveNavDriver)
-        writeNavEvents(
-            (fs::path(c_.out_dir) / ("nav_events_" + l.name + ".csv")).string(),
-            l.events, c_.quiet);
+    for (const sim::LeaderResult* l : r.leaders())
+      if (l->driver == nav::kReactiveNavDriver)
+        writeNavEvents((fs::path(c_.out_dir) /
+                        (l == &r.leader ? std::string("nav_events.csv")
+                                        : "nav_events_" + l->name + ".csv"))
+                           .string(),
+                       l->events, c_.quiet);
   }
 
  private:
@@ -422,9 +421,11 @@ const std::vector<OutputSpec>& outputWriters() {
        }},
       {"driver = reactive_nav",
        [](const OutputParams&, const S& sc) {
-         bool any = sc.leader.trajectory.driver == nav::kReactiveNavDriver;
-         for (const auto& e : sc.extra_leaders)
-           any = any || e.params.trajectory.driver == nav::kReactiveNavDriver;
+         bool any = false;
+         sim::forEachLeader(
+             sc, [&any](const std::string&, const sim::LeaderParams& l) {
+               any = any || l.trajectory.driver == nav::kReactiveNavDriver;
+             });
          return any;
        },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {

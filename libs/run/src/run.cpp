@@ -50,8 +50,7 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
   std::vector<io::CheckOutcome> out;
   // Every navigating leader ([leader], then the extra leaders); named when
   // there are several.
-  std::vector<const sim::LeaderResult*> leaders{&r.leader};
-  for (const auto& l : r.extra_leaders) leaders.push_back(&l);
+  const std::vector<const sim::LeaderResult*> leaders = r.leaders();
   const auto who = [&](const sim::LeaderResult& l) {
     return r.extra_leaders.empty() ? std::string() : l.name + ": ";
   };

@@ -303,8 +303,7 @@ void checkNoDeadKeys(const Scenario& sc, const config::IniDocument& doc) {
     }
     rejectDead(doc, section, leader, dead);
   };
-  leaderDead(kLeaderName, sc.leader);
-  for (const ExtraLeader& e : sc.extra_leaders) leaderDead(e.name, e.params);
+  forEachLeader(sc, leaderDead);
 
   // [burger] and [ode]: the kinematic backend reads only the wheel geometry
   // (and length_m, width_m, chassis_x_m: the footprint for the laser,
@@ -422,9 +421,8 @@ void checkScenarioWorld(const Scenario& sc, const world::OccupancyWorld& w,
             " (clearance of the centre " + shortReal(c) + " m < " +
             shortReal(R) + " m)");
   };
-  checkStart(kLeaderName, sc.leader.start);
-  for (const auto& f : sc.followers) checkStart(f.name, f.start);
-  for (const auto& e : sc.extra_leaders) checkStart(e.name, e.params.start);
+  for (std::size_t r = 0; r < robotCount(sc); ++r)
+    checkStart(robotName(sc, r), robotStart(sc, r));
 
   const auto checkWaypoints = [&](const std::string& section,
                                   const LeaderParams& leader) {
@@ -465,8 +463,7 @@ void checkScenarioWorld(const Scenario& sc, const world::OccupancyWorld& w,
              bx, by);
     }
   };
-  checkWaypoints(kLeaderName, sc.leader);
-  for (const auto& e : sc.extra_leaders) checkWaypoints(e.name, e.params);
+  forEachLeader(sc, checkWaypoints);
 }
 
 void checkScenarioSafety(const Scenario& sc, const config::IniDocument& doc) {

@@ -55,22 +55,34 @@ std::size_t robotCount(const Scenario& sc) {
   return 1 + sc.followers.size() + sc.extra_leaders.size();
 }
 
+const ExtraLeader* extraLeader(const Scenario& sc, std::size_t r) {
+  if (r <= sc.followers.size() || r >= robotCount(sc)) return nullptr;
+  return &sc.extra_leaders[r - 1 - sc.followers.size()];
+}
+
 std::string robotName(const Scenario& sc, std::size_t r) {
   if (r == 0) return kLeaderName;
-  if (r <= sc.followers.size()) return sc.followers[r - 1].name;
-  return sc.extra_leaders.at(r - 1 - sc.followers.size()).name;
+  if (const ExtraLeader* e = extraLeader(sc, r)) return e->name;
+  return sc.followers.at(r - 1).name;
 }
 
 const Pose2& robotStart(const Scenario& sc, std::size_t r) {
   if (r == 0) return sc.leader.start;
-  if (r <= sc.followers.size()) return sc.followers[r - 1].start;
-  return sc.extra_leaders.at(r - 1 - sc.followers.size()).params.start;
+  if (const ExtraLeader* e = extraLeader(sc, r)) return e->params.start;
+  return sc.followers.at(r - 1).start;
 }
 
 const LeaderParams* leaderParams(const Scenario& sc, std::size_t r) {
   if (r == 0) return &sc.leader;
-  if (r <= sc.followers.size() || r >= robotCount(sc)) return nullptr;
-  return &sc.extra_leaders[r - 1 - sc.followers.size()].params;
+  const ExtraLeader* e = extraLeader(sc, r);
+  return e ? &e->params : nullptr;
+}
+
+const std::string& navConfigPath(const Scenario& sc, std::size_t r) {
+  if (r == 0) return sc.nav_config_path;
+  const ExtraLeader* e = extraLeader(sc, r);
+  if (!e) throw std::out_of_range("navConfigPath: robot is not a leader");
+  return e->nav_config_path;
 }
 
 bool namesRobot(const std::vector<std::string>& list,

@@ -506,11 +506,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
       shape.width_m = sc.burger.width_m;
       shape.centre_x_m = sc.burger.chassis_x_m;
       h.nav = std::make_unique<nav::ReactiveLeader>(
-          *h.adapter, lp->nav,
-          r == 0
-              ? sc.nav_config_path
-              : sc.extra_leaders[r - 1 - sc.followers.size()].nav_config_path,
-          shape);
+          *h.adapter, lp->nav, navConfigPath(sc, r), shape);
       h.nav->setName(robotName(sc, r));
     }
     m.heads.push_back(std::move(h));

@@ -211,6 +211,16 @@ std::string robotName(const Scenario& sc, std::size_t r);
 const Pose2& robotStart(const Scenario& sc, std::size_t r);
 /// Robot r's driver section, if it is a leader (0 or an extra leader).
 const LeaderParams* leaderParams(const Scenario& sc, std::size_t r);
+/// Robot r as an extra leader, or null (the leader or a follower).
+const ExtraLeader* extraLeader(const Scenario& sc, std::size_t r);
+/// The resolved navigator config of leader robot r (driver = reactive_nav).
+const std::string& navConfigPath(const Scenario& sc, std::size_t r);
+/// fn(section, params) for [leader], then for each extra leader in order.
+template <class Fn>
+void forEachLeader(const Scenario& sc, Fn&& fn) {
+  fn(std::string(kLeaderName), sc.leader);
+  for (const ExtraLeader& e : sc.extra_leaders) fn(e.name, e.params);
+}
 
 /// Robot names (follower sections): 1-32 characters, a letter then
 /// letters, digits, '_' or '-'. They reach file names, CSV fields and plot

@@ -177,6 +177,12 @@ struct Result {
   LeaderResult leader;
   /// [scenario] extra_leaders, in that order.
   std::vector<LeaderResult> extra_leaders;
+  /// Every leader: &leader, then the extra leaders.
+  std::vector<const LeaderResult*> leaders() const {
+    std::vector<const LeaderResult*> all{&leader};
+    for (const LeaderResult& l : extra_leaders) all.push_back(&l);
+    return all;
+  }
   /// The stop flag was set (setStopFlag): the run ended after the tick at
   /// sim_time_s.
   bool interrupted = false;
