@@ -80,6 +80,19 @@ ControlInput inputAt(const Pose2& X, double d, const std::vector<Point2>* pts_B,
   return in;
 }
 
+/// `in` with its tracking error towards a fixed slot point `goal` (in W)
+/// for the control point d ahead, as the follower's pipeline fills it.
+ControlInput withGoal(ControlInput in, const Point2& goal) {
+  const double d = in.slot.offset_m;
+  const Point2 o{in.pose.x + d * in.cos_th, in.pose.y + d * in.sin_th};
+  const double gx = goal.x - o.x, gy = goal.y - o.y;
+  in.leader.valid = true;
+  in.error.x_e = in.cos_th * gx + in.sin_th * gy;
+  in.error.y_e = -in.sin_th * gx + in.cos_th * gy;
+  in.error.d = d;
+  return in;
+}
+
 /// A go-to-point law on the control point (what the FL law does for a
 /// static slot): u_W = k (goal - p), |u_W| <= 0.22, (v, w) = M^-1 u.
 Twist2 goTo(const Pose2& X, double d, const Point2& goal, double k = 1.0) {
@@ -355,9 +368,14 @@ TEST(Cbf, BoxedInUsesTheCountedFallback) {
 
 /// Robots in a 4 x 4 m room, each driving to the opposite side (through
 /// the others), every one under cbf, integrated with exact unicycle arcs at
-/// 10 ms. Returns the smallest barrier value over all robots, pairs, wall
-/// points and ticks.
-double roomRun(const CbfParams& p, int robots, double T) {
+/// 10 ms. The smallest barrier values over all ticks: between robots (the
+/// footprint-centre barriers) and to every wall point.
+struct RoomMin {
+  double robot = std::numeric_limits<double>::infinity();
+  double wall = std::numeric_limits<double>::infinity();
+  double all() const { return std::min(robot, wall); }
+};
+RoomMin roomRun(const CbfParams& p, int robots, double T) {
   std::vector<Point2> walls;
   addSegment(walls, {-2, -2}, {2, -2}, 0.02);
   addSegment(walls, {2, -2}, {2, 2}, 0.02);
@@ -377,7 +395,7 @@ double roomRun(const CbfParams& p, int robots, double T) {
     X[i] = {1.5 * std::cos(a), 1.5 * std::sin(a), wrapToPi(a + kPi + 0.1)};
     goal[i] = {-1.5 * std::cos(a), -1.5 * std::sin(a)};
   }
-  double min_h = std::numeric_limits<double>::infinity();
+  RoomMin min_h;
   std::vector<Twist2> u(robots);
   for (int k = 0; k < static_cast<int>(T / kDt); ++k) {
     for (int i = 0; i < robots; ++i) {
@@ -401,7 +419,7 @@ double roomRun(const CbfParams& p, int robots, double T) {
     }
     for (int i = 0; i < robots; ++i) {
       const Point2 pi = bodyPoint(X[i], s);
-      min_h = std::min(min_h, minH(pi, walls, rho + p.margin_m));
+      min_h.wall = std::min(min_h.wall, minH(pi, walls, rho + p.margin_m));
       // Neighbours: the footprint-centre barrier (whatever `point`).
       const Point2 ci = bodyPoint(X[i], kCx);
       for (int j = 0; j < robots; ++j) {
@@ -409,7 +427,7 @@ double roomRun(const CbfParams& p, int robots, double T) {
         const Point2 cj = bodyPoint(X[j], kCx);
         const double rr = 2.0 * kR + p.margin_m;
         const Point2 r{ci.x - cj.x, ci.y - cj.y};
-        min_h = std::min(min_h, dot(r, r) - rr * rr);
+        min_h.robot = std::min(min_h.robot, dot(r, r) - rr * rr);
       }
     }
   }
@@ -421,14 +439,22 @@ TEST(Cbf, BarrierInvariantAtEveryTickReciprocal) {
   // responsibility each and no velocity term (Wang, Ames & Egerstedt) the
   // pair keeps hdot >= -kappa h together; the discrete correction makes
   // h_{k+1} >= (1 - kappa dt) h_k exactly. Several kappa up to kappa dt = 1.
+  // Between robots >= 0 up to rounding (with kappa dt = 1, h is driven to
+  // 0 exactly). Wall points: the clustering keeps the nearest point per
+  // sector only, and a robot sliding along a wall at h = 0 (an escape) can
+  // reach the next point before it is the nearest: a few 1e-5 m^2
+  // (< 0.1 mm) inside at kappa dt >= 0.3, which the margin covers.
   for (const double kappa : {1.0, 5.0, 30.0, 100.0}) {
     CbfParams p;
     p.point = "centre";
     p.neighbour_velocity = false;
     p.kappa = kappa;
-    // >= 0 up to rounding (with kappa dt = 1, h is driven to 0 exactly).
-    EXPECT_GE(roomRun(p, 3, 12.0), -1e-12) << kappa;
-    EXPECT_GE(roomRun(p, 4, 12.0), -1e-12) << kappa;
+    for (const int robots : {3, 4}) {
+      const RoomMin h = roomRun(p, robots, 12.0);
+      EXPECT_GE(h.robot, -1e-12) << kappa << " " << robots;
+      EXPECT_GE(h.wall, kappa <= 5.0 ? -1e-12 : -1e-4)
+          << kappa << " " << robots;
+    }
   }
 }
 
@@ -440,8 +466,8 @@ TEST(Cbf, BarrierInvariantAtEveryTickControlPoint) {
     CbfParams p;
     p.neighbour_velocity = false;
     p.kappa = kappa;
-    EXPECT_GE(roomRun(p, 3, 12.0), -1e-12) << kappa;
-    EXPECT_GE(roomRun(p, 4, 12.0), -1e-12) << kappa;
+    EXPECT_GE(roomRun(p, 3, 12.0).all(), -1e-12) << kappa;
+    EXPECT_GE(roomRun(p, 4, 12.0).all(), -1e-12) << kappa;
   }
   // kappa dt = 1: the constrained points keep h >= 0 (the one-tick test
   // below), but clustering keeps one point per sector: a robot put exactly
@@ -451,7 +477,7 @@ TEST(Cbf, BarrierInvariantAtEveryTickControlPoint) {
   CbfParams p;
   p.neighbour_velocity = false;
   p.kappa = 100.0;
-  const double h = roomRun(p, 4, 12.0);
+  const double h = roomRun(p, 4, 12.0).all();
   RecordProperty("min_h_kappa_dt_1", std::to_string(h));
   EXPECT_GT(h, -1e-4);
 }
@@ -467,7 +493,7 @@ TEST(Cbf, WithLaggedNeighbourVelocitiesTheMarginAbsorbsTheLag) {
   for (const double share : {0.5, 1.0}) {
     CbfParams p;
     p.neighbour_share = share;
-    const double h = roomRun(p, 3, 12.0);
+    const double h = roomRun(p, 3, 12.0).all();
     RecordProperty(
         share == 0.5 ? "lagged_min_h_share_half" : "lagged_min_h_share_one",
         std::to_string(h));
@@ -688,7 +714,10 @@ void wallBetween(const Params& p, double* t_stuck, double* final_err,
   for (int k = 0; k < 6000; ++k) {
     const auto pts = toBody(X, wall);
     X = integrateUnicycle(
-        X, f.filter(inputAt(X, 0.2, &pts, nullptr), goTo(X, 0.2, slot)), kDt);
+        X,
+        f.filter(withGoal(inputAt(X, 0.2, &pts, nullptr), slot),
+                 goTo(X, 0.2, slot)),
+        kDt);
     if (f.stuck() && *t_stuck < 0) *t_stuck = (k + 1) * kDt;
     *min_clear = std::min(*min_clear, clearance(X, wall));
   }
@@ -716,6 +745,43 @@ TEST(Stuck, CbfReportsTheDeadlockAndEscapesAroundAShortWall) {
   EXPECT_LT(err, 0.02);  // around the wall and on the slot
   EXPECT_GT(clear, 0.0);
   EXPECT_FALSE(f->stuck());
+}
+
+TEST(Stuck, CbfDrivesRoundARobotStoppedJustAheadOfIt) {
+  // The crossing's deadlock (docs/avoidance.md): a robot that does not
+  // avoid (a navigator's leader) stands just ahead-left of the follower,
+  // on its barrier, and the slot is straight on beyond it. The formation's
+  // command points into the robot; the escape must be a manoeuvre (turn to
+  // the tangent, then drive it) to get round, and must not end before the
+  // straight way to the slot is clear.
+  CbfParams p;
+  p.neighbour_share = 1.0;  // the other robot does not give way
+  CbfFilter f(p);
+  const Point2 slot{2.5, 0.0};
+  const double rr = 2.0 * kR + p.margin_m;
+  // Its centre 1 mm beyond the barrier, 25 degrees to the left.
+  const double a = 25.0 * kPi / 180.0;
+  const Point2 other{kCx + (rr + 1e-3) * std::cos(a),
+                     (rr + 1e-3) * std::sin(a)};
+  const std::vector<Neighbour> nbs{{other, {0.0, 0.0}, kR}};
+  Pose2 X{0, 0, 0};
+  double min_h = std::numeric_limits<double>::infinity();
+  bool escaped = false;
+  for (int k = 0; k < 4000; ++k) {
+    const std::vector<Point2> none;
+    const ControlInput in = withGoal(inputAt(X, 0.2, &none, &nbs), slot);
+    X = integrateUnicycle(X, f.filter(in, goTo(X, 0.2, slot)), kDt);
+    escaped = escaped || f.escaping();
+    const Point2 c = bodyPoint(X, kCx);
+    const Point2 r{c.x - other.x, c.y - other.y};
+    min_h = std::min(min_h, dot(r, r) - rr * rr);
+  }
+  const Point2 o = bodyPoint(X, 0.2);
+  EXPECT_TRUE(escaped);
+  EXPECT_GE(f.stats().escapes, 1);
+  EXPECT_LT(std::hypot(o.x - slot.x, o.y - slot.y), 0.02);
+  EXPECT_GE(min_h, -1e-9);
+  EXPECT_FALSE(f.stuck());
 }
 
 TEST(Stuck, ApfReportsTheDeadlockAndEscapesAroundAShortWall) {

@@ -111,9 +111,13 @@ TEST(ClutterScenarios, CrossingFormations) {
   for (const char* filters : {"saturation", "apf saturation", "cbf"}) {
     const std::string f = filters;
     const std::string tag = "crossing_" + f.substr(0, f.find(' '));
-    // Not failed by the navigation check: its figures are what is tested.
-    const json s = runScenario("crossing", f, formsim::test::scratch(tag),
-                               {"--set", "checks.navigation=false"});
+    // Without avoidance B's leader is blocked: not failed by the navigation
+    // check, its figures are what is tested. With avoidance every check
+    // holds (runScenario asserts exit 0).
+    std::vector<std::string> extra;
+    if (f == "saturation") extra = {"--set", "checks.navigation=false"};
+    const json s =
+        runScenario("crossing", f, formsim::test::scratch(tag), extra);
     ASSERT_EQ(s["extra_leaders"].size(), 1u) << tag;
     const json& b = s["extra_leaders"][0];
     EXPECT_EQ(b["name"], "lead_b");
@@ -125,11 +129,9 @@ TEST(ClutterScenarios, CrossingFormations) {
     EXPECT_EQ(s["collisions"], 0) << tag;
     for (const json& fo : s["followers"])
       EXPECT_GT(fo["min_robot_clearance_m"].get<double>(), 0.0) << fo["name"];
-    if (f == "cbf") {
-      EXPECT_EQ(b["waypoints_reached"], 0) << "the crossing deadlock is gone: "
-                                              "update the docs and this test";
-      continue;
-    }
+    // Both avoidance filters: B's leader gets through the crossing too and
+    // no follower is held (cbf: its escape frees A's rear follower, which
+    // B's leader's navigator had stopped against, docs/avoidance.md).
     EXPECT_EQ(b["waypoints_reached"], 1) << tag;
     for (const json& fo : s["followers"])
       EXPECT_EQ(fo["stuck_time_s"], 0.0) << tag << " " << fo["name"];

@@ -126,16 +126,32 @@ void StuckParams::visit(params::Visitor& v) {
          params::Range::positive());
 }
 
-void EscapeParams::visit(params::Visitor& v) {
+void EscapeParams::visit(params::Visitor& v, bool manoeuvre) {
   v.flag("escape", enabled,
-         "when stuck, add a tangential term (right-hand rule around the "
-         "nearest obstacle)");
+         manoeuvre ? "when stuck, drive round the nearest obstacle by the "
+                     "right-hand rule (turn to its tangent, then drive it)"
+                   : "when stuck, add a tangential term (right-hand rule "
+                     "around the nearest obstacle)");
   v.real("escape_speed_mps", speed_mps, "m/s",
-         "magnitude of the escape's tangential term",
+         manoeuvre ? "the escape's driving speed along the tangent"
+                   : "magnitude of the escape's tangential term",
          params::Range::nonNegative());
+  if (manoeuvre) {
+    v.real("escape_turn_gain", turn_gain, "1/s",
+           "cbf: the escape turns at this many rad/s per rad of heading off "
+           "the tangent (within the robot's limit)",
+           params::Range::positive());
+    v.real("escape_outward_deg", outward_deg, "deg",
+           "cbf: the escape's heading leans this far off the tangent, away "
+           "from the obstacle (so that driving it opens the barrier)",
+           params::Range::closed(0.0, 90.0));
+  }
   v.real("escape_release", release, "-",
-         "escape ends when the command without it keeps this fraction of "
-         "the nominal",
+         manoeuvre ? "escape ends when the filtered nominal keeps this "
+                     "fraction of the nominal and the straight way to the "
+                     "slot clears the nearest obstacle"
+                   : "escape ends when the command without it keeps this "
+                     "fraction of the nominal",
          {0.0, 1.0, true, false});
 }
 
@@ -207,7 +223,7 @@ void CbfParams::visit(params::Visitor& v) {
          "as that neighbour (its broadcast position is noisy and late)",
          params::Range::nonNegative());
   stuck.visit(v);
-  escape.visit(v);
+  escape.visit(v, true);
 }
 
 CbfFilter::CbfFilter(const CbfParams& p, const SaturationParams& limits)
@@ -342,6 +358,21 @@ void CbfFilter::build(const ControlInput& in, double d) {
   }
 }
 
+bool CbfFilter::wayOpen(const Barrier& b, const TrackingError& e) {
+  // The slot is at e from the control point (in B), the obstacle at -r
+  // from the barrier point. Open: the obstacle is behind, beside the way
+  // by at least the barrier's radius (rr^2 = |r|^2 - h), or beyond the
+  // slot.
+  const double n = e.norm();
+  if (!(n > 0.0)) return true;
+  const double ax = e.x_e / n, ay = e.y_e / n;
+  const double along = -(b.r.x * ax + b.r.y * ay);
+  if (along <= 0.0) return true;
+  const double lateral = std::abs(b.r.x * ay - b.r.y * ax);
+  const double rr2 = b.r.x * b.r.x + b.r.y * b.r.y - b.h;
+  return lateral * lateral >= rr2 || along * along >= (n * n + rr2);
+}
+
 bool CbfFilter::solve(const Point2& u0, Point2& u) {
   const int n = static_cast<int>(cons_.size());
   if (solveNormalised(cons_.data(), n, u0, u, 1e-12)) return true;
@@ -396,21 +427,30 @@ Twist2 CbfFilter::filter(const ControlInput& in, const Twist2& cmd) {
 
   if (escaping_) {
     // Release when the unbiased filtered command keeps escape_release of
-    // the limited nominal along it (the way to the slot is open).
+    // the limited nominal along it and the straight way to the slot passes
+    // clear of the nearest obstacle.
     Point2 ub;
     if (!solveNormalised(cons_.data(), n_limits_, u0, ub, 1e-12)) ub = u0;
     const double nb2 = ub.x * ub.x + ub.y * ub.y;
     if (!nearest || nb2 < 1e-12 ||
-        u.x * ub.x + u.y * ub.y >= p_.escape.release * nb2) {
+        (u.x * ub.x + u.y * ub.y >= p_.escape.release * nb2 &&
+         (!in.leader.valid || wayOpen(*nearest, in.error)))) {
       escaping_ = false;
     } else {
       const double rn = std::hypot(nearest->r.x, nearest->r.y);
       if (rn > 0.0) {
-        const Point2 t =
-            rightHandTangent({nearest->r.x / rn, nearest->r.y / rn});
-        solve({u0.x + p_.escape.speed_mps * t.x,
-               u0.y + p_.escape.speed_mps * t.y},
-              u);
+        // The manoeuvre of a unicycle, without the formation's pull (which
+        // would turn it back to the obstacle): turn towards the right-hand
+        // tangent leaned outward, drive along it as it comes ahead; the
+        // barriers still hold.
+        const Point2 n{nearest->r.x / rn, nearest->r.y / rn};
+        const Point2 t = rightHandTangent(n);
+        const double lean = p_.escape.outward_deg * kPi / 180.0;
+        const double c = std::cos(lean), so = std::sin(lean);
+        const double e = std::atan2(t.y * c + n.y * so, t.x * c + n.x * so);
+        const double w = std::clamp(p_.escape.turn_gain * e,
+                                    -limits_.max_w_radps, limits_.max_w_radps);
+        solve({p_.escape.speed_mps * std::max(0.0, std::cos(e)), d * w}, u);
       }
     }
   }

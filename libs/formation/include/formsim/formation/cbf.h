@@ -93,14 +93,23 @@ struct StuckParams {
   void visit(params::Visitor& v);
 };
 
-/// The escape rule of a stuck avoidance filter: a tangential term of the
-/// right-hand rule around the nearest obstacle, added until the filtered
-/// command keeps `release` of the nominal again.
+/// The escape rule of a stuck avoidance filter, the right-hand rule around
+/// the nearest obstacle. apf adds a tangential term to its command until
+/// the command keeps `release` of the nominal again. cbf drives a
+/// manoeuvre instead of the formation's command: turn towards the tangent
+/// leaned `outward_deg` away from the obstacle (w = turn_gain * heading
+/// error), drive it at speed_mps * cos(error) as it comes ahead, all
+/// through the QP; it ends when the QP keeps `release` of the nominal and
+/// the straight way to the slot clears the nearest obstacle.
 struct EscapeParams {
-  bool enabled = true;      ///< escape when stuck
-  double speed_mps = 0.15;  ///< the tangential term [m/s]
-  double release = 0.9;     ///< fraction of the nominal that ends it, (0, 1]
-  void visit(params::Visitor& v);
+  bool enabled = true;        ///< escape when stuck
+  double speed_mps = 0.15;    ///< the tangential term / driving speed [m/s]
+  double turn_gain = 2.0;     ///< cbf: turn rate per heading error [1/s] > 0
+  double outward_deg = 30.0;  ///< cbf: lean off the tangent [deg], [0, 90]
+  double release = 0.9;       ///< fraction of the nominal that ends it, (0, 1]
+  /// `manoeuvre`: also the keys of cbf's turn-then-drive escape
+  /// (turn_gain, outward_deg), which apf does not use.
+  void visit(params::Visitor& v, bool manoeuvre = false);
 };
 
 class StuckDetector {
@@ -199,6 +208,9 @@ class CbfFilter final : public CommandFilter {
   };
   void build(const ControlInput& in, double d);
   bool solve(const Point2& u0, Point2& u);
+  /// Whether the way to the slot (the tracking error, in B) clears the
+  /// barrier's obstacle.
+  static bool wayOpen(const Barrier& b, const TrackingError& e);
 
   CbfParams p_;
   SaturationParams limits_;
