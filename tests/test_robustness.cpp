@@ -85,6 +85,18 @@ std::vector<std::string> withEstimator(std::vector<std::string> sets,
   return sets;
 }
 
+/// The command filters of every follower (empty: the scenario's
+/// saturation) and, with an avoidance filter, a laser on every robot, so
+/// that the filter has both its sources (its scan, the link's neighbours).
+std::vector<std::string> withFilters(std::vector<std::string> sets,
+                                     const std::string& filters) {
+  if (filters.empty()) return sets;
+  for (const char* f : {"fol1", "fol2", "fol3"})
+    sets.push_back(std::string(f) + ".filters=" + filters);
+  sets.push_back("laser.carriers=all");
+  return sets;
+}
+
 bool finite(double v) { return std::isfinite(v); }
 bool finite(const Pose2& p) {
   return finite(p.x) && finite(p.y) && finite(p.theta);
@@ -202,14 +214,30 @@ PairedCi pairedAgainstRaw(const std::vector<std::string>& sets,
 
 // ------------------------------------------------ filtering the noise ----
 
+// Every robustness claim below holds with avoidance on too (no
+// regression): each runs with the scenario's saturation, with every
+// follower on cbf, and on apf + saturation, each follower with its laser
+// and the others as link neighbours. In this formation (slots 1.5 m from
+// the leader, open space) no robot comes within either filter's reach
+// (cbf's range_m 1 m beyond the footprints, apf's 0.4 m), so what this
+// shows is that the filters stay out of the way under a bad link: with
+// cbf the runs are the saturation runs to the bit (cbf without a barrier
+// in range is the saturation filter), with apf too (its weight is 0).
+class Robustness : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::vector<std::string> sets(std::vector<std::string> s) const {
+    return withFilters(std::move(s), GetParam());
+  }
+};
+
 // 10 seeds of 60 s (a third of a lap, straight and turn): 20 runs of 6000
 // ticks, about a second in all. The per-seed ratios are tight (SVSF
 // 0.46-0.50, EKF 0.24-0.29 x raw), so 10 seeds put the 95 % CI of the
 // difference far from zero; the ratio bounds catch a filter that merely
 // stops being worse.
-TEST(Robustness, SvsfLowersTheErrorUnder5cmBroadcastNoise) {
+TEST_P(Robustness, SvsfLowersTheErrorUnder5cmBroadcastNoise) {
   const PairedCi ci =
-      pairedAgainstRaw({"link.position_noise_m=0.05"}, "svsf", 10);
+      pairedAgainstRaw(sets({"link.position_noise_m=0.05"}), "svsf", 10);
   std::printf(
       "svsf: raw - svsf = %.2f mm, 95%% CI [%.2f, %.2f] mm, "
       "ratio %.3f\n",
@@ -218,9 +246,9 @@ TEST(Robustness, SvsfLowersTheErrorUnder5cmBroadcastNoise) {
   EXPECT_LT(ci.ratio, 0.6);  // measured 0.48
 }
 
-TEST(Robustness, EkfLowersTheErrorUnder5cmBroadcastNoise) {
+TEST_P(Robustness, EkfLowersTheErrorUnder5cmBroadcastNoise) {
   const PairedCi ci =
-      pairedAgainstRaw({"link.position_noise_m=0.05"}, "ekf", 10);
+      pairedAgainstRaw(sets({"link.position_noise_m=0.05"}), "ekf", 10);
   std::printf(
       "ekf: raw - ekf = %.2f mm, 95%% CI [%.2f, %.2f] mm, "
       "ratio %.3f\n",
@@ -231,7 +259,7 @@ TEST(Robustness, EkfLowersTheErrorUnder5cmBroadcastNoise) {
 
 // ----------------------------------------------------- a lossy link ----
 
-TEST(Robustness, HalfTheMessagesLostNoFollowerDiverges) {
+TEST_P(Robustness, HalfTheMessagesLostNoFollowerDiverges) {
   // 50 % independent loss, 1 cm noise (the thesis's), 5 seeds x 3
   // estimators. The filters predict through the gaps: every follower
   // stays within the 5 cm settle threshold all run (measured max 36.6 mm
@@ -243,7 +271,8 @@ TEST(Robustness, HalfTheMessagesLostNoFollowerDiverges) {
     for (std::int64_t seed = 1; seed <= 5; ++seed) {
       Outcome r = simulate(load(
           withEstimator(
-              {"link.drop_probability=0.5", "link.position_noise_m=0.01"}, est),
+              sets({"link.drop_probability=0.5", "link.position_noise_m=0.01"}),
+              est),
           seed));
       ASSERT_LT(r.watch.first_bad, 0.0);
       for (std::size_t f = 0; f < 3; ++f) {
@@ -254,7 +283,7 @@ TEST(Robustness, HalfTheMessagesLostNoFollowerDiverges) {
   }
 }
 
-TEST(Robustness, With150msLatencyTheErrorStaysBounded) {
+TEST_P(Robustness, With150msLatencyTheErrorStaysBounded) {
   // Late messages are brought forward by their stamps. 150 ms fixed, and
   // 150 ms + 100 ms jitter (messages overtake each other), 1 cm noise.
   // The worst moment is the start: nothing arrives for 150 ms (up to
@@ -266,7 +295,8 @@ TEST(Robustness, With150msLatencyTheErrorStaysBounded) {
   for (const char* est : {"svsf", "ekf", "raw"}) {
     for (const char* jitter : {"link.jitter_s=0", "link.jitter_s=0.1"}) {
       Outcome r = simulate(load(withEstimator(
-          {"link.latency_s=0.15", jitter, "link.position_noise_m=0.01"}, est)));
+          sets({"link.latency_s=0.15", jitter, "link.position_noise_m=0.01"}),
+          est)));
       ASSERT_LT(r.watch.first_bad, 0.0);
       for (std::size_t f = 0; f < 3; ++f) {
         EXPECT_LT(r.watch.maxError(f, 0.0), 0.06) << est << jitter << f;
@@ -278,7 +308,7 @@ TEST(Robustness, With150msLatencyTheErrorStaysBounded) {
   }
 }
 
-TEST(Robustness, AfterA2sBlackoutEveryFollowerResettlesWithin5s) {
+TEST_P(Robustness, AfterA2sBlackoutEveryFollowerResettlesWithin5s) {
   // The blackout spans the leader's straight-to-turn transition at 25 s,
   // the worst place for it (the estimators predict a straight line while
   // the leader turns). Settle threshold 5 cm; 3 seeds, 1 cm noise.
@@ -287,10 +317,10 @@ TEST(Robustness, AfterA2sBlackoutEveryFollowerResettlesWithin5s) {
   // (it needs up to 10 s).
   for (const char* est : {"svsf", "ekf"}) {
     for (std::int64_t seed = 1; seed <= 3; ++seed) {
-      Outcome r = simulate(
-          load(withEstimator(
-                   {"link.blackouts=24:2", "link.position_noise_m=0.01"}, est),
-               seed));
+      Outcome r = simulate(load(
+          withEstimator(
+              sets({"link.blackouts=24:2", "link.position_noise_m=0.01"}), est),
+          seed));
       ASSERT_LT(r.watch.first_bad, 0.0);
       for (std::size_t f = 0; f < 3; ++f) {
         // It did disturb the formation...
@@ -301,6 +331,14 @@ TEST(Robustness, AfterA2sBlackoutEveryFollowerResettlesWithin5s) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Filters, Robustness,
+                         ::testing::Values("", "cbf", "apf saturation"),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           return i.param.empty()
+                                      ? std::string("saturation")
+                                      : i.param.substr(0, i.param.find(' '));
+                         });
 
 // ------------------------------------------------------------ faults ----
 
