@@ -1,5 +1,5 @@
 add_executable(formsim-compare main.cpp)
-target_link_libraries(formsim-compare PRIVATE formsim::io formsim::core)
+target_link_libraries(formsim-compare PRIVATE formsim_app_main formsim::io formsim::core)
 target_compile_definitions(formsim-compare PRIVATE FORMSIM_VERSION="${PROJECT_VERSION}")
 formsim_warnings(formsim-compare)
 install(TARGETS formsim-compare RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

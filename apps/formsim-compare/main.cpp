@@ -13,6 +13,7 @@
 #include <iostream>
 #include <string>
 
+#include "app_main.h"
 #include "formsim/core/error.h"
 #include "formsim/io/compare.h"
 
@@ -57,13 +58,7 @@ int main(int argc, char** argv) {
       opt.runs.push_back(a);
     }
   }
-  try {
+  return formsim::app::runMain("formsim-compare", [&]() -> int {
     return formsim::io::compareRuns(opt) ? 0 : 1;
-  } catch (const formsim::InputError& e) {
-    std::cerr << "formsim-compare: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "formsim-compare: error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

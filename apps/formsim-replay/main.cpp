@@ -16,6 +16,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "app_main.h"
 #include "formsim/core/error.h"
 #include "formsim/run/run.h"
 #include "formsim/viz/live.h"
@@ -65,7 +66,7 @@ std::string configOf(const fs::path& dir, const std::string& given,
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return formsim::app::runMain("formsim-replay", [&]() -> int {
     TCLAP::CmdLine cmd(
         "formsim-replay: the live 3-D view (formsim --gui) over a finished "
         "run's files, with keys to play, pause, step and jump "
@@ -120,20 +121,5 @@ int main(int argc, char** argv) {
     formsim::viz::replay(
         rec, formsim::viz::sceneInfo(cfg.scenario, names, simu.world()), opt);
     return 0;
-  } catch (const TCLAP::ExitException& e) {
-    return e.getExitStatus();
-  } catch (const TCLAP::ArgException& e) {
-    std::cerr << "formsim-replay: command line: " << e.error() << " ("
-              << e.argId() << "); see formsim-replay --help\n";
-    return 2;
-  } catch (const formsim::InputError& e) {
-    std::cerr << "formsim-replay: error: " << e.what() << "\n";
-    return 2;
-  } catch (const formsim::OutputError& e) {
-    std::cerr << "formsim-replay: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "formsim-replay: failure: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

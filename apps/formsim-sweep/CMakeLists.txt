@@ -1,5 +1,5 @@
 add_executable(formsim-sweep main.cpp)
-target_link_libraries(formsim-sweep PRIVATE formsim::sweep formsim::core
+target_link_libraries(formsim-sweep PRIVATE formsim_app_main formsim::sweep formsim::core
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(formsim-sweep PRIVATE FORMSIM_VERSION="${PROJECT_VERSION}")
 if(FORMSIM_WITH_MPI)

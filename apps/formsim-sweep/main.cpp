@@ -22,6 +22,7 @@
 #include <sstream>
 #include <thread>
 
+#include "app_main.h"
 #include "formsim/core/error.h"
 #include "formsim/sweep/report.h"
 #include "formsim/sweep/runner.h"
@@ -311,28 +312,18 @@ int main(int argc, char** argv) {
     comm.mpi = true;
   }
 #endif
-  int code = 0;
-  try {
-    code = sweepMain(argc, argv, comm);
-  } catch (const TCLAP::ExitException& e) {
-    code = e.getExitStatus();
-  } catch (const TCLAP::ArgException& e) {
-    if (comm.rank == 0)
-      std::cerr << "formsim-sweep: command line: " << e.error() << " ("
-                << e.argId() << "); see formsim-sweep --help\n";
-    code = 2;
-  } catch (const InputError& e) {
-    if (comm.rank == 0)
-      std::cerr << "formsim-sweep: error: " << e.what() << "\n";
-    code = 2;
-  } catch (const sweep::Interrupted& e) {
-    std::cerr << "formsim-sweep: interrupted; finished runs are kept, run "
-                 "again to resume\n";
-    code = 128 + e.signal;  // 130 SIGINT, 143 SIGTERM, 129 SIGHUP
-  } catch (const std::exception& e) {
-    std::cerr << "formsim-sweep: failure: " << e.what() << "\n";
-    code = 1;
-  }
+  const int code = formsim::app::runMain(
+      "formsim-sweep",
+      [&]() -> int {
+        try {
+          return sweepMain(argc, argv, comm);
+        } catch (const sweep::Interrupted& e) {
+          std::cerr << "formsim-sweep: interrupted; finished runs are kept, "
+                       "run again to resume\n";
+          return 128 + e.signal;  // 130 SIGINT, 143 SIGTERM, 129 SIGHUP
+        }
+      },
+      comm.rank == 0);
   comm.finish(code);
   return code;
 }

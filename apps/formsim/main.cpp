@@ -22,6 +22,7 @@
 #include <memory>
 #include <sstream>
 
+#include "app_main.h"
 #include "formsim/core/error.h"
 #include "formsim/io/summary.h"
 #include "formsim/nav/trajectory.h"
@@ -155,7 +156,7 @@ int main(int argc, char** argv) {
   const double pre_main_cpu_s = processCpuSeconds();
   const auto main0 = std::chrono::steady_clock::now();
   installStopHandlers();
-  try {
+  return formsim::app::runMain("formsim", [&]() -> int {
     TCLAP::CmdLine cmd(
         std::string("formsim: leader-follower formation simulator for "
                     "TurtleBot3 Burgers. Runs the scenario in CONFIG.ini "
@@ -349,20 +350,5 @@ int main(int argc, char** argv) {
         std::printf("checks: %s\n", checks_ok ? "all passed" : "FAILED");
     }
     return checks_ok ? 0 : formsim::run::kExitCheckFailed;
-  } catch (const TCLAP::ExitException& e) {
-    return e.getExitStatus();  // --help / --version
-  } catch (const TCLAP::ArgException& e) {
-    std::cerr << "formsim: command line: " << e.error() << " (" << e.argId()
-              << "); see formsim --help\n";
-    return 2;
-  } catch (const formsim::InputError& e) {
-    std::cerr << "formsim: error: " << e.what() << "\n";
-    return 2;
-  } catch (const formsim::OutputError& e) {
-    std::cerr << "formsim: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "formsim: failure: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
