@@ -79,6 +79,15 @@ void clusterNearest(const std::vector<Point2>& points_B, double ox,
                     double range_m, int sectors,
                     std::vector<ObstacleCluster>& out,
                     std::vector<std::int32_t>& scratch) {
+  clusterNearest(points_B, ox, range_m, sectors, nullptr, nullptr, 0, out,
+                 scratch);
+}
+
+void clusterNearest(const std::vector<Point2>& points_B, double ox,
+                    double range_m, int sectors, const Point2* skip_c,
+                    const double* skip_r2, std::size_t n_skip,
+                    std::vector<ObstacleCluster>& out,
+                    std::vector<std::int32_t>& scratch) {
   out.clear();
   sectors = std::max(1, sectors);
   scratch.assign(static_cast<std::size_t>(sectors), -1);
@@ -91,6 +100,15 @@ void clusterNearest(const std::vector<Point2>& points_B, double ox,
     int k = static_cast<int>((fastAtan2(dy, dx) + kPi) * per_rad);
     k = std::clamp(k, 0, sectors - 1);
     std::int32_t& idx = scratch[static_cast<std::size_t>(k)];
+    // Only a point that would be kept is tested against the discs (most
+    // are not the nearest of their sector): the same points are kept.
+    if (idx >= 0 && !(d2 < out[static_cast<std::size_t>(idx)].dist_m)) continue;
+    bool skip = false;
+    for (std::size_t j = 0; j < n_skip && !skip; ++j) {
+      const double sx = q.x - skip_c[j].x, sy = q.y - skip_c[j].y;
+      skip = sx * sx + sy * sy <= skip_r2[j];
+    }
+    if (skip) continue;
     if (idx < 0) {
       idx = static_cast<std::int32_t>(out.size());
       out.push_back({q, d2});
@@ -296,29 +314,21 @@ void CbfFilter::build(const ControlInput& in, double d) {
   if (p_.use_scan && per.obstacles_B) {
     const int sectors =
         std::max(1, static_cast<int>(std::lround(360.0 / p_.sector_deg)));
-    const std::vector<Point2>* pts = per.obstacles_B;
+    // Scan points on a known neighbour's footprint are left to its own
+    // (centre-to-centre) barrier: the control point's disc, much larger
+    // than the footprint, would keep a follower off a slot right behind
+    // another robot (a column).
+    std::size_t n_skip = 0;
     if (p_.scan_skips_neighbours && !nb_B_.empty()) {
-      // Scan points on a known neighbour's footprint are left to its own
-      // (centre-to-centre) barrier: the control point's disc, much larger
-      // than the footprint, would keep a follower off a slot right behind
-      // another robot (a column).
       nb_r2_.resize(nb_B_.size());
       for (std::size_t j = 0; j < nb_B_.size(); ++j) {
         const double r = (*per.neighbours)[j].radius_m + p_.neighbour_skip_m;
         nb_r2_[j] = r * r;
       }
-      kept_.clear();
-      for (const Point2& q : *per.obstacles_B) {
-        bool on_robot = false;
-        for (std::size_t j = 0; j < nb_B_.size() && !on_robot; ++j) {
-          const double dx = q.x - nb_B_[j].x, dy = q.y - nb_B_[j].y;
-          on_robot = dx * dx + dy * dy <= nb_r2_[j];
-        }
-        if (!on_robot) kept_.push_back(q);
-      }
-      pts = &kept_;
+      n_skip = nb_B_.size();
     }
-    clusterNearest(*pts, s, p_.range_m, sectors, clusters_, scratch_);
+    clusterNearest(*per.obstacles_B, s, p_.range_m, sectors, nb_B_.data(),
+                   nb_r2_.data(), n_skip, clusters_, scratch_);
     const double rr = rho + p_.margin_m;
     for (const ObstacleCluster& c : clusters_) {
       const Point2 r{s - c.q_B.x, -c.q_B.y};

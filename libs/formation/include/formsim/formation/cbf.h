@@ -58,6 +58,13 @@ void clusterNearest(const std::vector<Point2>& points_B, double ox,
                     double range_m, int sectors,
                     std::vector<ObstacleCluster>& out,
                     std::vector<std::int32_t>& scratch);
+/// The same, leaving out the points within the discs (skip_c[j],
+/// sqrt(skip_r2[j])), j < n_skip (the known neighbours' footprints).
+void clusterNearest(const std::vector<Point2>& points_B, double ox,
+                    double range_m, int sectors, const Point2* skip_c,
+                    const double* skip_r2, std::size_t n_skip,
+                    std::vector<ObstacleCluster>& out,
+                    std::vector<std::int32_t>& scratch);
 
 // ------------------------------------------------------- the QP --------
 
@@ -218,7 +225,7 @@ class CbfFilter final : public CommandFilter {
   StuckDetector stuck_;
   bool escaping_ = false;
   AvoidanceStats stats_;
-  std::vector<Point2> nb_B_, kept_;  ///< scratch: neighbours in B, points
+  std::vector<Point2> nb_B_;  ///< scratch: the neighbours' centres in B
   std::vector<double> nb_r2_;
   int n_limits_ = 0;
   std::vector<HalfPlane> cons_, work_;
