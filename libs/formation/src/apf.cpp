@@ -13,47 +13,83 @@ void ApfParams::visit(params::Visitor& v) {
   v.real("eta", eta, "m^4/s",
          "field gain: u_rep = eta (1/rho - 1/rho0) / rho^2 per obstacle",
          params::Range::positive());
-  v.real("influence_m", influence_m, "m",
-         "rho0: obstacles at a larger clearance do not repel",
-         params::Range::positive());
   v.real("min_rho_m", min_rho_m, "m", "clearance clamp inside the field",
          params::Range::positive());
   v.real("max_repulsion_mps", max_repulsion_mps, "m/s",
          "cap on the summed repulsive point velocity",
          params::Range::positive());
+  v.real("influence_m", influence_m, "m",
+         "robots: rho0, neighbours at a larger footprint clearance do not "
+         "repel",
+         params::Range::positive());
   v.real("danger_m", danger_m, "m",
-         "fuzzy switch: avoidance only below this clearance",
+         "robots: fuzzy switch, avoidance only below this clearance",
          params::Range::nonNegative());
   v.real("safe_m", safe_m, "m",
-         "fuzzy switch: formation command only above this clearance (> "
-         "danger_m)",
+         "robots: fuzzy switch, formation command only above this clearance "
+         "(> danger_m)",
+         params::Range::positive());
+  v.real("scan_influence_m", scan_influence_m, "m",
+         "scan: rho0, scan clusters at a larger clearance (of the disc about "
+         "point) do not repel",
+         params::Range::positive());
+  v.real("scan_danger_m", scan_danger_m, "m",
+         "scan: fuzzy switch, avoidance only below this clearance",
+         params::Range::nonNegative());
+  v.real("scan_safe_m", scan_safe_m, "m",
+         "scan: fuzzy switch, formation command only above this clearance "
+         "(> scan_danger_m)",
          params::Range::positive());
   v.real("sector_deg", sector_deg, "deg",
          "clustering: the nearest scan point per sector of this width",
          params::Range::closed(1.0, 180.0));
+  v.choice("point", point, {"control", "centre"},
+           "point the scan's field acts on: control (d ahead, clearance of "
+           "the disc of radius R + |d - centre_x| about it) or centre "
+           "(footprint centre, radius R)");
   v.flag("use_scan", use_scan, "repulsion from the follower's scan points");
   v.flag("use_neighbours", use_neighbours,
          "repulsion from the known neighbours");
+  v.flag("scan_skips_neighbours", scan_skips_neighbours,
+         "scan points within a known neighbour's radius + neighbour_skip_m "
+         "of its broadcast centre are left to that neighbour's term");
+  v.real("neighbour_skip_m", neighbour_skip_m, "m",
+         "how far beyond a neighbour's footprint radius scan points count "
+         "as that neighbour (its broadcast position is noisy and late)",
+         params::Range::nonNegative());
   stuck.visit(v);
   escape.visit(v);
 }
 
-double apfFarWeight(double rho_m, const ApfParams& p) {
-  if (!(rho_m > p.danger_m)) return 0.0;
-  if (rho_m >= p.safe_m) return 1.0;
-  const double x = (rho_m - p.danger_m) / (p.safe_m - p.danger_m);
+double apfFarWeight(double rho_m, double danger_m, double safe_m) {
+  if (!(rho_m > danger_m)) return 0.0;
+  if (rho_m >= safe_m) return 1.0;
+  const double x = (rho_m - danger_m) / (safe_m - danger_m);
   return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
 }
 
-double apfRepulsion(double rho_m, const ApfParams& p) {
-  if (!(rho_m < p.influence_m)) return 0.0;
+double apfFarWeight(double rho_m, const ApfParams& p) {
+  return apfFarWeight(rho_m, p.danger_m, p.safe_m);
+}
+
+double apfRepulsion(double rho_m, double rho0_m, const ApfParams& p) {
+  if (!(rho_m < rho0_m)) return 0.0;
   const double r = std::max(rho_m, p.min_rho_m);
-  return p.eta * (1.0 / r - 1.0 / p.influence_m) / (r * r);
+  return p.eta * (1.0 / r - 1.0 / rho0_m) / (r * r);
+}
+
+double apfRepulsion(double rho_m, const ApfParams& p) {
+  return apfRepulsion(rho_m, p.influence_m, p);
 }
 
 ApfFilter::ApfFilter(const ApfParams& p) : p_(p), stuck_(p.stuck) {
   if (!(p_.safe_m > p_.danger_m))
     throw std::invalid_argument("apf: safe_m must exceed danger_m");
+  if (!(p_.scan_safe_m > p_.scan_danger_m))
+    throw std::invalid_argument("apf: scan_safe_m must exceed scan_danger_m");
+  if (p_.point != "control" && p_.point != "centre")
+    throw std::invalid_argument("apf: point must be control or centre");
+  centre_ = p_.point == "centre";
   clusters_.reserve(64);
 }
 
@@ -64,38 +100,74 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
   const Perception& per = in.perception;
   const double cx = per.centre_x_m, R = per.own_radius_m;
 
+  // Each obstacle: its field term, and its place in the fuzzy switch by
+  // x = (rho - danger)/(safe - danger) of its own source (scan or robot):
+  // the smallest x decides mu_far (the AND of "far" over all obstacles)
+  // and is "the nearest obstacle" of the NEAR rule and the escape.
   Point2 rep{0.0, 0.0}, n_min{0.0, 0.0};
   double rho_min = std::numeric_limits<double>::infinity();
-  const auto push = [&](double nx, double ny, double dist, double rho) {
+  double x_min = std::numeric_limits<double>::infinity();
+  double danger_min = p_.danger_m, safe_min = p_.safe_m;
+  const auto push = [&](double nx, double ny, double dist, double rho,
+                        double danger, double safe, double rho0) {
     if (dist <= 0.0) return;
     nx /= dist;
     ny /= dist;
-    const double m = apfRepulsion(rho, p_);
+    const double m = apfRepulsion(rho, rho0, p_);
     rep.x += m * nx;
     rep.y += m * ny;
-    if (rho < rho_min) {
+    const double x = (rho - danger) / (safe - danger);
+    if (x < x_min) {
+      x_min = x;
       rho_min = rho;
+      danger_min = danger;
+      safe_min = safe;
       n_min = {nx, ny};
     }
   };
-  if (p_.use_scan && per.obstacles_B) {
-    const int sectors =
-        std::max(1, static_cast<int>(std::lround(360.0 / p_.sector_deg)));
-    const double reach = R + std::max(p_.influence_m, p_.safe_m);
-    clusterNearest(*per.obstacles_B, cx, reach, sectors, clusters_, scratch_);
-    for (const ObstacleCluster& c : clusters_)
-      push(cx - c.q_B.x, -c.q_B.y, c.dist_m, c.dist_m - R);
-  }
+  // The known neighbours' footprint centres in B, once.
+  nb_B_.clear();
   if (p_.use_neighbours && per.neighbours) {
     const double ct = in.cos_th, st = in.sin_th;
     for (const Neighbour& nb : *per.neighbours) {
-      // Footprint centre of this robot in W, then the neighbour in B.
       const double wx = nb.p_W.x - in.pose.x, wy = nb.p_W.y - in.pose.y;
-      const double bx = ct * wx + st * wy, by = -st * wx + ct * wy;
-      const double nx = cx - bx, ny = -by;
-      const double dist = std::sqrt(nx * nx + ny * ny);
-      push(nx, ny, dist, dist - R - nb.radius_m);
+      nb_B_.push_back({ct * wx + st * wy, -st * wx + ct * wy});
     }
+  }
+  if (p_.use_scan && per.obstacles_B) {
+    // The scan's field acts on the point s (control point or footprint
+    // centre) with the clearance of the disc of radius R + |s - cx| about
+    // it, which holds the footprint.
+    const double s = centre_ ? cx : d;
+    const double Rs = R + std::abs(s - cx);
+    const std::vector<Point2>* pts = per.obstacles_B;
+    if (p_.scan_skips_neighbours && !nb_B_.empty()) {
+      kept_.clear();
+      for (const Point2& q : *per.obstacles_B) {
+        bool on_robot = false;
+        for (std::size_t j = 0; j < nb_B_.size() && !on_robot; ++j) {
+          const double r = (*per.neighbours)[j].radius_m + p_.neighbour_skip_m;
+          const double dx = q.x - nb_B_[j].x, dy = q.y - nb_B_[j].y;
+          on_robot = dx * dx + dy * dy <= r * r;
+        }
+        if (!on_robot) kept_.push_back(q);
+      }
+      pts = &kept_;
+    }
+    const int sectors =
+        std::max(1, static_cast<int>(std::lround(360.0 / p_.sector_deg)));
+    const double reach = Rs + std::max(p_.scan_influence_m, p_.scan_safe_m);
+    clusterNearest(*pts, s, reach, sectors, clusters_, scratch_);
+    for (const ObstacleCluster& c : clusters_)
+      push(s - c.q_B.x, -c.q_B.y, c.dist_m, c.dist_m - Rs, p_.scan_danger_m,
+           p_.scan_safe_m, p_.scan_influence_m);
+  }
+  for (std::size_t j = 0; j < nb_B_.size(); ++j) {
+    // Neighbours: footprint to footprint (the neighbour moves and avoids).
+    const double nx = cx - nb_B_[j].x, ny = -nb_B_[j].y;
+    const double dist = std::sqrt(nx * nx + ny * ny);
+    push(nx, ny, dist, dist - R - (*per.neighbours)[j].radius_m, p_.danger_m,
+         p_.safe_m, p_.influence_m);
   }
   const double rn = std::hypot(rep.x, rep.y);
   if (rn > p_.max_repulsion_mps) {
@@ -103,7 +175,8 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
     rep.y *= p_.max_repulsion_mps / rn;
   }
 
-  const double mu_far = apfFarWeight(rho_min, p_), mu_near = 1.0 - mu_far;
+  const double mu_far = apfFarWeight(rho_min, danger_min, safe_min),
+               mu_near = 1.0 - mu_far;
   rho_min_ = rho_min;
   mu_far_ = mu_far;
   stats_.min_h = rho_min;

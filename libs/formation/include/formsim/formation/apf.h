@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "formsim/core/params.h"
@@ -31,15 +32,28 @@
 namespace formsim::formation {
 
 struct ApfParams {
-  double eta = 1.5e-3;        ///< field gain eta [m^4/s], > 0
-  double influence_m = 0.40;  ///< rho0: no repulsion beyond this clearance
-  double min_rho_m = 0.01;    ///< clearance clamp in the field [m], > 0
+  double eta = 1.5e-3;              ///< field gain eta [m^4/s], > 0
+  double min_rho_m = 0.01;          ///< clearance clamp in the field [m], > 0
   double max_repulsion_mps = 0.30;  ///< cap on |u_rep| [m/s]
-  double danger_m = 0.05;           ///< clearance below which mu_far = 0 [m]
-  double safe_m = 0.35;             ///< clearance above which mu_far = 1 [m]
-  double sector_deg = 10.0;         ///< clustering sector [deg], in [1, 180]
+  /// Robots (the known neighbours, footprint to footprint):
+  double influence_m = 0.40;  ///< rho0: no repulsion beyond this clearance
+  double danger_m = 0.05;     ///< clearance below which mu_far = 0 [m]
+  double safe_m = 0.35;       ///< clearance above which mu_far = 1 [m]
+  /// Scan clusters (clearance of the disc about `point`):
+  double scan_influence_m = 0.20;  ///< rho0 of the scan [m]
+  double scan_danger_m = 0.03;     ///< mu_far = 0 below [m]
+  double scan_safe_m = 0.15;       ///< mu_far = 1 above [m]
+  double sector_deg = 10.0;        ///< clustering sector [deg], in [1, 180]
+  /// "control": scan clearances of the control point's disc (d ahead,
+  /// radius R + |d - centre_x|, which holds the footprint); "centre": of
+  /// the footprint disc (centre_x, radius R).
+  std::string point = "control";
   bool use_scan = true;
   bool use_neighbours = true;
+  /// Scan points within a known neighbour's radius + neighbour_skip_m of
+  /// its broadcast centre are left to that neighbour's own term.
+  bool scan_skips_neighbours = true;
+  double neighbour_skip_m = 0.1;  ///< [m] >= 0
   StuckParams stuck;
   EscapeParams escape;  ///< the term is added to the blended velocity
   void visit(params::Visitor& v);
@@ -48,10 +62,14 @@ struct ApfParams {
 /// mu_far(rho): 0 for rho <= danger, 1 for rho >= safe, the quintic
 /// smootherstep 6x^5 - 15x^4 + 10x^3 of x = (rho - danger)/(safe - danger)
 /// in between (C^2, strictly increasing). +inf (nothing seen) gives 1.
+double apfFarWeight(double rho_m, double danger_m, double safe_m);
+/// ... with the robots' thresholds (danger_m, safe_m).
 double apfFarWeight(double rho_m, const ApfParams& p);
 
 /// |gradient| of the potential at clearance rho: eta (1/rho - 1/rho0)/rho^2
 /// for rho < rho0 (rho clamped to min_rho_m), else 0 (not capped).
+double apfRepulsion(double rho_m, double rho0_m, const ApfParams& p);
+/// ... with the robots' rho0 = influence_m.
 double apfRepulsion(double rho_m, const ApfParams& p);
 
 class ApfFilter final : public CommandFilter {
@@ -76,8 +94,10 @@ class ApfFilter final : public CommandFilter {
   bool escaping_ = false;
   AvoidanceStats stats_;
   double rho_min_ = 0.0, mu_far_ = 1.0;
+  bool centre_ = false;
   std::vector<ObstacleCluster> clusters_;
   std::vector<std::int32_t> scratch_;
+  std::vector<Point2> nb_B_, kept_;  ///< scratch: neighbours in B, points
 };
 
 }  // namespace formsim::formation
