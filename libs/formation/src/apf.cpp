@@ -40,6 +40,13 @@ void ApfParams::visit(params::Visitor& v) {
          "scan: fuzzy switch, formation command only above this clearance "
          "(> scan_danger_m)",
          params::Range::positive());
+  v.real("approach_rate", approach_rate, "1/s",
+         "barrier-like cap: the point approaches a scan cluster at clearance "
+         "rho at most at approach_rate * rho (0: no cap)",
+         params::Range::nonNegative());
+  v.real("approach_range_m", approach_range_m, "m",
+         "scan clusters within this clearance get the approach cap",
+         params::Range::nonNegative());
   v.real("sector_deg", sector_deg, "deg",
          "clustering: the nearest scan point per sector of this width",
          params::Range::closed(1.0, 180.0));
@@ -127,6 +134,7 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
   };
   // The known neighbours' footprint centres in B, once.
   nb_B_.clear();
+  cap_.clear();
   if (p_.use_neighbours && per.neighbours) {
     const double ct = in.cos_th, st = in.sin_th;
     for (const Neighbour& nb : *per.neighbours) {
@@ -156,11 +164,20 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
     }
     const int sectors =
         std::max(1, static_cast<int>(std::lround(360.0 / p_.sector_deg)));
-    const double reach = Rs + std::max(p_.scan_influence_m, p_.scan_safe_m);
+    const double cap_range = p_.approach_rate > 0.0 ? p_.approach_range_m : 0;
+    const double reach =
+        Rs + std::max({p_.scan_influence_m, p_.scan_safe_m, cap_range});
     clusterNearest(*pts, s, reach, sectors, clusters_, scratch_);
-    for (const ObstacleCluster& c : clusters_)
-      push(s - c.q_B.x, -c.q_B.y, c.dist_m, c.dist_m - Rs, p_.scan_danger_m,
+    for (const ObstacleCluster& c : clusters_) {
+      const double rho = c.dist_m - Rs;
+      push(s - c.q_B.x, -c.q_B.y, c.dist_m, rho, p_.scan_danger_m,
            p_.scan_safe_m, p_.scan_influence_m);
+      // The cap n . u >= -approach_rate * max(rho, 0), n from the cluster
+      // to the point (unit).
+      if (rho < cap_range && c.dist_m > 0.0)
+        cap_.push_back({(s - c.q_B.x) / c.dist_m, -c.q_B.y / c.dist_m,
+                        -p_.approach_rate * std::max(rho, 0.0)});
+    }
   }
   for (std::size_t j = 0; j < nb_B_.size(); ++j) {
     // Neighbours: footprint to footprint (the neighbour moves and avoids).
@@ -190,11 +207,30 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
     return Point2{mu_far * un.x + mu_near * avoid.x,
                   mu_far * un.y + mu_near * avoid.y};
   };
-  Point2 u = blend(u0);
+  // The approach cap: the least change of u that meets every cap (the
+  // exact 2-D QP); the caps always admit u = 0 (their bounds are <= 0), so
+  // the set is empty only by rounding: then each cap in turn (projection).
+  bool capped = false;
+  const auto cap = [&](Point2 un) {
+    bool violated = false;
+    for (const HalfPlane& h : cap_)
+      violated = violated || h.ax * un.x + h.ay * un.y < h.b;
+    if (!violated) return un;
+    capped = true;
+    Point2 q;
+    if (solveQp2(cap_, un, q)) return q;
+    for (const HalfPlane& h : cap_) {
+      const double gap = h.b - (h.ax * un.x + h.ay * un.y);
+      if (gap > 0.0) un = {un.x + gap * h.ax, un.y + gap * h.ay};
+    }
+    return un;
+  };
+  Point2 u = cap(blend(u0));
+  const bool near = mu_near > 0.0 || capped;
 
   if (escaping_) {
     const double n2 = u0.x * u0.x + u0.y * u0.y;
-    if (mu_near == 0.0 || n2 < 1e-12 ||
+    if (!near || n2 < 1e-12 ||
         u.x * u0.x + u.y * u0.y >= p_.escape.release * n2) {
       escaping_ = false;
     } else {
@@ -203,16 +239,16 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
       // tangent of the right-hand rule is added at escape_speed_mps.
       const Point2 t = rightHandTangent(n_min);
       const double approach = std::max(0.0, -(u0.x * n_min.x + u0.y * n_min.y));
-      u = {u0.x + approach * n_min.x + mu_near * rep.x +
-               p_.escape.speed_mps * t.x,
-           u0.y + approach * n_min.y + mu_near * rep.y +
-               p_.escape.speed_mps * t.y};
+      u = cap({u0.x + approach * n_min.x + mu_near * rep.x +
+                   p_.escape.speed_mps * t.x,
+               u0.y + approach * n_min.y + mu_near * rep.y +
+                   p_.escape.speed_mps * t.y});
     }
   }
-  if (mu_near > 0.0) ++stats_.constrained;
+  if (near) ++stats_.constrained;
 
   stuck_.update(in.dt_s, u0.x, u.x);
-  if (p_.escape.enabled && stuck_.stuck() && !escaping_ && mu_near > 0.0) {
+  if (p_.escape.enabled && stuck_.stuck() && !escaping_ && near) {
     escaping_ = true;
     ++stats_.escapes;
   }

@@ -40,10 +40,15 @@ struct ApfParams {
   double danger_m = 0.05;     ///< clearance below which mu_far = 0 [m]
   double safe_m = 0.35;       ///< clearance above which mu_far = 1 [m]
   /// Scan clusters (clearance of the disc about `point`):
-  double scan_influence_m = 0.20;  ///< rho0 of the scan [m]
-  double scan_danger_m = 0.03;     ///< mu_far = 0 below [m]
-  double scan_safe_m = 0.15;       ///< mu_far = 1 above [m]
-  double sector_deg = 10.0;        ///< clustering sector [deg], in [1, 180]
+  double scan_influence_m = 0.04;  ///< rho0 of the scan [m]
+  double scan_danger_m = 0.0;      ///< mu_far = 0 below [m]
+  double scan_safe_m = 0.03;       ///< mu_far = 1 above [m]
+  /// Barrier-like approach cap on the scan: the point's approach speed to
+  /// each cluster at clearance rho is at most approach_rate * rho [1/s]
+  /// (0: off), for the clusters within approach_range_m [m].
+  double approach_rate = 4.0;
+  double approach_range_m = 0.30;
+  double sector_deg = 10.0;  ///< clustering sector [deg], in [1, 180]
   /// "control": scan clearances of the control point's disc (d ahead,
   /// radius R + |d - centre_x|, which holds the footprint); "centre": of
   /// the footprint disc (centre_x, radius R).
@@ -98,6 +103,7 @@ class ApfFilter final : public CommandFilter {
   std::vector<ObstacleCluster> clusters_;
   std::vector<std::int32_t> scratch_;
   std::vector<Point2> nb_B_, kept_;  ///< scratch: neighbours in B, points
+  std::vector<HalfPlane> cap_;       ///< the approach caps of this call
 };
 
 }  // namespace formsim::formation
