@@ -584,17 +584,76 @@ TEST(Apf, MapsBackThroughTheControlPoint) {
   const std::vector<Point2> none;
   EXPECT_DOUBLE_EQ(
       f.filter(inputAt({0, 0, 0}, 0.2, &none, nullptr), {0.1, 1}).w, 1.0);
-  // One point straight ahead at clearance 0.15 (mu_far = smootherstep(1/3)).
+  // One point straight ahead of the control point at clearance rho of its
+  // disc (radius R + d - cx, which holds the footprint): mu_far =
+  // smootherstep(1/2) with the scan's thresholds 0 and 0.03 m.
   const ApfParams p;
-  const double rho = 0.15;
-  const std::vector<Point2> pt = {{kCx + kR + rho, 0.0}};
-  const Twist2 u = f.filter(inputAt({0, 0, 0}, 0.2, &pt, nullptr), {0.2, 0.5});
-  const double mu = apfFarWeight(rho, p);
-  const double rep = std::min(apfRepulsion(rho, p), p.max_repulsion_mps);
-  // u_nom = (0.2, 0.1); NEAR removes its 0.2 towards the point, adds -rep.
+  const double d = 0.2, Rs = kR + d - kCx, rho = 0.015;
+  const std::vector<Point2> pt = {{d + Rs + rho, 0.0}};
+  const Twist2 u = f.filter(inputAt({0, 0, 0}, d, &pt, nullptr), {0.2, 0.5});
+  const double mu = apfFarWeight(rho, p.scan_danger_m, p.scan_safe_m);
+  EXPECT_NEAR(mu, 0.5, 1e-12);
+  const double rep =
+      std::min(apfRepulsion(rho, p.scan_influence_m, p), p.max_repulsion_mps);
+  // u_nom = (0.2, 0.1); NEAR removes its 0.2 towards the point, adds -rep;
+  // the approach cap (u_x <= approach_rate rho = 0.06) does not bind.
   const double ux = mu * 0.2 + (1 - mu) * (0.0 - rep), uy = 0.1;
+  ASSERT_LT(ux, p.approach_rate * rho);
   EXPECT_NEAR(u.v, ux, 1e-12);
-  EXPECT_NEAR(u.w, uy / 0.2, 1e-12);
+  EXPECT_NEAR(u.w, uy / d, 1e-12);
+  EXPECT_NEAR(f.nearestClearance(), rho, 1e-12);
+  // The same point seen from the footprint (point = centre): its clearance
+  // is that of the footprint disc, 0.232 m larger, far out of the zone and
+  // beyond the cap's range: the command passes unchanged.
+  ApfParams pc;
+  pc.point = "centre";
+  ApfFilter fc(pc);
+  const Twist2 uc = fc.filter(inputAt({0, 0, 0}, d, &pt, nullptr), {0.2, 0.5});
+  EXPECT_EQ(fc.farWeight(), 1.0);
+  EXPECT_EQ(uc.v, 0.2);
+  EXPECT_EQ(uc.w, 0.5);
+}
+
+// The barrier-like cap: driven at full speed at a wall from several
+// headings, the control point never approaches the nearest wall point
+// faster than approach_rate times its disc's clearance (to the one-tick
+// hold), the disc stays off the wall, and so the footprint. Without the
+// cap (approach_rate = 0) the thin scan zone alone lets it come in faster.
+double worstCapExcess(const ApfParams& p, double* min_rho) {
+  std::vector<Point2> wall;
+  addSegment(wall, {1.0, -3.0}, {1.0, 3.0}, 0.01);
+  const double d = 0.2, Rs = kR + d - kCx, rate = 4.0;
+  double worst = -1e9;
+  *min_rho = 1e9;
+  for (const double heading : {0.0, 0.4, -0.8}) {
+    ApfFilter f(p);
+    Pose2 X{0, 0, heading};
+    for (int k = 0; k < 800; ++k) {
+      const auto pts = toBody(X, wall);
+      const Point2 p0 = bodyPoint(X, d);
+      const double rho0 = 1.0 - p0.x - Rs;  // the wall is x = 1
+      const Twist2 u = f.filter(inputAt(X, d, &pts, nullptr), {0.22, 0});
+      X = integrateUnicycle(X, u, kDt);
+      const Point2 p1 = bodyPoint(X, d);
+      // approach speed of the control point, against the cap's bound
+      const double approach = (p1.x - p0.x) / kDt;
+      worst = std::max(worst, approach - rate * std::max(rho0, 0.0));
+      *min_rho = std::min(*min_rho, 1.0 - p1.x - Rs);
+    }
+  }
+  return worst;
+}
+
+TEST(Apf, ApproachCapIsBarrierLike) {
+  ApfParams p;
+  ASSERT_EQ(p.approach_rate, 4.0);
+  double min_rho = 0.0;
+  // Held over a tick on the arc: the bound holds to the arc's sagitta
+  // (w is large only while turning away).
+  EXPECT_LT(worstCapExcess(p, &min_rho), 5e-3);
+  EXPECT_GT(min_rho, 0.0);
+  p.approach_rate = 0.0;
+  EXPECT_GT(worstCapExcess(p, &min_rho), 0.05);
 }
 
 /// Footprint clearance (disc at the centre) to points in W.
@@ -626,9 +685,15 @@ TEST(Apf, WallAheadAndNarrowGap) {
       }
     }
   }
-  {
+  // A 0.5 m gap between two posts: open to the footprint (point = centre)
+  // and passed in its middle; closed to the control point's 0.69 m disc
+  // (point = control, the default): held in front of it until the escape
+  // takes it round a post, clear.
+  for (const char* point : {"centre", "control"}) {
     const std::vector<Point2> posts = {{1.5, 0.25}, {1.5, -0.25}};
-    ApfFilter f;
+    ApfParams p;
+    p.point = point;
+    ApfFilter f(p);
     Pose2 X{0, 0.04, 0};
     double min_c = 1e9, y_cross = -1;
     for (int k = 0; k < 3000; ++k) {
@@ -640,10 +705,15 @@ TEST(Apf, WallAheadAndNarrowGap) {
       if (x0 < 1.5 && X.x >= 1.5) y_cross = std::abs(X.y);
       min_c = std::min(min_c, clearance(X, posts));
     }
-    EXPECT_GE(y_cross, 0.0);
-    EXPECT_LT(y_cross, 0.03);
-    EXPECT_GT(min_c, 0.0);
-    EXPECT_GT(X.x, 2.5);
+    EXPECT_GT(min_c, 0.0) << point;
+    if (std::string(point) == "centre") {
+      EXPECT_GE(y_cross, 0.0);
+      EXPECT_LT(y_cross, 0.03);
+      EXPECT_GT(X.x, 2.5);
+    } else {
+      EXPECT_GT(y_cross, 0.25);
+      EXPECT_GT(X.x, 2.5);
+    }
   }
 }
 

@@ -1,9 +1,9 @@
 // The shipped cluttered scenarios end to end, per command filter: with an
-// avoidance filter (cbf, apf; apf in the corridor excepted, see below) no
-// robot collides and every leader waypoint is reached; with saturation only (no
-// avoidance) followers collide, as they did before the filters existed. Also
-// the event switching of the corridor's wedge (hysteresis) and the
-// random-clutter scenario.
+// avoidance filter (cbf, apf) no robot collides and every leader waypoint
+// is reached (with apf also nobody stuck and everybody settled); with
+// saturation only (no avoidance) followers collide, as they did before the
+// filters existed. Also the event switching of the corridor's wedge
+// (hysteresis) and the random-clutter scenario.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -84,13 +84,15 @@ TEST_P(ClutterScenario, AvoidanceKeepsEveryRobotClear) {
     }
     return;
   }
-  if (std::string(c.config) == "corridor_wedge" &&
-      std::string(c.filters) == "apf saturation") {
-    // apf's clearance in the corridor depends on the physics step, not
-    // only on the filter: collisions 14, 15, 0, 12, 0 at 0.25, 0.5, 1, 2,
-    // 2.5 ms (tests/convergence, docs/benchmarks.md "Physics step"). Its
-    // 0 at the old 1 ms default was that step's luck; not asserted.
-    return;
+  if (std::string(c.filters) == "apf saturation") {
+    // apf (the scan's field and approach cap on the control point's disc,
+    // docs/avoidance.md section 4): nobody held in the clutter. It used to
+    // collide in the corridor (12 collisions, f4 against the pillar at
+    // x = 6 m, 186.7 s stuck at 2 ms).
+    for (const json& f : s["followers"]) {
+      EXPECT_EQ(f["stuck_time_s"], 0.0) << tag << " " << f["name"];
+      EXPECT_FALSE(f["settle_time_s"].is_null()) << tag << " " << f["name"];
+    }
   }
   EXPECT_EQ(s["collisions"], 0) << tag;
   EXPECT_EQ(s["leader"]["collisions"], 0) << tag;
