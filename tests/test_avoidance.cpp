@@ -579,6 +579,23 @@ TEST(Apf, FuzzyWeightLimitsMonotoneSmooth) {
   EXPECT_NEAR(apfRepulsion(p.influence_m - 1e-9, p), 0.0, 1e-6);
 }
 
+TEST(Apf, ThresholdsOutOfOrderAreRefused) {
+  ApfParams p;
+  p.scan_safe_m = 0.01;
+  p.scan_danger_m = 0.02;
+  try {
+    ApfFilter f(p);
+    FAIL() << "accepted scan_safe_m <= scan_danger_m";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("[apf] scan_safe_m"),
+              std::string::npos)
+        << e.what();
+  }
+  p = ApfParams{};
+  p.safe_m = p.danger_m;
+  EXPECT_THROW(ApfFilter{p}, std::invalid_argument);
+}
+
 TEST(Apf, MapsBackThroughTheControlPoint) {
   ApfFilter f;
   const std::vector<Point2> none;

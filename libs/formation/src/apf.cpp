@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace formsim::formation {
 
@@ -90,12 +91,16 @@ double apfRepulsion(double rho_m, const ApfParams& p) {
 }
 
 ApfFilter::ApfFilter(const ApfParams& p) : p_(p), stuck_(p.stuck) {
-  if (!(p_.safe_m > p_.danger_m))
-    throw std::invalid_argument("apf: safe_m must exceed danger_m");
-  if (!(p_.scan_safe_m > p_.scan_danger_m))
-    throw std::invalid_argument("apf: scan_safe_m must exceed scan_danger_m");
+  const auto order = [](double safe, double danger, const char* what) {
+    if (!(safe > danger))
+      throw std::invalid_argument(
+          std::string("[apf] ") + what + "safe_m = " + std::to_string(safe) +
+          " must exceed " + what + "danger_m = " + std::to_string(danger));
+  };
+  order(p_.safe_m, p_.danger_m, "");
+  order(p_.scan_safe_m, p_.scan_danger_m, "scan_");
   if (p_.point != "control" && p_.point != "centre")
-    throw std::invalid_argument("apf: point must be control or centre");
+    throw std::invalid_argument("[apf] point must be control or centre");
   centre_ = p_.point == "centre";
   clusters_.reserve(64);
 }
