@@ -4,18 +4,31 @@
 // between formation tracking and obstacle avoidance using the Fuzzy Logic
 // control"). docs/avoidance.md gives the equations; in short:
 //
-// Clearance. rho = |c - q| - R for a scan cluster q (c = (centre_x, 0) the
-// footprint centre in B, R = own_radius_m), rho = |c - c_j| - R - r_j for a
-// neighbour: the distance between the footprint and the obstacle.
-// Field. Each obstacle with rho < rho0 = influence_m pushes the control point
-// along n = (c - q)/|c - q| with the gradient of U = eta/2 (1/rho - 1/rho0)^2:
+// Clearance. Scan clusters (nearest per sector about the point p_s): rho =
+// |p_s - q| - R_s, with s = d (point = control, the default: the control
+// point, whose velocity u is exactly the filter's variable) or s =
+// centre_x (point = centre), and R_s = R + |s - centre_x| (the disc about
+// p_s holds the footprint disc, R = own_radius_m). Scan points on a known
+// neighbour (within its radius + neighbour_skip_m) are left to it.
+// Neighbours: rho = |c - c_j| - R - r_j, footprint to footprint.
+// Field. Each obstacle with rho < rho0 (scan_influence_m for the scan,
+// influence_m for robots) pushes the point along n (from the obstacle to
+// p_s, or c_j to c) with the gradient of U = eta/2 (1/rho - 1/rho0)^2:
 //   u_rep += eta (1/rho - 1/rho0) / rho^2 n   (rho clamped to min_rho_m),
 // |u_rep| capped at max_repulsion_mps.
-// Fuzzy switch. mu_far(rho_min) = smootherstep((rho_min - danger)/(safe -
-// danger)) (1 above safe_m, 0 below danger_m, C^2, monotone), mu_near = 1 -
-// mu_far. Rules: FAR -> u_form = u_nom; NEAR -> u_avoid = u_nom without its
-// component towards the nearest obstacle, plus u_rep. Weighted-average
-// (Sugeno) defuzzification: u = mu_far u_form + mu_near u_avoid.
+// Fuzzy switch. x_i = (rho_i - danger_i)/(safe_i - danger_i) with the
+// thresholds of obstacle i's source (scan_* or the robots' keys); mu_far =
+// smootherstep(min_i x_i) (1 above 1, 0 below 0, C^2, monotone): the AND
+// (min) of "far" over all obstacles; mu_near = 1 - mu_far; the obstacle of
+// the smallest x_i is the nearest. Rules: FAR -> u_form = u_nom; NEAR ->
+// u_avoid = u_nom without its component towards the nearest obstacle,
+// plus u_rep. Weighted-average (Sugeno): u_b = mu_far u_form + mu_near
+// u_avoid.
+// Approach cap (barrier-like, scan clusters within approach_range_m):
+//   n_i . u >= -approach_rate max(rho_i, 0),
+// u = the closest command to u_b meeting every cap (exact 2-D QP). For
+// point = control, n_i . u = d/dt |p_d - q_i|, so rho_i decays at most
+// exponentially and the footprint (inside the disc) does not reach q_i.
 // Mapping back through the control point (as the FL law): v = u_x,
 // w = u_y / d. The limits are left to `saturation` after it.
 #pragma once
