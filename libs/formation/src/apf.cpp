@@ -153,10 +153,20 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
     // it, which holds the footprint.
     const double s = centre_ ? cx : d;
     const double Rs = R + std::abs(s - cx);
+    const int sectors =
+        std::max(1, static_cast<int>(std::lround(360.0 / p_.sector_deg)));
+    const double cap_range = p_.approach_rate > 0.0 ? p_.approach_range_m : 0;
+    const double reach =
+        Rs + std::max({p_.scan_influence_m, p_.scan_safe_m, cap_range});
     const std::vector<Point2>* pts = per.obstacles_B;
     if (p_.scan_skips_neighbours && !nb_B_.empty()) {
+      // Only the points in reach (the clustering drops the others anyway)
+      // are tested against the neighbours.
+      const double reach2 = reach * reach;
       kept_.clear();
       for (const Point2& q : *per.obstacles_B) {
+        const double qx = q.x - s;
+        if (!(qx * qx + q.y * q.y <= reach2)) continue;
         bool on_robot = false;
         for (std::size_t j = 0; j < nb_B_.size() && !on_robot; ++j) {
           const double r = (*per.neighbours)[j].radius_m + p_.neighbour_skip_m;
@@ -167,11 +177,6 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
       }
       pts = &kept_;
     }
-    const int sectors =
-        std::max(1, static_cast<int>(std::lround(360.0 / p_.sector_deg)));
-    const double cap_range = p_.approach_rate > 0.0 ? p_.approach_range_m : 0;
-    const double reach =
-        Rs + std::max({p_.scan_influence_m, p_.scan_safe_m, cap_range});
     clusterNearest(*pts, s, reach, sectors, clusters_, scratch_);
     for (const ObstacleCluster& c : clusters_) {
       const double rho = c.dist_m - Rs;
