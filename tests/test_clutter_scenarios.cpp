@@ -84,15 +84,17 @@ TEST_P(ClutterScenario, AvoidanceKeepsEveryRobotClear) {
     }
     return;
   }
-  if (std::string(c.filters) == "apf saturation") {
-    // apf (the scan's field and approach cap on the control point's disc,
-    // docs/avoidance.md section 4): nobody held in the clutter. It used to
-    // collide in the corridor (12 collisions, f4 against the pillar at
-    // x = 6 m, 186.7 s stuck at 2 ms).
-    for (const json& f : s["followers"]) {
-      EXPECT_EQ(f["stuck_time_s"], 0.0) << tag << " " << f["name"];
-      EXPECT_FALSE(f["settle_time_s"].is_null()) << tag << " " << f["name"];
-    }
+  // Both avoidance filters: nobody held in the clutter, and the formation
+  // back within the 5 cm settle threshold at most 20 s after the leader's
+  // last waypoint (apf used to collide in the corridor: 12 collisions, f4
+  // against the pillar at x = 6 m, 186.7 s stuck at 2 ms).
+  const json& done = s["leader"]["navigation_finished_at_s"];
+  ASSERT_FALSE(done.is_null()) << tag;
+  for (const json& f : s["followers"]) {
+    EXPECT_EQ(f["stuck_time_s"], 0.0) << tag << " " << f["name"];
+    ASSERT_FALSE(f["settle_time_s"].is_null()) << tag << " " << f["name"];
+    EXPECT_LE(f["settle_time_s"].get<double>(), done.get<double>() + 20.0)
+        << tag << " " << f["name"];
   }
   EXPECT_EQ(s["collisions"], 0) << tag;
   EXPECT_EQ(s["leader"]["collisions"], 0) << tag;
@@ -104,11 +106,9 @@ TEST_P(ClutterScenario, AvoidanceKeepsEveryRobotClear) {
 }
 
 // Two formations crossing (an extra leader): without avoidance B's leader
-// and A's rear follower collide; with apf every robot stays clear, both
-// leaders arrive and nobody is stuck; with cbf nobody collides either, but
-// B's leader and A's rear follower hold each other in the crossing (the
-// deadlock docs/avoidance.md measures): asserted as it is, so a change to
-// it shows.
+// and A's rear follower collide; with apf and with cbf every robot stays
+// clear, both leaders arrive and nobody is stuck (cbf by its escape from
+// the deadlock B's leader and A's rear follower get into).
 TEST(ClutterScenarios, CrossingFormations) {
   for (const char* filters : {"saturation", "apf saturation", "cbf"}) {
     const std::string f = filters;
