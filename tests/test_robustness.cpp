@@ -223,10 +223,26 @@ PairedCi pairedAgainstRaw(const std::vector<std::string>& sets,
 // shows is that the filters stay out of the way under a bad link: with
 // cbf the runs are the saturation runs to the bit (cbf without a barrier
 // in range is the saturation filter), with apf too (its weight is 0).
-class Robustness : public ::testing::TestWithParam<std::string> {
+//
+// The same claims with the slots at 0.6 m instead of 1.5 m ("tight"): every
+// robot then is within cbf's reach of its neighbours (0.63-1.2 m apart),
+// so the filters are in play (the runs differ from saturation's: SVSF
+// lowers the mean RMS error by 12.80 mm on saturation, 12.45 mm on cbf,
+// 14.05 mm on apf) and the claims must hold through them.
+struct FilterCase {
+  const char* filters;  ///< every follower's chain ("": the scenario's)
+  bool tight;           ///< slots at 0.6 m
+};
+class Robustness : public ::testing::TestWithParam<FilterCase> {
  protected:
   std::vector<std::string> sets(std::vector<std::string> s) const {
-    return withFilters(std::move(s), GetParam());
+    if (GetParam().tight)
+      for (const char* k :
+           {"fol1.separation_m=0.6", "fol1.x_m=-0.7405813",
+            "fol1.y_m=-0.2603302", "fol2.separation_m=0.6", "fol2.y_m=-0.6",
+            "fol3.separation_m=0.6", "fol3.y_m=0.6"})
+        s.push_back(k);
+    return withFilters(std::move(s), GetParam().filters);
   }
 };
 
@@ -323,8 +339,11 @@ TEST_P(Robustness, AfterA2sBlackoutEveryFollowerResettlesWithin5s) {
           seed));
       ASSERT_LT(r.watch.first_bad, 0.0);
       for (std::size_t f = 0; f < 3; ++f) {
-        // It did disturb the formation...
-        EXPECT_GT(r.watch.maxError(f, 24.0, 31.0), 0.03) << est << f;
+        // It did disturb the formation (less with the tight slots, which
+        // the leader's turn moves less: measured 24-29 mm there)...
+        EXPECT_GT(r.watch.maxError(f, 24.0, 31.0),
+                  GetParam().tight ? 0.02 : 0.03)
+            << est << f;
         // ... and from 5 s after the blackout on, it stays settled.
         EXPECT_LT(r.watch.maxError(f, 31.0), 0.05) << est << f;
       }
@@ -333,11 +352,17 @@ TEST_P(Robustness, AfterA2sBlackoutEveryFollowerResettlesWithin5s) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Filters, Robustness,
-                         ::testing::Values("", "cbf", "apf saturation"),
-                         [](const ::testing::TestParamInfo<std::string>& i) {
-                           return i.param.empty()
-                                      ? std::string("saturation")
-                                      : i.param.substr(0, i.param.find(' '));
+                         ::testing::Values(FilterCase{"", false},
+                                           FilterCase{"cbf", false},
+                                           FilterCase{"apf saturation", false},
+                                           FilterCase{"", true},
+                                           FilterCase{"cbf", true},
+                                           FilterCase{"apf saturation", true}),
+                         [](const ::testing::TestParamInfo<FilterCase>& i) {
+                           const std::string f = i.param.filters;
+                           return (f.empty() ? std::string("saturation")
+                                             : f.substr(0, f.find(' '))) +
+                                  (i.param.tight ? "_tight" : "");
                          });
 
 // ------------------------------------------------------------ faults ----
