@@ -13,8 +13,9 @@ namespace formsim::formation {
 
 namespace {
 
-/// atan2 by a minimax polynomial of atan on [0, 1] (|error| < 1e-5 rad),
-/// in [-pi, pi]. Only used to pick a clustering sector.
+/// atan2 by a minimax polynomial of atan on [0, 1] (|error| <= 2.03e-4 rad,
+/// largest at 45 degrees), in [-pi, pi]. Only used to pick a clustering
+/// sector.
 inline double fastAtan2(double y, double x) {
   const double ax = std::abs(x), ay = std::abs(y);
   const double mx = std::max(ax, ay), mn = std::min(ax, ay);

@@ -50,7 +50,7 @@ struct ObstacleCluster {
 
 /// Keeps, of the points within `range_m` of the origin (ox, 0) in B, the
 /// nearest one per angular sector (sectors of 360/`sectors` degrees about
-/// the origin, bearing by a polynomial atan2, |error| < 1e-5 rad). Appends
+/// the origin, bearing by a polynomial atan2, |error| <= 2.03e-4 rad). Appends
 /// them to `out` (cleared first) in the order their sectors were first
 /// met. `scratch` is reused storage (no allocation once grown). Non-finite
 /// points are skipped.
