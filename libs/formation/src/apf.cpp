@@ -158,26 +158,14 @@ Twist2 ApfFilter::filter(const ControlInput& in, const Twist2& cmd) {
     const double cap_range = p_.approach_rate > 0.0 ? p_.approach_range_m : 0;
     const double reach =
         Rs + std::max({p_.scan_influence_m, p_.scan_safe_m, cap_range});
-    const std::vector<Point2>* pts = per.obstacles_B;
+    // Scan points on a known neighbour are left to its own term.
+    std::size_t n_skip = 0;
     if (p_.scan_skips_neighbours && !nb_B_.empty()) {
-      // Only the points in reach (the clustering drops the others anyway)
-      // are tested against the neighbours.
-      const double reach2 = reach * reach;
-      kept_.clear();
-      for (const Point2& q : *per.obstacles_B) {
-        const double qx = q.x - s;
-        if (!(qx * qx + q.y * q.y <= reach2)) continue;
-        bool on_robot = false;
-        for (std::size_t j = 0; j < nb_B_.size() && !on_robot; ++j) {
-          const double r = (*per.neighbours)[j].radius_m + p_.neighbour_skip_m;
-          const double dx = q.x - nb_B_[j].x, dy = q.y - nb_B_[j].y;
-          on_robot = dx * dx + dy * dy <= r * r;
-        }
-        if (!on_robot) kept_.push_back(q);
-      }
-      pts = &kept_;
+      neighbourSkipRadii2(*per.neighbours, p_.neighbour_skip_m, nb_r2_);
+      n_skip = nb_B_.size();
     }
-    clusterNearest(*pts, s, reach, sectors, clusters_, scratch_);
+    clusterNearest(*per.obstacles_B, s, reach, sectors, nb_B_.data(),
+                   nb_r2_.data(), n_skip, clusters_, scratch_);
     for (const ObstacleCluster& c : clusters_) {
       const double rho = c.dist_m - Rs;
       push(s - c.q_B.x, -c.q_B.y, c.dist_m, rho, p_.scan_danger_m,

@@ -120,6 +120,15 @@ void clusterNearest(const std::vector<Point2>& points_B, double ox,
   for (ObstacleCluster& c : out) c.dist_m = std::sqrt(c.dist_m);
 }
 
+void neighbourSkipRadii2(const std::vector<Neighbour>& neighbours,
+                         double skip_m, std::vector<double>& r2) {
+  r2.resize(neighbours.size());
+  for (std::size_t j = 0; j < neighbours.size(); ++j) {
+    const double r = neighbours[j].radius_m + skip_m;
+    r2[j] = r * r;
+  }
+}
+
 bool solveQp2(const std::vector<HalfPlane>& c, const Point2& u0, Point2& u,
               double tol) {
   std::vector<HalfPlane> n;
@@ -321,11 +330,7 @@ void CbfFilter::build(const ControlInput& in, double d) {
     // another robot (a column).
     std::size_t n_skip = 0;
     if (p_.scan_skips_neighbours && !nb_B_.empty()) {
-      nb_r2_.resize(nb_B_.size());
-      for (std::size_t j = 0; j < nb_B_.size(); ++j) {
-        const double r = (*per.neighbours)[j].radius_m + p_.neighbour_skip_m;
-        nb_r2_[j] = r * r;
-      }
+      neighbourSkipRadii2(*per.neighbours, p_.neighbour_skip_m, nb_r2_);
       n_skip = nb_B_.size();
     }
     clusterNearest(*per.obstacles_B, s, p_.range_m, sectors, nb_B_.data(),
@@ -456,7 +461,7 @@ Twist2 CbfFilter::filter(const ControlInput& in, const Twist2& cmd) {
         // barriers still hold.
         const Point2 n{nearest->r.x / rn, nearest->r.y / rn};
         const Point2 t = rightHandTangent(n);
-        const double lean = p_.escape.outward_deg * kPi / 180.0;
+        const double lean = deg2rad(p_.escape.outward_deg);
         const double c = std::cos(lean), so = std::sin(lean);
         const double e = std::atan2(t.y * c + n.y * so, t.x * c + n.x * so);
         const double w = std::clamp(p_.escape.turn_gain * e,

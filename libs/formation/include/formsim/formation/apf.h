@@ -115,8 +115,9 @@ class ApfFilter final : public CommandFilter {
   bool centre_ = false;
   std::vector<ObstacleCluster> clusters_;
   std::vector<std::int32_t> scratch_;
-  std::vector<Point2> nb_B_, kept_;  ///< scratch: neighbours in B, points
-  std::vector<HalfPlane> cap_;       ///< the approach caps of this call
+  std::vector<Point2> nb_B_;    ///< scratch: the neighbours' centres in B
+  std::vector<double> nb_r2_;   ///< their skip discs' squared radii
+  std::vector<HalfPlane> cap_;  ///< the approach caps of this call
 };
 
 }  // namespace formsim::formation

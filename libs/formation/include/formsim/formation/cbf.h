@@ -58,6 +58,10 @@ void clusterNearest(const std::vector<Point2>& points_B, double ox,
                     double range_m, int sectors,
                     std::vector<ObstacleCluster>& out,
                     std::vector<std::int32_t>& scratch);
+/// The squared radii of the known neighbours' skip discs (footprint radius
+/// + skip_m), for the overload below; `r2` is resized to match.
+void neighbourSkipRadii2(const std::vector<Neighbour>& neighbours,
+                         double skip_m, std::vector<double>& r2);
 /// The same, leaving out the points within the discs (skip_c[j],
 /// sqrt(skip_r2[j])), j < n_skip (the known neighbours' footprints).
 void clusterNearest(const std::vector<Point2>& points_B, double ox,
