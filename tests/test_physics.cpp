@@ -11,13 +11,16 @@
 // scripts/convergence.sh tabulates which.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "formsim/core/angles.h"
 #include "formsim/core/unicycle.h"
 #include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
@@ -47,8 +50,11 @@ class OdeBurger : public ::testing::TestWithParam<ModelStep> {
  protected:
   std::unique_ptr<OdeBackend> make() {
     BurgerParams b;
-    b.model = GetParam().model;
     OdeParams o;
+    // "leanOde": the lean model with ODE stepping it at every step (no
+    // closed-form free rolling).
+    b.model = lean() ? "lean" : GetParam().model;
+    if (std::string(GetParam().model) == "leanOde") o.free_rolling = "ode";
     o.step_s = GetParam().step_s;
     // FORMSIM_NO_SUBSTEP=1: the hinged model at the step given, not split
     // by hinged_max_step_s (to show what the rule is for).
@@ -56,7 +62,9 @@ class OdeBurger : public ::testing::TestWithParam<ModelStep> {
     if (raw && std::string(raw) == "1") o.hinged_max_step_s = 0.0;
     return std::make_unique<OdeBackend>(b, o);
   }
-  bool lean() const { return std::string(GetParam().model) == "lean"; }
+  bool lean() const {
+    return std::string(GetParam().model).rfind("lean", 0) == 0;
+  }
   /// Drives robot 0 with u for t seconds in 10 ms control ticks.
   static void drive(OdeBackend& be, const Twist2& u, double t) {
     be.setCommand(0, u);
@@ -239,6 +247,7 @@ TEST_P(OdeBurger, FrictionChangesAtRuntime) {
 INSTANTIATE_TEST_SUITE_P(
     Models, OdeBurger,
     ::testing::Values(ModelStep{"lean", OdeParams{}.step_s},
+                      ModelStep{"leanOde", OdeParams{}.step_s},
                       ModelStep{"hinged", OdeParams{}.step_s}),
     paramName);
 INSTANTIATE_TEST_SUITE_P(DefaultStep, OdeBurgerModels,
@@ -251,7 +260,7 @@ std::vector<ModelStep> studySteps() {
   const char* all = std::getenv("FORMSIM_ALL_STEPS");
   const bool every = all && std::string(all) == "1";
   std::vector<ModelStep> out;
-  for (const char* model : {"lean", "hinged"})
+  for (const char* model : {"lean", "leanOde", "hinged"})
     for (double s : {0.00025, 0.0005, 0.001, 0.002, 0.0025, 0.005, 0.01})
       if (every || s <= OdeParams{}.step_s + 1e-12) out.push_back({model, s});
   return out;
@@ -272,6 +281,161 @@ INSTANTIATE_TEST_SUITE_P(Steps, OdeBurgerModels,
 #endif
 
 #ifndef FORMSIM_PHYSICS_STEPS
+namespace {
+
+/// One lean-Burger run at the default step, free rolling in closed form or
+/// ODE stepping every robot: the poses of every robot at every 10 ms tick,
+/// and the backend's own figures at the end.
+struct FreeRun {
+  std::vector<std::vector<Pose2>> poses;  // [tick][robot]
+  std::size_t collisions = 0;
+  double max_depth = 0.0, ode_share = 0.0;
+  std::vector<bool> in_ode;  // [tick] robot 0 stepped by ODE
+};
+
+template <class Setup, class Command>
+FreeRun freeRun(const char* free_rolling, Setup setup, Command command,
+                int ticks, double wheel_mu = 1.0) {
+  BurgerParams b;
+  OdeParams o;
+  o.free_rolling = free_rolling;
+  OdeBackend be(b, o);
+  setup(be);
+  for (std::size_t i = 0; i < be.robotCount(); ++i)
+    be.setWheelFriction(i, wheel_mu);
+  FreeRun out;
+  for (int k = 0; k < ticks; ++k) {
+    command(be, k);
+    be.advance(0.01);
+    std::vector<Pose2> row;
+    for (std::size_t i = 0; i < be.robotCount(); ++i) row.push_back(be.pose(i));
+    out.poses.push_back(row);
+    out.in_ode.push_back(be.steppedByOde(0));
+  }
+  out.collisions = be.collisions();
+  out.max_depth = be.maxPenetration();
+  out.ode_share = be.odeShare();
+  return out;
+}
+
+/// Largest position [m] and heading [rad] difference of any robot at any
+/// tick between two runs.
+std::pair<double, double> deviation(const FreeRun& a, const FreeRun& b) {
+  double dp = 0.0, dh = 0.0;
+  for (std::size_t k = 0; k < a.poses.size(); ++k)
+    for (std::size_t i = 0; i < a.poses[k].size(); ++i) {
+      const Pose2 &p = a.poses[k][i], &q = b.poses[k][i];
+      dp = std::max(dp, std::hypot(p.x - q.x, p.y - q.y));
+      dh = std::max(dh, std::abs(wrapToPi(p.theta - q.theta)));
+    }
+  return {dp, dh};
+}
+
+/// A wavy drive with speed changes, both turn directions and spins.
+Twist2 wavy(int k) {
+  const double t = k * 0.01;
+  if ((k / 1000) % 3 == 2) return {0.0, 2.0};
+  return {0.11 + 0.11 * std::sin(0.3 * t),
+          0.8 * std::sin(0.17 * t) + ((k / 300) % 2 ? 0.5 : -0.5)};
+}
+
+}  // namespace
+
+TEST(FreeRolling, ClosedFormIsOdesStepOfARollingBody) {
+  // 100 s of wavy driving in the open: the closed form alone moves the
+  // robot (ODE never steps it), within 0.1 mm and 0.05 mrad of ODE
+  // stepping it all the way (measured: 0.03 mm, 0.006 mrad; ODE at 2 ms is
+  // itself 1.05 mm and 2.2 mrad from ODE at 0.25 ms here).
+  const auto one = [](OdeBackend& be) { be.addRobot({0.5, -1.0, 0.3}); };
+  const auto drive = [](OdeBackend& be, int k) { be.setCommand(0, wavy(k)); };
+  const FreeRun cf = freeRun("closed_form", one, drive, 10000);
+  const FreeRun ode = freeRun("ode", one, drive, 10000);
+  EXPECT_EQ(cf.ode_share, 0.0);
+  EXPECT_EQ(ode.ode_share, 1.0);
+  const auto [dp, dh] = deviation(cf, ode);
+  EXPECT_LT(dp, 1e-4);
+  EXPECT_LT(dh, 5e-5);
+}
+
+TEST(FreeRolling, HandedToOdeAtAWallAndReleasedAwayFromIt) {
+  // Drive into a wall, push against it, back away: ODE steps the robot
+  // from a margin before the wall until it is clear again; the contact is
+  // ODE's (one collision, < 5 mm deep) and the motion as with ODE stepping
+  // all the way.
+  const auto wall = [](OdeBackend& be) {
+    be.addStaticBox(1.0, -2.0, 1.2, 2.0, 0.5);
+    be.addRobot({0.0, 0.0, 0.0});
+  };
+  const auto drive = [](OdeBackend& be, int k) {
+    be.setCommand(0, k < 800 ? Twist2{0.2, 0.0} : Twist2{-0.2, 0.3});
+  };
+  const FreeRun cf = freeRun("closed_form", wall, drive, 1400);
+  const FreeRun ode = freeRun("ode", wall, drive, 1400);
+  EXPECT_FALSE(cf.in_ode[100]);  // 0.2 m driven: 0.74 m to the wall
+  EXPECT_TRUE(cf.in_ode[700]);   // pushing against it
+  EXPECT_FALSE(cf.in_ode.back());
+  EXPECT_GT(cf.ode_share, 0.0);
+  EXPECT_LT(cf.ode_share, 1.0);
+  EXPECT_EQ(cf.collisions, 1u);
+  EXPECT_EQ(cf.collisions, ode.collisions);
+  EXPECT_LT(cf.max_depth, 0.005);
+  const auto [dp, dh] = deviation(cf, ode);
+  EXPECT_LT(dp, 2e-4);  // measured 0.03 mm, 1.3 urad
+  EXPECT_LT(dh, 2e-3);
+}
+
+TEST(FreeRolling, PushBetweenRobotsIsOdes) {
+  // One robot drives into a parked one and pushes it; both are handed to
+  // ODE before they touch, and the push is as with ODE stepping all along.
+  const auto two = [](OdeBackend& be) {
+    be.addRobot({0.0, 0.0, 0.0});
+    be.addRobot({0.6, 0.05, 0.2});  // parked ahead, slightly off-line
+  };
+  const auto drive = [](OdeBackend& be, int) { be.setCommand(0, {0.2, 0.0}); };
+  const FreeRun cf = freeRun("closed_form", two, drive, 500);
+  const FreeRun ode = freeRun("ode", two, drive, 500);
+  ASSERT_GE(ode.collisions, 1u);
+  EXPECT_EQ(cf.collisions, ode.collisions);
+  EXPECT_GT(cf.poses.back()[1].x, 0.6 + 0.05);  // pushed
+  const auto [dp, dh] = deviation(cf, ode);
+  EXPECT_LT(dp, 1e-3);  // measured 0.27 mm, 1.1 mrad
+  EXPECT_LT(dh, 5e-3);
+}
+
+TEST(FreeRolling, BeyondItsGripOdeStepsIt) {
+  // On a slippery floor (mu = 0.3: a wheel's grip 1.6 N) a start from rest
+  // to full speed asks more than the wheels can give without slipping:
+  // ODE steps it while it accelerates; rolling again at speed it leaves
+  // ODE. The motion is as with ODE stepping all along.
+  const auto one = [](OdeBackend& be) { be.addRobot({0.0, 0.0, 0.0}); };
+  const auto drive = [](OdeBackend& be, int k) {
+    be.setCommand(0, k < 300 ? Twist2{0.22, 0.0} : Twist2{0.0, 2.5});
+  };
+  const FreeRun cf = freeRun("closed_form", one, drive, 600, 0.3);
+  const FreeRun ode = freeRun("ode", one, drive, 600, 0.3);
+  EXPECT_TRUE(cf.in_ode[1]);
+  EXPECT_FALSE(cf.in_ode[250]);  // cruising
+  EXPECT_GT(cf.ode_share, 0.0);
+  const auto [dp, dh] = deviation(cf, ode);
+  EXPECT_LT(dp, 1e-5);  // measured 0.3 um, 0.7 urad
+  EXPECT_LT(dh, 1e-4);
+}
+
+TEST(FreeRolling, SameInputsSameBits) {
+  const auto two = [](OdeBackend& be) {
+    be.addStaticBox(2.0, -1.0, 2.5, 1.0, 0.3);
+    be.addRobot({0.0, 0.0, 0.0});
+    be.addRobot({0.5, 0.5, 1.0});
+  };
+  const auto drive = [](OdeBackend& be, int k) {
+    be.setCommand(0, wavy(k));
+    be.setCommand(1, {0.1, -0.2});
+  };
+  const FreeRun a = freeRun("closed_form", two, drive, 2000);
+  const FreeRun b = freeRun("closed_form", two, drive, 2000);
+  EXPECT_EQ(deviation(a, b), std::make_pair(0.0, 0.0));
+}
+
 TEST(OdeBurgerStep, HingedSplitByItsLimit) {
   BurgerParams b;
   OdeParams o;

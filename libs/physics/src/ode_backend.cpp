@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "formsim/core/angles.h"
 #include "formsim/core/error.h"
 #include "formsim/core/sort.h"
 
@@ -37,6 +38,25 @@ void OdeParams::visit(params::Visitor& v) {
          "model = hinged: a longer [scenario] physics_dt_s is split into "
          "equal sub-steps no longer than this (0: never)",
          params::Range::nonNegative());
+  v.choice("free_rolling", free_rolling, {"closed_form", "ode"},
+           "model = lean: a robot with nothing near that rolls within its "
+           "grip moves in closed form, out of ODE (closed_form; the same "
+           "motion as ODE's step, docs/benchmarks.md), or ODE steps every "
+           "robot (ode)");
+  v.real("handover_margin_m", handover_margin_m, "m",
+         "free_rolling = closed_form: ODE steps a robot while a wall or "
+         "robot is within this gap of its circumscribed circle (it leaves "
+         "ODE beyond twice this gap)",
+         params::Range::positive());
+  v.real("grip_use_max", grip_use_max, "-",
+         "free_rolling = closed_form: ODE steps a robot whose servo needs "
+         "more than this fraction of a wheel's traction cap or lateral grip",
+         params::Range::open(0.0, 1.0));
+  v.real("release_slip_mps", release_slip_mps, "m/s",
+         "free_rolling = closed_form: a robot leaves ODE only when no wheel "
+         "or caster contact point moves off its rolling velocity by more "
+         "than this",
+         params::Range::positive());
 }
 
 namespace {
@@ -63,6 +83,19 @@ struct Robot {
   double wheel_mu = 0.0;              // wheel-ground friction (slip faults)
   double traction_cap = 0.0;          // lean model [N], from wheel_mu
   bool contact = false;
+  // Free rolling in closed form (lean model): while `free`, the body is
+  // disabled in ODE and the robot's state is (x, y, th) of frame B, its
+  // velocity the servo's; tilt (the body's rotation relative to its
+  // heading) and com_z are what the body had when it left ODE, and it
+  // gets them back when handed to ODE.
+  bool free = false;
+  double x = 0.0, y = 0.0, th = 0.0;
+  double c = 1.0, s = 0.0;    // while free: cos, sin of th
+  double cx = 0.0, cy = 0.0;  // while free: the box centre (the COM's x, y)
+  Twist2 vel;                 // while free: the velocity of the last step
+  double tilt[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  double com_z = 0.0;
+  double gap = 0.0;  // smallest gap to a wall or robot this step [m]
 };
 
 constexpr std::intptr_t kWall = -1;
@@ -87,7 +120,8 @@ struct OdeBackend::Impl {
   std::uint32_t stamp = 0;
   std::vector<std::size_t> sweep;  // robot indices sorted by x
   std::vector<double> xs, ys;      // box centres this step
-  double robot_radius = 0.0;       // circumscribed radius of the box
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;  // touching boxes
+  double robot_radius = 0.0;  // circumscribed radius of the box
   dJointGroupID contacts = nullptr;
   std::vector<Robot> r;
   std::uint64_t steps = 0;
@@ -102,6 +136,9 @@ struct OdeBackend::Impl {
   std::map<std::pair<std::intptr_t, std::intptr_t>, Touch> last_touch;
   std::vector<Collision> log;
   std::vector<std::pair<std::intptr_t, std::intptr_t>> touching;
+  bool closed_form = false;  // free_rolling = closed_form, lean model
+  double izz = 0.0;          // chassis yaw inertia about its COM [kg m^2]
+  std::uint64_t ode_robot_steps = 0, robot_steps = 0;
 
   // Chassis centre of mass in frame B, and the caster ball centre.
   double com_x() const { return b.chassis_x_m; }
@@ -184,22 +221,65 @@ struct OdeBackend::Impl {
            static_cast<std::uint32_t>(cy);
   }
 
-  /// Centre of robot i's contact box in W.
+  /// Centre of robot i's contact box in W (the COM's x, y).
   void boxCentre(const Robot& rb, double& x, double& y) const {
+    if (rb.free) {
+      x = rb.cx;
+      y = rb.cy;
+      return;
+    }
     const dReal* p = dGeomGetPosition(rb.box);
     x = p[0];
     y = p[1];
   }
 
-  void collideRobots() {
+  /// Box centres of every robot (read once per step: a geom's position is
+  /// recomputed from its body on each read after the body moved), and the
+  /// robots sorted by x.
+  void sortRobots() {
     const std::size_t n = r.size();
-    if (n < 2) return;
-    // Box centres read once per step (a geom's position is recomputed
-    // from its body on each read after the body moved).
     xs.resize(n);
     ys.resize(n);
     for (std::size_t i = 0; i < n; ++i) boxCentre(r[i], xs[i], ys[i]);
     insertionSortBy(sweep, [this](std::size_t i) { return xs[i]; });
+  }
+
+  /// With closed-form rolling: each robot's gap to its nearest other robot
+  /// (their circumscribed circles), if below twice the hand-over margin.
+  void robotGaps() {
+    pairs.clear();
+    const std::size_t n = r.size();
+    if (n < 2) return;
+    sortRobots();
+    const double reach = 2.0 * robot_radius;
+    const double look = reach + 2.0 * o.handover_margin_m;
+    for (std::size_t a = 0; a < n; ++a) {
+      const std::size_t i = sweep[a];
+      for (std::size_t bi = a + 1; bi < n; ++bi) {
+        const std::size_t j = sweep[bi];
+        const double dx = xs[j] - xs[i];
+        if (dx > look) break;
+        const double dy = ys[j] - ys[i];
+        if (std::abs(dy) > look) continue;
+        const double g = std::hypot(dx, dy) - reach;
+        r[i].gap = std::min(r[i].gap, g);
+        r[j].gap = std::min(r[j].gap, g);
+        if (dx <= reach && std::abs(dy) <= reach) pairs.emplace_back(i, j);
+      }
+    }
+  }
+
+  /// Chassis contacts between the robots ODE steps: pairs whose boxes'
+  /// bounding squares overlap (with closed-form rolling, the pairs
+  /// robotGaps() found: they are below any margin apart, so ODE steps both).
+  void collideRobots() {
+    if (closed_form) {
+      for (const auto& [i, j] : pairs) nearCallback(this, r[i].box, r[j].box);
+      return;
+    }
+    const std::size_t n = r.size();
+    if (n < 2) return;
+    sortRobots();
     const double reach = 2.0 * robot_radius;
     for (std::size_t a = 0; a < n; ++a) {
       const std::size_t i = sweep[a];
@@ -207,36 +287,196 @@ struct OdeBackend::Impl {
         const std::size_t j = sweep[bi];
         if (xs[j] - xs[i] > reach) break;
         if (std::abs(ys[j] - ys[i]) > reach) continue;
+        if (r[i].free || r[j].free) continue;
         nearCallback(this, r[i].box, r[j].box);
       }
+    }
+  }
+
+  /// Calls f(wall index) for each wall whose box overlaps the square of
+  /// half-side `half` round (x, y), once each.
+  template <class F>
+  void forWallsNear(double x, double y, double half, F&& f) {
+    const double x0 = x - half, x1 = x + half;
+    const double y0 = y - half, y1 = y + half;
+    ++stamp;
+    const auto c0 = static_cast<std::int64_t>(std::floor(x0 / kWallCell));
+    const auto c1 = static_cast<std::int64_t>(std::floor(x1 / kWallCell));
+    const auto d0 = static_cast<std::int64_t>(std::floor(y0 / kWallCell));
+    const auto d1 = static_cast<std::int64_t>(std::floor(y1 / kWallCell));
+    for (auto cx = c0; cx <= c1; ++cx)
+      for (auto cy = d0; cy <= d1; ++cy) {
+        const auto it = wall_grid.find(cellKey(cx, cy));
+        if (it == wall_grid.end()) continue;
+        for (std::uint32_t w : it->second) {
+          if (wall_stamp[w] == stamp) continue;
+          wall_stamp[w] = stamp;
+          const Wall& wl = walls[w];
+          if (wl.x1 < x0 || wl.x0 > x1 || wl.y1 < y0 || wl.y0 > y1) continue;
+          f(w);
+        }
+      }
+  }
+
+  /// With closed-form rolling: each robot's gap to its nearest wall.
+  void wallGaps() {
+    if (walls.empty()) return;
+    const double look = robot_radius + 2.0 * o.handover_margin_m;
+    for (Robot& rb : r) {
+      double x, y;
+      boxCentre(rb, x, y);
+      forWallsNear(x, y, look, [&](std::uint32_t w) {
+        const Wall& wl = walls[w];
+        const double dx = std::max({wl.x0 - x, 0.0, x - wl.x1});
+        const double dy = std::max({wl.y0 - y, 0.0, y - wl.y1});
+        rb.gap = std::min(rb.gap, std::hypot(dx, dy) - robot_radius);
+      });
     }
   }
 
   void collideWalls() {
     if (walls.empty()) return;
     for (Robot& rb : r) {
+      if (rb.free) continue;  // no wall within the margin
       double x, y;
       boxCentre(rb, x, y);
-      const double x0 = x - robot_radius, x1 = x + robot_radius;
-      const double y0 = y - robot_radius, y1 = y + robot_radius;
-      ++stamp;
-      const auto c0 = static_cast<std::int64_t>(std::floor(x0 / kWallCell));
-      const auto c1 = static_cast<std::int64_t>(std::floor(x1 / kWallCell));
-      const auto d0 = static_cast<std::int64_t>(std::floor(y0 / kWallCell));
-      const auto d1 = static_cast<std::int64_t>(std::floor(y1 / kWallCell));
-      for (auto cx = c0; cx <= c1; ++cx)
-        for (auto cy = d0; cy <= d1; ++cy) {
-          const auto it = wall_grid.find(cellKey(cx, cy));
-          if (it == wall_grid.end()) continue;
-          for (std::uint32_t w : it->second) {
-            if (wall_stamp[w] == stamp) continue;
-            wall_stamp[w] = stamp;
-            const Wall& wl = walls[w];
-            if (wl.x1 < x0 || wl.x0 > x1 || wl.y1 < y0 || wl.y0 > y1) continue;
-            nearCallback(this, rb.box, wl.geom);
-          }
-        }
+      forWallsNear(x, y, robot_radius, [&](std::uint32_t w) {
+        nearCallback(this, rb.box, walls[w].geom);
+      });
     }
+  }
+
+  /// Whether robot rb's servo, going from wheel speeds `before` to its
+  /// setpoint in one step, stays within grip_use_max of each wheel's
+  /// traction cap and lateral grip, rolling without slip: the planar
+  /// rigid body's wheel forces for the servo's accelerations (the caster
+  /// is frictionless), against the traction cap and against wheel friction
+  /// times each wheel's load (the load moved between wheels and caster,
+  /// and between the wheels, by the accelerations).
+  bool gripHolds(const Robot& rb, const WheelSpeeds& before) const {
+    const double dt = o.step_s, rad = b.wheel_radius_m;
+    const double sep = b.wheel_separation_m;
+    const double a_l = rad * (rb.servo.left_radps - before.left_radps) / dt;
+    const double a_r = rad * (rb.servo.right_radps - before.right_radps) / dt;
+    const Twist2 u = wheelsToTwist(before, rad, sep);
+    const double acc = 0.5 * (a_l + a_r), wdot = (a_r - a_l) / sep;
+    const double d = com_x(), m = b.mass_kg;
+    const double fx = m * (acc - u.w * u.w * d);            // along the heading
+    const double fy = m * (u.v * u.w + wdot * d);           // sideways
+    const double diff = 2.0 / sep * (izz * wdot + d * fy);  // F_r - F_l
+    const double cap = o.grip_use_max * rb.traction_cap;
+    if (std::abs(0.5 * (fx - diff)) > cap || std::abs(0.5 * (fx + diff)) > cap)
+      return false;
+    // Wheel loads: pitch balance between the axle and the caster, then
+    // roll balance between the wheels.
+    const double span = -b.caster_x_m;
+    if (span <= 0.0) return false;
+    const double wheels =
+        m * (9.81 * (d - b.caster_x_m) - (fx / m) * b.com_height_m) / span;
+    const double shift = std::abs(fy) * b.com_height_m / sep;
+    const double load = 0.5 * wheels - shift;
+    return load > 0.0 &&
+           0.5 * std::abs(fy) <= o.grip_use_max * rb.wheel_mu * load;
+  }
+
+  /// Whether robot rb's body rolls on the ground as the free-rolling
+  /// model would: each wheel contact point moving at its rim speed along
+  /// the heading, nothing sideways or vertical, the caster on the ground.
+  bool rolls(const Robot& rb) const {
+    const dReal* R = dBodyGetRotation(rb.chassis);
+    const double hx = R[0], hy = R[4], n = std::hypot(hx, hy);
+    const double tol = o.release_slip_mps;
+    for (int k = 0; k < 2; ++k) {
+      dVector3 p, v;
+      dBodyGetRelPointPos(rb.chassis, -com_x(),
+                          (k == 0 ? 0.5 : -0.5) * b.wheel_separation_m,
+                          -b.com_height_m, p);
+      dBodyGetPointVel(rb.chassis, p[0], p[1], p[2], v);
+      const double rim = b.wheel_radius_m *
+                         (k == 0 ? rb.servo.left_radps : rb.servo.right_radps);
+      const double ex = v[0] - rim * hx / n, ey = v[1] - rim * hy / n;
+      if (std::sqrt(ex * ex + ey * ey + v[2] * v[2]) > tol) return false;
+    }
+    dVector3 p, v;
+    dBodyGetRelPointPos(rb.chassis, b.caster_x_m - com_x(), 0.0,
+                        -b.com_height_m, p);
+    dBodyGetPointVel(rb.chassis, p[0], p[1], p[2], v);
+    return std::abs(v[2]) <= tol;
+  }
+
+  /// Takes robot rb out of ODE: its state from the body, the body off.
+  void release(Robot& rb, std::size_t i) {
+    const Pose2 X = poseOf(i);
+    rb.x = X.x;
+    rb.y = X.y;
+    rb.th = X.theta;
+    const dReal* R = dBodyGetRotation(rb.chassis);
+    const double c = std::cos(X.theta), s = std::sin(X.theta);
+    rb.c = c;
+    rb.s = s;
+    rb.cx = X.x + c * com_x();
+    rb.cy = X.y + s * com_x();
+    for (int col = 0; col < 3; ++col) {  // tilt = Rz(-th) R
+      rb.tilt[col] = c * R[col] + s * R[4 + col];
+      rb.tilt[4 + col] = -s * R[col] + c * R[4 + col];
+      rb.tilt[8 + col] = R[8 + col];
+    }
+    rb.com_z = dBodyGetPosition(rb.chassis)[2];
+    dBodyDisable(rb.chassis);
+    rb.free = true;
+  }
+
+  /// Hands robot rb to ODE: the body at its pose, tilt and height, moving
+  /// with the servo's velocity, on.
+  void handOver(Robot& rb) {
+    const double c = rb.c, s = rb.s;
+    dMatrix3 R;
+    for (int col = 0; col < 3; ++col) {  // R = Rz(th) tilt
+      R[col] = c * rb.tilt[col] - s * rb.tilt[4 + col];
+      R[4 + col] = s * rb.tilt[col] + c * rb.tilt[4 + col];
+      R[8 + col] = rb.tilt[8 + col];
+    }
+    R[3] = R[7] = R[11] = 0.0;
+    const double ox = R[0] * com_x() + R[2] * b.com_height_m;
+    const double oy = R[4] * com_x() + R[6] * b.com_height_m;
+    dBodySetRotation(rb.chassis, R);
+    dBodySetPosition(rb.chassis, rb.x + ox, rb.y + oy, rb.com_z);
+    const Twist2 u = rb.vel;
+    dBodySetLinearVel(rb.chassis, u.v * c - u.w * oy, u.v * s + u.w * ox, 0.0);
+    dBodySetAngularVel(rb.chassis, 0.0, 0.0, u.w);
+    dBodyEnable(rb.chassis);
+    rb.free = false;
+  }
+
+  /// One step of a free robot, as ODE steps a body rolling without slip:
+  /// velocity from the servo, the centre of mass moved by it, the heading
+  /// by ODE's (normalised, first-order) quaternion update.
+  void roll(Robot& rb) const {
+    const double dt = o.step_s, d = com_x();
+    const Twist2 u =
+        wheelsToTwist(rb.servo, b.wheel_radius_m, b.wheel_separation_m);
+    rb.vel = u;
+    const double c = rb.c, s = rb.s;
+    const double cx = rb.cx + (u.v * c - u.w * s * d) * dt;
+    const double cy = rb.cy + (u.v * s + u.w * c * d) * dt;
+    rb.th = wrapToPi(rb.th + 2.0 * std::atan(0.5 * u.w * dt));
+    rb.c = std::cos(rb.th);
+    rb.s = std::sin(rb.th);
+    rb.cx = cx;
+    rb.cy = cy;
+    rb.x = cx - rb.c * d;
+    rb.y = cy - rb.s * d;
+  }
+
+  Pose2 poseOf(std::size_t i) const {
+    const Robot& rb = r[i];
+    if (rb.free) return {rb.x, rb.y, rb.th};
+    const dReal* p = dBodyGetPosition(rb.chassis);
+    const dReal* R = dBodyGetRotation(rb.chassis);
+    // B = COM - R (chassis_x, 0, com_height).
+    const double bx = p[0] - (R[0] * b.chassis_x_m + R[2] * b.com_height_m);
+    const double by = p[1] - (R[4] * b.chassis_x_m + R[6] * b.com_height_m);
+    return {bx, by, std::atan2(R[4], R[0])};
   }
 
   void step() {
@@ -245,7 +485,10 @@ struct OdeBackend::Impl {
     const double caster_rel[3] = {b.caster_x_m - com_x(), 0.0,
                                   b.caster_radius_m - b.com_height_m};
     const double max_dw = b.max_wheel_accel_radps2 * dt;
+    if (closed_form)
+      for (Robot& rb : r) rb.gap = 2.0 * o.handover_margin_m;
     for (Robot& rb : r) {
+      const WheelSpeeds before = rb.servo;
       if (max_dw > 0.0) {
         const auto toward = [max_dw](double& s, double target) {
           s += std::clamp(target - s, -max_dw, max_dw);
@@ -259,6 +502,28 @@ struct OdeBackend::Impl {
       } else {
         rb.servo = rb.cmd;
       }
+      // A servo beyond the grip counts as a gap below any margin.
+      if (closed_form && !gripHolds(rb, before)) rb.gap = -1.0;
+    }
+    if (closed_form) {
+      // Who ODE steps: a free robot near something, or beyond its grip,
+      // is handed over; a robot in ODE is released when clear by twice
+      // the margin, rolling and within its grip.
+      robotGaps();
+      wallGaps();
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        Robot& rb = r[i];
+        if (rb.free) {
+          if (rb.gap < o.handover_margin_m) handOver(rb);
+        } else if (rb.gap >= 2.0 * o.handover_margin_m && rolls(rb)) {
+          release(rb, i);
+        }
+      }
+    }
+    bool any_ode = false;
+    for (Robot& rb : r) {
+      if (rb.free) continue;
+      any_ode = true;
       if (lean()) {
         for (int k = 0; k < 2; ++k) {
           dVector3 wp;
@@ -281,11 +546,20 @@ struct OdeBackend::Impl {
     touching.clear();
     collideRobots();
     collideWalls();
-    if (o.stepper == "quickstep")
-      dWorldQuickStep(world, dt);
-    else
-      dWorldStep(world, dt);
-    dJointGroupEmpty(contacts);
+    if (any_ode) {
+      if (o.stepper == "quickstep")
+        dWorldQuickStep(world, dt);
+      else
+        dWorldStep(world, dt);
+      dJointGroupEmpty(contacts);
+    }
+    for (Robot& rb : r) {
+      ++robot_steps;
+      if (rb.free)
+        roll(rb);
+      else
+        ++ode_robot_steps;
+    }
     ++steps;
 
     const double t = time();
@@ -352,6 +626,7 @@ OdeBackend::OdeBackend(const BurgerParams& burger, const OdeParams& ode)
   dWorldSetContactSurfaceLayer(m.world, 0.0);
   m.robot_radius = std::hypot(0.5 * burger.length_m, 0.5 * burger.width_m);
   m.contacts = dJointGroupCreate(0);
+  m.closed_form = m.lean() && ode.free_rolling == "closed_form";
 }
 
 OdeBackend::~OdeBackend() {
@@ -387,6 +662,7 @@ std::size_t OdeBackend::addRobot(const Pose2& X_W0) {
   dMassSetBoxTotal(&mass, chassis_mass, b.length_m,
                    b.width_m - 2.0 * b.wheel_width_m, b.height_m);
   dBodySetMass(rb.chassis, &mass);
+  m.izz = mass.I[10];
   double p[3];
   toW(b.chassis_x_m, 0.0, b.com_height_m, p);
   dBodySetPosition(rb.chassis, p[0], p[1], p[2]);
@@ -421,6 +697,19 @@ std::size_t OdeBackend::addRobot(const Pose2& X_W0) {
     dJointSetHingeParam(rb.hinge[k], dParamFMax, b.max_wheel_torque_Nm);
     dJointSetHingeParam(rb.hinge[k], dParamVel, 0.0);
     rb.last_hinge[k] = dJointGetHingeAngle(rb.hinge[k]);
+  }
+  if (m.closed_form) {
+    // Starts at rest on its wheels, out of ODE until something is near.
+    rb.x = X_W0.x;
+    rb.y = X_W0.y;
+    rb.th = wrapToPi(X_W0.theta);
+    rb.c = std::cos(rb.th);
+    rb.s = std::sin(rb.th);
+    rb.cx = rb.x + rb.c * b.chassis_x_m;
+    rb.cy = rb.y + rb.s * b.chassis_x_m;
+    rb.com_z = b.com_height_m;
+    rb.free = true;
+    dBodyDisable(rb.chassis);
   }
   m.r.push_back(rb);
   m.sweep.push_back(m.r.size() - 1);
@@ -469,30 +758,36 @@ void OdeBackend::advance(double dt_s) {
   for (std::uint64_t k = 0; k < n; ++k) m.step();
 }
 
-Pose2 OdeBackend::pose(std::size_t i) const {
-  const Impl& m = *impl_;
-  const dReal* p = dBodyGetPosition(m.r[i].chassis);
-  const dReal* R = dBodyGetRotation(m.r[i].chassis);
-  // B = COM - R (chassis_x, 0, com_height).
-  const double bx = p[0] - (R[0] * m.b.chassis_x_m + R[2] * m.b.com_height_m);
-  const double by = p[1] - (R[4] * m.b.chassis_x_m + R[6] * m.b.com_height_m);
-  return {bx, by, std::atan2(R[4], R[0])};
-}
+Pose2 OdeBackend::pose(std::size_t i) const { return impl_->poseOf(i); }
 
 double OdeBackend::height(std::size_t i) const {
   const Impl& m = *impl_;
-  const dReal* p = dBodyGetPosition(m.r[i].chassis);
-  const dReal* R = dBodyGetRotation(m.r[i].chassis);
-  return p[2] - (R[8] * m.b.chassis_x_m + R[10] * m.b.com_height_m);
+  const Robot& rb = m.r[i];
+  const double b_x = m.b.chassis_x_m, b_z = m.b.com_height_m;
+  if (rb.free) return rb.com_z - (rb.tilt[8] * b_x + rb.tilt[10] * b_z);
+  const dReal* p = dBodyGetPosition(rb.chassis);
+  const dReal* R = dBodyGetRotation(rb.chassis);
+  return p[2] - (R[8] * b_x + R[10] * b_z);
 }
 
 Twist2 OdeBackend::twist(std::size_t i) const {
   const Impl& m = *impl_;
+  const Robot& rb = m.r[i];
+  if (rb.free) return rb.vel;
   dVector3 vel;
   const Pose2 X = pose(i);
-  dBodyGetPointVel(m.r[i].chassis, X.x, X.y, 0.0, vel);  // at B's origin
-  const dReal* w = dBodyGetAngularVel(m.r[i].chassis);
+  dBodyGetPointVel(rb.chassis, X.x, X.y, 0.0, vel);  // at B's origin
+  const dReal* w = dBodyGetAngularVel(rb.chassis);
   return {vel[0] * std::cos(X.theta) + vel[1] * std::sin(X.theta), w[2]};
+}
+
+bool OdeBackend::steppedByOde(std::size_t i) const { return !impl_->r[i].free; }
+
+double OdeBackend::odeShare() const {
+  const Impl& m = *impl_;
+  return m.robot_steps == 0 ? 1.0
+                            : static_cast<double>(m.ode_robot_steps) /
+                                  static_cast<double>(m.robot_steps);
 }
 
 WheelAngles OdeBackend::wheelAngles(std::size_t i) const {

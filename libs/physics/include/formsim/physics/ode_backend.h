@@ -18,7 +18,22 @@
 //    closed-form behaviour (tests/test_physics.cpp checks both). Encoders
 //    then read the servo's wheel speed, which spins on when the wheel slips.
 // Gravity, friction and contact softness do the rest: wheels slip, robots
-// push each other and stop at walls. Ground contacts are computed in closed
+// push each other and stop at walls.
+//
+// Free rolling in closed form (OdeParams::free_rolling, lean model): a lean
+// Burger with no wall or robot near and its wheels well within their grip
+// rolls without slip, and ODE's step then reduces to the unicycle driven by
+// the servo's wheel speeds (its centre of mass moved by its velocity, its
+// heading by ODE's quaternion update). Such a robot is taken out of ODE (its
+// body disabled) and moved by that closed form; it is handed back to ODE,
+// pose and velocity set, as soon as a wall or robot comes within
+// handover_margin_m of its circumscribed circle or its servo asks more than
+// grip_use_max of a wheel's traction cap or lateral grip; it leaves ODE again
+// once clear by twice the margin, rolling (no contact point slipping or
+// bouncing by more than release_slip_mps) and within its grip. Over 100 s of
+// wavy driving this agrees with ODE stepping every robot to 0.07 mm and
+// 0.08 mrad at 2 ms (tests/test_physics.cpp); every contact, push and slip
+// is ODE's. Ground contacts are computed in closed
 // form (a sphere on the plane z = 0) rather than by ODE's collider; only
 // chassis boxes go through ODE's broad phase, robots in one hash space, walls
 // in another. ODE's headers stay in the .cpp (PIMPL).
@@ -48,6 +63,13 @@ struct OdeParams {
   /// equal sub-steps no longer than this (the convergence study: at 5 ms a
   /// hinged Burger no longer pushes a parked one as at 0.25 ms). 0: never.
   double hinged_max_step_s = 0.0025;
+  /// Lean robots rolling freely: "closed_form" (out of ODE while nothing
+  /// is near and the wheels grip, see above) or "ode" (ODE steps every
+  /// robot at every step).
+  std::string free_rolling = "closed_form";
+  double handover_margin_m = 0.05;  ///< hand to ODE within this gap [m]
+  double grip_use_max = 0.8;        ///< of a wheel's traction and grip [-]
+  double release_slip_mps = 1e-3;   ///< leave ODE below this slip [m/s]
   void visit(params::Visitor& v);
 };
 
@@ -84,6 +106,12 @@ class OdeBackend final : public Backend {
   double physicsStep() const;
   /// Height of robot i's frame B above the ground [m] (for tests: ~0).
   double height(std::size_t i) const;
+  /// Whether ODE stepped robot i in the last physics step (false: it
+  /// rolled freely in closed form).
+  bool steppedByOde(std::size_t i) const;
+  /// Robot-steps ODE stepped, over all robot-steps so far [-] (1 with
+  /// free_rolling = ode or the hinged model).
+  double odeShare() const;
 
  private:
   struct Impl;
