@@ -170,12 +170,12 @@ int runOne(std::size_t n, double duration_s,
     std::printf(
         "ode %-6s step %.2f ms  robots %5zu  sim %6.1f s  wall %7.3f s  "
         "real-time x%7.2f  %8.2f us/physics step  %6.3f us/robot-step  "
-        "peak RSS %6.1f MB  collisions %zu  (build %.3f s; final error mean "
-        "%.4f m, max %.4f m)\n",
+        "peak RSS %6.1f MB  collisions %zu  in ODE %5.1f %%  (build %.3f s; "
+        "final error mean %.4f m, max %.4f m)\n",
         ode_model.c_str(), sc.scenario.physics_dt_s * 1e3, n + 1, r.sim_time_s,
         r.wall_time_s, r.real_time_factor, r.wall_time_s * 1e6 / steps,
         r.wall_time_s * 1e6 / steps / static_cast<double>(n + 1), peakRssMb(),
-        r.collisions, build_s, mean_final, max_final);
+        r.collisions, 100.0 * r.solver_share, build_s, mean_final, max_final);
     std::fflush(stdout);
     return 0;
   }

@@ -8,7 +8,9 @@
 #  2. the closed-form tests of tests/test_physics.cpp (straight line, spin,
 #     arc, top speed, wall stop, push, wheel slip, both Burger models) at
 #     every one of those steps: how many pass, and which fail (the
-#     both-models comparison, LeanAndHingedAgree/N, on a line of its own).
+#     both-models comparison, LeanAndHingedAgree/N, on a line of its own;
+#     "lean" rolls freely in closed form, "leanOde" is stepped by ODE
+#     throughout).
 # Usage: scripts/convergence.sh [--build DIR] [--set SECTION.KEY=VALUE]...
 #   --set goes to every scenario (e.g. --set scenario.duration_s=60 for a
 #   quick look; without it each runs its full duration, several minutes in
@@ -66,4 +68,4 @@ echo "The hinged model at the step given, not split by [ode] hinged_max_step_s:"
 echo
 FORMSIM_NO_SUBSTEP=1 FORMSIM_ALL_STEPS=1 "$BUILD/tests/test_physics_steps" \
   --gtest_output="json:$tmp/raw.json" >/dev/null 2>&1 || true
-table "$tmp/raw.json" | grep -v '| lean |'
+table "$tmp/raw.json" | grep -v -e '| lean |' -e '| leanOde |'

@@ -710,6 +710,7 @@ Result Simulation::run() {
   r.collisions = backend.collisions();
   r.collisions_modelled = backend.modelsContacts();
   r.max_penetration_m = backend.maxPenetration();
+  r.solver_share = backend.solverShare();
   r.collision_log = backend.collisionLog();
   r.shape_events = m.shape_events;
   r.deadlocks = m.deadlock_events;

@@ -86,6 +86,10 @@ class Backend {
   /// Deepest chassis contact so far (robot-robot or robot-wall; the
   /// collider's penetration depth) [m]; 0 without contacts.
   virtual double maxPenetration() const { return 0.0; }
+  /// Robot-steps the rigid-body solver stepped, over all robot-steps so
+  /// far [-]: 0 for a backend without one (kinematic); the ODE backend's
+  /// closed-form free rolling lowers it.
+  virtual double solverShare() const { return 0.0; }
 };
 
 /// Every robot's ground truth at one instant, read from the backend once

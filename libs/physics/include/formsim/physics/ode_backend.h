@@ -112,6 +112,7 @@ class OdeBackend final : public Backend {
   /// Robot-steps ODE stepped, over all robot-steps so far [-] (1 with
   /// free_rolling = ode or the hinged model).
   double odeShare() const;
+  double solverShare() const override { return odeShare(); }
 
  private:
   struct Impl;

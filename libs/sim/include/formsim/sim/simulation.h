@@ -169,6 +169,9 @@ struct Result {
   bool collisions_modelled = false;
   /// Deepest chassis contact of the run (the collider's penetration) [m].
   double max_penetration_m = 0.0;
+  /// Robot-steps the rigid-body solver (ODE) stepped, of all [-]: the rest
+  /// rolled freely in closed form ([ode] free_rolling).
+  double solver_share = 0.0;
   std::vector<ShapeEvent> shape_events;  ///< [formation] schedule switches
   std::vector<DeadlockEvent> deadlocks;  ///< in time order
   /// Every collision: onset, who, what (a wall or a robot), how long.
