@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
+#include "formsim/run/run.h"
 #include "formsim/sim/scenario.h"
 #include "formsim/sim/simulation.h"
 
@@ -218,4 +220,31 @@ TEST(Simulation, SaturatedCommandsRespectBurgerLimits) {
   EXPECT_LE(lim.max_v, 0.22 + 1e-12);
   EXPECT_LE(lim.max_w, 2.84 + 1e-12);
   EXPECT_GT(lim.max_v, 0.2);  // it did have to saturate
+}
+
+TEST(Simulation, OdeFormationInTheOpenRollsInClosedForm) {
+  // The thesis's default scenario on ODE: nothing comes within the
+  // hand-over margin and the followers' catch-up stays within the wheels'
+  // grip, so no robot-step needs ODE (what makes it fast); with
+  // free_rolling = ode every one does. The same followers settle.
+  const std::string path =
+      std::string(FORMSIM_SOURCE_DIR) + "/config/seed_rounded_lyapunov.ini";
+  const auto run = [&](const char* free_rolling) {
+    const run::RunConfig cfg =
+        run::loadRunConfig(path,
+                           {"scenario.duration_s=40",
+                            std::string("ode.free_rolling=") + free_rolling},
+                           nullptr);
+    return sim::Simulation(cfg.scenario).run();
+  };
+  const sim::Result cf = run("closed_form"), ode = run("ode");
+  EXPECT_EQ(cf.solver_share, 0.0);
+  EXPECT_EQ(ode.solver_share, 1.0);
+  ASSERT_EQ(cf.followers.size(), ode.followers.size());
+  for (std::size_t i = 0; i < cf.followers.size(); ++i) {
+    ASSERT_TRUE(cf.followers[i].settle_time_s &&
+                ode.followers[i].settle_time_s);
+    EXPECT_NEAR(*cf.followers[i].settle_time_s, *ode.followers[i].settle_time_s,
+                0.011);
+  }
 }

@@ -121,7 +121,10 @@ struct OdeBackend::Impl {
   std::vector<std::size_t> sweep;  // robot indices sorted by x
   std::vector<double> xs, ys;      // box centres this step
   std::vector<std::pair<std::size_t, std::size_t>> pairs;  // touching boxes
-  double robot_radius = 0.0;  // circumscribed radius of the box
+  std::vector<std::size_t> rank;    // place of each robot in `sweep`
+  std::vector<std::uint64_t> cell;  // grid cell (row, column) of each
+  std::vector<std::size_t> grid;    // robot indices sorted by cell
+  double robot_radius = 0.0;        // circumscribed radius of the box
   dJointGroupID contacts = nullptr;
   std::vector<Robot> r;
   std::uint64_t steps = 0;
@@ -245,28 +248,68 @@ struct OdeBackend::Impl {
   }
 
   /// With closed-form rolling: each robot's gap to its nearest other robot
-  /// (their circumscribed circles), if below twice the hand-over margin.
+  /// (their circumscribed circles), if below twice the hand-over margin,
+  /// and the pairs whose boxes' bounding squares overlap (the contact
+  /// candidates), in the order of the sweep along x (so that ODE gets its
+  /// contacts in the same order as with free_rolling = ode). The pairs come
+  /// from a uniform grid of cells as wide as the gap looked for, kept sorted
+  /// by row then column: each robot is tested against the rest of its cell,
+  /// the next cell of its row and the three cells of the next row, so the
+  /// work is linear in the robots whatever their layout (a sweep along x
+  /// alone scans every robot of a formation's row).
   void robotGaps() {
     pairs.clear();
     const std::size_t n = r.size();
     if (n < 2) return;
     sortRobots();
+    rank.resize(n);
+    for (std::size_t a = 0; a < n; ++a) rank[sweep[a]] = a;
     const double reach = 2.0 * robot_radius;
     const double look = reach + 2.0 * o.handover_margin_m;
-    for (std::size_t a = 0; a < n; ++a) {
-      const std::size_t i = sweep[a];
-      for (std::size_t bi = a + 1; bi < n; ++bi) {
-        const std::size_t j = sweep[bi];
-        const double dx = xs[j] - xs[i];
-        if (dx > look) break;
-        const double dy = ys[j] - ys[i];
-        if (std::abs(dy) > look) continue;
-        const double g = std::hypot(dx, dy) - reach;
-        r[i].gap = std::min(r[i].gap, g);
-        r[j].gap = std::min(r[j].gap, g);
-        if (dx <= reach && std::abs(dy) <= reach) pairs.emplace_back(i, j);
-      }
+    cell.resize(n);
+    constexpr std::int64_t kOffset = std::int64_t{1} << 31;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto cx = static_cast<std::int64_t>(std::floor(xs[i] / look));
+      const auto cy = static_cast<std::int64_t>(std::floor(ys[i] / look));
+      cell[i] =
+          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cy + kOffset))
+           << 32) |
+          static_cast<std::uint32_t>(cx + kOffset);
     }
+    if (grid.size() != n) {
+      grid.resize(n);
+      for (std::size_t i = 0; i < n; ++i) grid[i] = i;
+    }
+    insertionSortBy(grid, [this](std::size_t i) { return cell[i]; });
+    const auto test = [&](std::size_t i, std::size_t j) {
+      const double dx = xs[j] - xs[i], dy = ys[j] - ys[i];
+      if (std::abs(dx) > look || std::abs(dy) > look) return;
+      const double g = std::hypot(dx, dy) - reach;
+      r[i].gap = std::min(r[i].gap, g);
+      r[j].gap = std::min(r[j].gap, g);
+      if (std::abs(dx) <= reach && std::abs(dy) <= reach) {
+        if (rank[i] < rank[j])
+          pairs.emplace_back(i, j);
+        else
+          pairs.emplace_back(j, i);
+      }
+    };
+    const std::uint64_t row = std::uint64_t{1} << 32;
+    std::size_t next = 0;  // first robot at or past the next row's cells
+    for (std::size_t a = 0; a < n; ++a) {
+      const std::size_t i = grid[a];
+      const std::uint64_t k = cell[i];
+      for (std::size_t b2 = a + 1; b2 < n && cell[grid[b2]] <= k + 1; ++b2)
+        test(i, grid[b2]);
+      const std::uint64_t lo = k + row - 1, hi = k + row + 1;
+      while (next < n && cell[grid[next]] < lo) ++next;
+      for (std::size_t b2 = next; b2 < n && cell[grid[b2]] <= hi; ++b2)
+        test(i, grid[b2]);
+    }
+    std::sort(pairs.begin(), pairs.end(), [this](const auto& p, const auto& q) {
+      return rank[p.first] != rank[q.first] ? rank[p.first] < rank[q.first]
+                                            : rank[p.second] < rank[q.second];
+    });
   }
 
   /// Chassis contacts between the robots ODE steps: pairs whose boxes'
