@@ -248,3 +248,23 @@ TEST(Simulation, OdeFormationInTheOpenRollsInClosedForm) {
                 0.011);
   }
 }
+
+TEST(Simulation, FreeRollingNeverTouchesABodyLeftWhereItLeftOde) {
+  // A free robot's ODE body stays where the robot left ODE. In this layout
+  // (random clutter, seed 247, cbf) f3 rolls freely 6.5 cm from f2 while
+  // f2 is in ODE and f3's old body lies across f2's box: colliding the two
+  // boxes there once kicked f2 to 17 rad/s, a collision that never was.
+  // Boxes of robots more than the hand-over margin apart never touch.
+  const std::string path =
+      std::string(FORMSIM_SOURCE_DIR) + "/config/clutter_random.ini";
+  for (const char* free_rolling : {"closed_form", "ode"}) {
+    const run::RunConfig cfg = run::loadRunConfig(
+        path,
+        {"scenario.seed=247", "f1.filters=cbf", "f2.filters=cbf",
+         "f3.filters=cbf", std::string("ode.free_rolling=") + free_rolling},
+        nullptr);
+    const sim::Result r = sim::Simulation(cfg.scenario).run();
+    EXPECT_EQ(r.collisions, 0u) << free_rolling;
+    EXPECT_GT(r.solver_share, 0.0) << free_rolling;  // ODE did step some
+  }
+}

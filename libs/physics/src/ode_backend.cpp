@@ -314,10 +314,13 @@ struct OdeBackend::Impl {
 
   /// Chassis contacts between the robots ODE steps: pairs whose boxes'
   /// bounding squares overlap (with closed-form rolling, the pairs
-  /// robotGaps() found: they are below any margin apart, so ODE steps both).
+  /// robotGaps() found in which ODE steps both robots).
   void collideRobots() {
     if (closed_form) {
-      for (const auto& [i, j] : pairs) nearCallback(this, r[i].box, r[j].box);
+      // A free robot's body sits where it left ODE: never collide it (a
+      // pair with a free robot is at least the margin apart).
+      for (const auto& [i, j] : pairs)
+        if (!r[i].free && !r[j].free) nearCallback(this, r[i].box, r[j].box);
       return;
     }
     const std::size_t n = r.size();
