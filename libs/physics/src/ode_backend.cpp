@@ -333,7 +333,6 @@ struct OdeBackend::Impl {
         const std::size_t j = sweep[bi];
         if (xs[j] - xs[i] > reach) break;
         if (std::abs(ys[j] - ys[i]) > reach) continue;
-        if (r[i].free || r[j].free) continue;
         nearCallback(this, r[i].box, r[j].box);
       }
     }

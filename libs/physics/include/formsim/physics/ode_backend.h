@@ -31,9 +31,10 @@
 // grip_use_max of a wheel's traction cap or lateral grip; it leaves ODE again
 // once clear by twice the margin, rolling (no contact point slipping or
 // bouncing by more than release_slip_mps) and within its grip. Over 100 s of
-// wavy driving this agrees with ODE stepping every robot to 0.07 mm and
-// 0.08 mrad at 2 ms (tests/test_physics.cpp); every contact, push and slip
-// is ODE's. Ground contacts are computed in closed
+// wavy driving this agrees with ODE stepping every robot to 0.03 mm and
+// 0.006 mrad at 2 ms (tests/test_physics.cpp); every contact, push and slip
+// is ODE's. A free robot's body stays where it left ODE and is never
+// collided. Ground contacts are computed in closed
 // form (a sphere on the plane z = 0) rather than by ODE's collider; only
 // chassis boxes go through ODE's broad phase, robots in one hash space, walls
 // in another. ODE's headers stay in the .cpp (PIMPL).
