@@ -10,6 +10,10 @@ function(formsim_test name)
     FORMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FORMSIM_APP="$<TARGET_FILE:formsim>")
   formsim_warnings(${name})
+  # The sanitizer run (scripts/test.sh) builds only what its labels need.
+  if("unit" IN_LIST A_LABELS OR "fuzz" IN_LIST A_LABELS)
+    set_property(GLOBAL APPEND PROPERTY FORMSIM_UNIT_FUZZ_TESTS ${name})
+  endif()
   gtest_discover_tests(${name} PROPERTIES LABELS "${A_LABELS}"
                        DISCOVERY_TIMEOUT 60)
   # gtest_discover_tests's PROPERTIES cannot carry a list (the ';' is lost
@@ -227,3 +231,10 @@ find_package(mrpt-gui REQUIRED)
 formsim_test(test_viz SOURCES test_viz.cpp
              LIBS formsim::viz formsim::run formsim::config mrpt::gui
              LABELS gui)
+
+# formsim_unit_fuzz_tests: every test executable with the unit or fuzz label
+# and the apps they run (their add_dependencies), and nothing else. The
+# sanitizer build of scripts/test.sh builds this target only.
+get_property(unit_fuzz_tests GLOBAL PROPERTY FORMSIM_UNIT_FUZZ_TESTS)
+add_custom_target(formsim_unit_fuzz_tests)
+add_dependencies(formsim_unit_fuzz_tests ${unit_fuzz_tests})
