@@ -74,6 +74,7 @@ foreach(d config worlds)
 endforeach()
 
 add_subdirectory(libs/core)
+add_subdirectory(libs/figure)
 add_subdirectory(libs/formation)
 add_subdirectory(libs/follower)
 add_subdirectory(libs/config)

@@ -715,14 +715,17 @@ TEST(App, OutputPathWithQuotesRunsNoCommandAndKeepsThePlots) {
   const fs::path root = scratch("inject_out");
   fs::create_directories(root);
   const fs::path out = root / "x'; touch PWNED; echo '";
-  const AppRun r = runApp(
-      {kSrc + "/config/seed_matlab_fl.ini", "--quiet", "--out", out.string(),
-       "--set", "scenario.duration_s=2", "--set", "output.animation=false"},
-      "inject_out");
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_FALSE(fs::exists(root / "PWNED"));
-  EXPECT_FALSE(fs::exists("PWNED"));
-  EXPECT_TRUE(fs::exists(out / "tracking_errors.png")) << r.err;
+  for (const char* renderer : {"native", "gnuplot"}) {
+    const AppRun r = runApp(
+        {kSrc + "/config/seed_matlab_fl.ini", "--quiet", "--out", out.string(),
+         "--set", "scenario.duration_s=2", "--set", "output.animation=false",
+         "--set", std::string("plots.renderer=") + renderer},
+        "inject_out");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_FALSE(fs::exists(root / "PWNED"));
+    EXPECT_FALSE(fs::exists("PWNED"));
+    EXPECT_TRUE(fs::exists(out / "tracking_errors.png")) << renderer << r.err;
+  }
 }
 
 TEST(App, RobotNameThatWouldEscapeAGnuplotStringIsRejected) {

@@ -2,6 +2,7 @@
 // and SVG with aligned time axes, the settle threshold and times, the
 // Burger's limits, curves decimated per pixel column without losing a peak;
 // formation.gif of full frames from t = 0; formsim-compare overlaying runs.
+#include <gif_lib.h>
 #include <zlib.h>
 #include <algorithm>
 #include <cmath>
@@ -270,35 +271,41 @@ TEST(Decimation, EnvelopeKeepsEveryPeakWithinOneColumn) {
 class FiguresRun : public ::testing::Test {
  protected:
   /// One short run of the seed scenario (30 s) per preset, shared.
-  static const fs::path& out(const std::string& preset) {
+  /// renderer gnuplot: the tests that read plots.gp; native: the figures
+  /// drawn in process, checked in their pixels, SVG and PDF.
+  static const fs::path& out(const std::string& preset,
+                             const std::string& renderer = "gnuplot") {
     static std::map<std::string, fs::path> dirs;
-    auto it = dirs.find(preset);
+    const std::string key = "fig_" + preset + "_" + renderer;
+    auto it = dirs.find(key);
     if (it != dirs.end()) return it->second;
-    const fs::path d = scratch("fig_" + preset);
+    const fs::path d = scratch(key);
     const auto r = run(onlyPlots({kApp, kSeed, "--out", d.string(), "-q",
                                   "--set", "scenario.duration_s=30", "--set",
                                   "output.animation_frames=12", "--set",
-                                  "plots.preset=" + preset}),
-                       "fig_" + preset);
+                                  "plots.preset=" + preset, "--set",
+                                  "plots.renderer=" + renderer}),
+                       key);
     EXPECT_EQ(r.code, 0) << r.err;
-    return dirs.emplace(preset, d).first->second;
+    return dirs.emplace(key, d).first->second;
   }
 };
 
 TEST_F(FiguresRun, EveryPlotIsAlsoAValidPdfAndSvg) {
-  for (const char* preset : {"screen", "paper"}) {
-    const fs::path& d = out(preset);
-    for (const auto& base : formsim::io::plotBaseNames()) {
-      EXPECT_TRUE(fs::exists(d / (base + ".png"))) << preset << " " << base;
-      EXPECT_TRUE(validPdf(slurp(d / (base + ".pdf"))))
-          << preset << " " << base;
-      std::string why;
-      const std::string svg = slurp(d / (base + ".svg"));
-      EXPECT_NE(svg.find("<svg"), std::string::npos) << base;
-      EXPECT_TRUE(wellFormedXml(svg, why))
-          << preset << " " << base << ": " << why;
+  for (const char* renderer : {"native", "gnuplot"})
+    for (const char* preset : {"screen", "paper"}) {
+      const fs::path& d = out(preset, renderer);
+      for (const auto& base : formsim::io::plotBaseNames()) {
+        EXPECT_TRUE(fs::exists(d / (base + ".png"))) << preset << " " << base;
+        EXPECT_TRUE(validPdf(slurp(d / (base + ".pdf"))))
+            << preset << " " << base;
+        std::string why;
+        const std::string svg = slurp(d / (base + ".svg"));
+        EXPECT_NE(svg.find("<svg"), std::string::npos) << base;
+        EXPECT_TRUE(wellFormedXml(svg, why))
+            << preset << " " << base << ": " << why;
+      }
     }
-  }
 }
 
 TEST(FiguresXml, TheMinimalCheckRejectsBrokenXml) {
@@ -407,18 +414,21 @@ TEST_F(FiguresRun, VelocitiesShowCommandedAndMeasuredWithTheLimits) {
 }
 
 TEST_F(FiguresRun, AnimationHasFullFramesFromTimeZero) {
-  const fs::path& d = out("screen");
-  unsigned w = 0, h = 0;
-  const auto frames = gifFrames(slurp(d / "formation.gif"), w, h);
-  EXPECT_EQ(w, 640u);
-  EXPECT_EQ(h, 480u);
-  ASSERT_EQ(frames.size(), 13u);  // t = 0 and 12 more
-  for (const auto& f : frames) {
-    EXPECT_EQ(f.left, 0u);
-    EXPECT_EQ(f.top, 0u);
-    EXPECT_EQ(f.width, w);
-    EXPECT_EQ(f.height, h);
+  for (const char* renderer : {"native", "gnuplot"}) {
+    unsigned w = 0, h = 0;
+    const auto frames =
+        gifFrames(slurp(out("screen", renderer) / "formation.gif"), w, h);
+    EXPECT_EQ(w, 640u);
+    EXPECT_EQ(h, 480u);
+    ASSERT_EQ(frames.size(), 13u);  // t = 0 and 12 more
+    for (const auto& f : frames) {
+      EXPECT_EQ(f.left, 0u);
+      EXPECT_EQ(f.top, 0u);
+      EXPECT_EQ(f.width, w);
+      EXPECT_EQ(f.height, h);
+    }
   }
+  const fs::path& d = out("screen");
   const std::string gp = slurp(d / "plots.gp");
   EXPECT_NE(gp.find("set title 't = 0.0 s'"), std::string::npos);
   // The legend names the robots, the slots and the links; footprints are
@@ -588,7 +598,7 @@ TEST(Overview, UnknownCellsAreGreyAndTheViewIsTheRun) {
                  // Two robots, started inside the room.
                  "--set", "scenario.followers=fol1", "--set", "leader.x_m=-0.5",
                  "--set", "leader.y_m=-0.5", "--set", "fol1.x_m=-1.2", "--set",
-                 "fol1.y_m=-0.5"}),
+                 "fol1.y_m=-0.5", "--set", "plots.renderer=gnuplot"}),
       "ov_ros");
   ASSERT_EQ(r.code, 0) << r.err;
   unsigned w = 0, h = 0;
@@ -651,7 +661,9 @@ TEST(Overview, UnknownCellsAreGreyAndTheViewIsTheRun) {
                            "--set",
                            "fol1.x_m=-1.2",
                            "--set",
-                           "fol1.y_m=-0.5"}),
+                           "fol1.y_m=-0.5",
+                           "--set",
+                           "plots.renderer=gnuplot"}),
                 "ov_ros_map")
                 .code,
             0);
@@ -677,20 +689,22 @@ TEST(FiguresBytes, SameRunSameFigureBytes) {
   const char* files[6] = {"tracking_errors.pdf", "tracking_errors.svg",
                           "tracking_errors.png", "linear_velocity.pdf",
                           "formation.gif",       "overview.png"};
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < 4; ++k) {
+    const std::string renderer = k < 2 ? "native" : "gnuplot";
     const fs::path d = scratch("bytes" + std::to_string(k));
     const auto r = run(onlyPlots({kApp, kSeed, "--out", d.string(), "-q",
                                   "--set", "scenario.duration_s=5", "--set",
-                                  "output.animation_frames=3"}),
+                                  "output.animation_frames=3", "--set",
+                                  "plots.renderer=" + renderer}),
                        "bytes");
     ASSERT_EQ(r.code, 0) << r.err;
     for (int i = 0; i < 6; ++i) {
       const std::string b = slurp(d / files[i]);
       ASSERT_FALSE(b.empty()) << files[i];
-      if (k == 0)
+      if (k % 2 == 0)
         first[i] = b;
       else
-        EXPECT_EQ(first[i], b) << files[i];
+        EXPECT_EQ(first[i], b) << renderer << " " << files[i];
     }
     EXPECT_TRUE(validPdf(first[0]));
   }
@@ -702,7 +716,8 @@ TEST(FiguresAnimation, ScansOnlyWithTheKey) {
     const auto r = run(onlyPlots({kApp, kSeed, "--out", d.string(), "-q",
                                   "--set", "scenario.duration_s=4", "--set",
                                   "output.animation_frames=4", "--set",
-                                  std::string("plots.animation_scans=") + on}),
+                                  std::string("plots.animation_scans=") + on,
+                                  "--set", "plots.renderer=gnuplot"}),
                        "scans");
     ASSERT_EQ(r.code, 0) << r.err;
     const std::string gp = slurp(d / "plots.gp");
@@ -715,4 +730,340 @@ TEST(FiguresAnimation, ScansOnlyWithTheKey) {
     unsigned w = 0, h = 0;
     EXPECT_EQ(gifFrames(slurp(d / "formation.gif"), w, h).size(), 5u);
   }
+}
+
+// ------------------------------------------ the native renderer's figures --
+
+namespace {
+
+/// An RGB image decoded from a PNG (8-bit RGB, any row filter).
+struct Image {
+  unsigned w = 0, h = 0;
+  std::vector<unsigned char> rgb;
+  const unsigned char* at(unsigned x, unsigned y) const {
+    return &rgb[(std::size_t(y) * w + x) * 3];
+  }
+};
+
+Image rgbPng(const std::string& png) {
+  Image im;
+  const auto be32 = [&](std::size_t i) {
+    return (unsigned(static_cast<unsigned char>(png[i])) << 24) |
+           (unsigned(static_cast<unsigned char>(png[i + 1])) << 16) |
+           (unsigned(static_cast<unsigned char>(png[i + 2])) << 8) |
+           unsigned(static_cast<unsigned char>(png[i + 3]));
+  };
+  std::string z;
+  for (std::size_t i = 8; i + 8 <= png.size();) {
+    const unsigned n = be32(i);
+    const std::string type = png.substr(i + 4, 4);
+    if (type == "IHDR") {
+      im.w = be32(i + 8);
+      im.h = be32(i + 12);
+      if (png[i + 16] != 8 || png[i + 17] != 2) return {};
+    }
+    if (type == "IDAT") z += png.substr(i + 8, n);
+    i += 12 + n;
+  }
+  const std::size_t row = std::size_t(im.w) * 3;
+  std::vector<unsigned char> raw((row + 1) * im.h);
+  uLongf len = raw.size();
+  if (uncompress(raw.data(), &len, reinterpret_cast<const Bytef*>(z.data()),
+                 z.size()) != Z_OK ||
+      len != raw.size())
+    return {};
+  im.rgb.resize(row * im.h);
+  for (unsigned r = 0; r < im.h; ++r) {
+    const unsigned char f = raw[r * (row + 1)];
+    const unsigned char* s = &raw[r * (row + 1) + 1];
+    unsigned char* d = &im.rgb[r * row];
+    for (std::size_t k = 0; k < row; ++k) {
+      const int a = k >= 3 ? d[k - 3] : 0, b = r ? d[k - row] : 0,
+                c = k >= 3 && r ? d[k - row - 3] : 0;
+      int p = 0;
+      switch (f) {
+        case 0:
+          p = 0;
+          break;
+        case 1:
+          p = a;
+          break;
+        case 2:
+          p = b;
+          break;
+        case 3:
+          p = (a + b) / 2;
+          break;
+        case 4: {
+          const int q = a + b - c, pa = std::abs(q - a), pb = std::abs(q - b),
+                    pc = std::abs(q - c);
+          p = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+          break;
+        }
+        default:
+          return {};
+      }
+      d[k] = static_cast<unsigned char>(s[k] + p);
+    }
+  }
+  return im;
+}
+
+bool dark(const unsigned char* p) {
+  return p[0] < 80 && p[1] < 80 && p[2] < 80;
+}
+
+/// The plot frames' vertical edges: every run of at least `min_len` dark
+/// pixels down one column, as (x, first y, last y).
+struct VRun {
+  unsigned x, y0, y1;
+};
+std::vector<VRun> verticalRuns(const Image& im, unsigned min_len) {
+  std::vector<VRun> out;
+  for (unsigned x = 0; x < im.w; ++x) {
+    unsigned start = 0, n = 0;
+    for (unsigned y = 0; y <= im.h; ++y) {
+      if (y < im.h && dark(im.at(x, y))) {
+        if (!n) start = y;
+        ++n;
+        continue;
+      }
+      if (n >= min_len) out.push_back({x, start, y - 1});
+      n = 0;
+    }
+  }
+  return out;
+}
+
+/// Left and right frame edges: the first and last column with a long dark
+/// run, and the runs on the left edge (one per panel).
+struct Frames {
+  unsigned left = 0, right = 0;
+  std::vector<VRun> panels;
+};
+Frames framesOf(const Image& im) {
+  Frames f;
+  const auto runs = verticalRuns(im, 100);
+  if (runs.empty()) return f;
+  f.left = runs.front().x;
+  for (const VRun& r : runs)
+    if (r.x == f.left) f.panels.push_back(r);
+  // The right edge: the last column with a run of the first panel's
+  // height (a key's frame beside it is shorter or elsewhere).
+  for (const VRun& r : runs)
+    if (std::abs(int(r.y0) - int(f.panels[0].y0)) <= 2 &&
+        std::abs(int(r.y1) - int(f.panels[0].y1)) <= 2)
+      f.right = r.x;
+  return f;
+}
+
+/// p is `hex` or that colour blended with white by up to half (an
+/// anti-aliased line's edge), within 12 levels.
+bool tinted(const unsigned char* p, const std::string& hex) {
+  const long v = std::strtol(hex.c_str() + 1, nullptr, 16);
+  const int c[3] = {int(v >> 16) & 255, int(v >> 8) & 255, int(v) & 255};
+  // The blend factor from the channel that moves most.
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (255 - c[i] > 255 - c[k]) k = i;
+  if (255 - c[k] < 40) return false;
+  const double t = double(p[k] - c[k]) / (255 - c[k]);
+  if (t < -0.05 || t > 0.5) return false;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(p[i] - (c[i] + t * (255 - c[i]))) > 12) return false;
+  return true;
+}
+
+std::string hexOf(const unsigned char* p) {
+  char b[8];
+  std::snprintf(b, sizeof b, "#%02x%02x%02x", p[0], p[1], p[2]);
+  return b;
+}
+
+}  // namespace
+
+TEST_F(FiguresRun, NativeTimePanelsShareOnePlotAreaLeftAndRight) {
+  for (const char* preset : {"screen", "paper"}) {
+    std::set<unsigned> lefts, rights;
+    for (const char* fig :
+         {"tracking_errors", "linear_velocity", "angular_velocity"}) {
+      const Image im =
+          rgbPng(slurp(out(preset, "native") / (std::string(fig) + ".png")));
+      ASSERT_GT(im.w, 0u) << fig;
+      const Frames f = framesOf(im);
+      // tracking_errors: four panels stacked top to bottom, no overlap.
+      ASSERT_EQ(f.panels.size(),
+                std::string(fig) == "tracking_errors" ? 4u : 1u)
+          << preset << " " << fig;
+      for (std::size_t p = 1; p < f.panels.size(); ++p)
+        EXPECT_LT(f.panels[p - 1].y1, f.panels[p].y0);
+      lefts.insert(f.left);
+      rights.insert(f.right);
+    }
+    EXPECT_EQ(lefts.size(), 1u) << preset;
+    EXPECT_EQ(rights.size(), 1u) << preset;
+  }
+}
+
+TEST_F(FiguresRun, NativeSettleTimesAndThresholdAreDrawnWhereTheSummarySays) {
+  const fs::path& d = out("screen", "native");
+  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
+  const Image im = rgbPng(slurp(d / "tracking_errors.png"));
+  const Frames f = framesOf(im);
+  ASSERT_EQ(f.panels.size(), 4u);
+  const VRun& e = f.panels[2];  // the |e| panel
+  const double t1 = j.at("sim_time_s").get<double>();
+  const char* colours[] = {"#d62728", "#2ca02c", "#1f77b4"};
+  int settled = 0, k = 0;
+  for (const auto& fo : j.at("followers")) {
+    const std::string colour = colours[k++ % 3];
+    if (fo.at("settle_time_s").is_null()) continue;
+    ++settled;
+    // A vertical line of the follower's colour at its settle time, down
+    // most of the panel (dashed: 5 on, 3 off).
+    const double ts = fo.at("settle_time_s").get<double>();
+    const double x = f.left + ts / t1 * (f.right - f.left);
+    unsigned best = 0;
+    for (int dx = -1; dx <= 1; ++dx) {
+      unsigned n = 0;
+      for (unsigned y = e.y0; y <= e.y1; ++y)
+        n += tinted(im.at(unsigned(std::lround(x) + dx), y), colour);
+      best = std::max(best, n);
+    }
+    EXPECT_GT(best, (e.y1 - e.y0) / 3) << fo.at("name") << " at " << ts;
+  }
+  EXPECT_GT(settled, 0);
+  // The threshold's label and the log scale's decades in the SVG's text.
+  const std::string svg = slurp(d / "tracking_errors.svg");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "settle threshold %.3g m",
+                j.at("followers")[0].at("settle_threshold_m").get<double>());
+  EXPECT_NE(svg.find(buf), std::string::npos) << buf;
+  EXPECT_NE(svg.find(">10</tspan><tspan"), std::string::npos);
+  // Robots differ by dash pattern too: three patterns among the followers.
+  std::set<std::string> dashes;
+  const std::regex re(
+      "stroke=\"(#d62728|#2ca02c|#1f77b4)\" stroke-width=\"[0-9.]+\" "
+      "stroke-dasharray=\"([0-9.,]+)\"");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re);
+       it != std::sregex_iterator(); ++it)
+    dashes.insert((*it)[1].str() + (*it)[2].str());
+  EXPECT_GE(dashes.size(), 3u);
+}
+
+TEST_F(FiguresRun, NativeVelocitiesShowCommandedAndMeasuredWithTheLimits) {
+  const fs::path& d = out("screen", "native");
+  const std::string v = slurp(d / "linear_velocity.svg");
+  const std::string w = slurp(d / "angular_velocity.svg");
+  EXPECT_NE(v.find("limit ±0.22 m/s"), std::string::npos);
+  EXPECT_NE(w.find("limit ±2.84 rad/s"), std::string::npos);
+  for (const std::string* s : {&v, &w}) {
+    EXPECT_NE(s->find(">commanded<"), std::string::npos);
+    EXPECT_NE(s->find(">measured<"), std::string::npos);
+  }
+  // The limits: two dotted grey lines across the plot area in the PNG
+  // (dots 2.5 line widths apart).
+  const Image im = rgbPng(slurp(d / "linear_velocity.png"));
+  const Frames f = framesOf(im);
+  int rows = 0;
+  for (unsigned y = 0; y < im.h; ++y) {
+    unsigned n = 0;
+    for (unsigned x = f.left; x <= f.right; ++x)
+      n += tinted(im.at(x, y), "#707070");
+    rows += n > (f.right - f.left) / 6;
+  }
+  EXPECT_GE(rows, 2);
+}
+
+TEST_F(FiguresRun, NativePaperPresetIsSingleColumnWithEightPointFonts) {
+  const fs::path& d = out("paper", "native");
+  for (const auto& base : formsim::io::plotBaseNames()) {
+    const std::string svg = slurp(d / (base + ".svg"));
+    EXPECT_NE(svg.find("width=\"252.00pt\""), std::string::npos) << base;
+    const std::regex vb("viewBox=\"0 0 ([0-9]+) ");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(svg, m, vb)) << base;
+    const double px_per_pt = std::stod(m[1]) / 252.0;
+    const std::regex fs("<text[^>]* font-size=\"([0-9.]+)\"");
+    int n = 0;
+    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), fs);
+         it != std::sregex_iterator(); ++it, ++n)
+      EXPECT_GE(std::stod((*it)[1]) / px_per_pt, 8.0 - 0.01) << base;
+    EXPECT_GT(n, 5) << base;
+    const std::string pdf = slurp(d / (base + ".pdf"));
+    EXPECT_NE(pdf.find("/MediaBox [ 0 0 252 "), std::string::npos) << base;
+    const Image im = rgbPng(slurp(d / (base + ".png")));
+    EXPECT_EQ(im.w, 1050u) << base;  // 3.5 in at 300 dpi
+  }
+}
+
+TEST_F(FiguresRun, NativeAnimationFramesShowEveryRobotAndMove) {
+  const fs::path& d = out("screen", "native");
+  // Decoded by giflib (the encoder is formsim's own).
+  int err = 0;
+  GifFileType* g = DGifOpenFileName((d / "formation.gif").c_str(), &err);
+  ASSERT_NE(g, nullptr) << GifErrorString(err);
+  ASSERT_EQ(DGifSlurp(g), GIF_OK) << GifErrorString(g->Error);
+  EXPECT_EQ(g->ImageCount, 13);
+  std::vector<std::string> frames;
+  for (int f = 0; f < g->ImageCount; ++f) {
+    const SavedImage& im = g->SavedImages[f];
+    ASSERT_EQ(im.ImageDesc.Width, 640);
+    ASSERT_EQ(im.ImageDesc.Height, 480);
+    const ColorMapObject* map =
+        im.ImageDesc.ColorMap ? im.ImageDesc.ColorMap : g->SColorMap;
+    std::set<std::string> colours;
+    for (int k = 0; k < 640 * 480; ++k) {
+      const GifColorType c = map->Colors[im.RasterBits[k]];
+      const unsigned char p[3] = {c.Red, c.Green, c.Blue};
+      colours.insert(hexOf(p));
+    }
+    // Every robot's colour (footprint, trail) in every frame.
+    for (const char* c : {"#000000", "#d62728", "#2ca02c", "#1f77b4"})
+      EXPECT_TRUE(colours.count(c)) << "frame " << f << " " << c;
+    frames.emplace_back(reinterpret_cast<const char*>(im.RasterBits),
+                        640 * 480);
+  }
+  // The formation moves: no two frames alike.
+  EXPECT_EQ(std::set<std::string>(frames.begin(), frames.end()).size(),
+            frames.size());
+  DGifCloseFile(g, &err);
+}
+
+TEST(Overview, NativeUnknownCellsAreGreyAndTheKeyInside) {
+  const fs::path d = scratch("ov_ros_native");
+  const auto r =
+      run(onlyPlots({kApp,
+                     kSeed,
+                     "--out",
+                     d.string(),
+                     "-q",
+                     "--set",
+                     "scenario.world=" + kSrc + "/worlds/ros_example.ini",
+                     "--set",
+                     "scenario.duration_s=5",
+                     "--set",
+                     "output.animation=false",
+                     "--set",
+                     "scenario.backend=kinematic",
+                     "--set",
+                     "scenario.followers=fol1",
+                     "--set",
+                     "leader.x_m=-0.5",
+                     "--set",
+                     "leader.y_m=-0.5",
+                     "--set",
+                     "fol1.x_m=-1.2",
+                     "--set",
+                     "fol1.y_m=-0.5"}),
+          "ov_ros_native");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Image im = rgbPng(slurp(d / "overview.png"));
+  ASSERT_GT(im.w, 0u);
+  std::map<std::string, std::size_t> count;
+  for (unsigned y = 0; y < im.h; ++y)
+    for (unsigned x = 0; x < im.w; ++x) ++count[hexOf(im.at(x, y))];
+  EXPECT_GT(count["#cdcdcd"], 1000u);        // unknown
+  EXPECT_GT(count["#000000"], 1000u);        // walls
+  EXPECT_FALSE(fs::exists(d / "plots.gp"));  // gnuplot's script only
 }

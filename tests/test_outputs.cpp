@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <thread>
 
@@ -125,10 +126,30 @@ TEST(Outputs, FullDiskWhileGnuplotWritesNamesTheImage) {
   SmallFs disk("fullplots", "1450k");
   if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs: " << disk.why();
   if (!formsim::test::onPath("gnuplot")) GTEST_SKIP() << "no gnuplot";
-  const auto r = run(appArgs(kSeed, disk.dir(), onlyPlots()), "fullplots");
+  auto args = onlyPlots();
+  args.insert(args.end(), {"--set", "plots.renderer=gnuplot"});
+  const auto r = run(appArgs(kSeed, disk.dir(), args), "fullplots");
   EXPECT_EQ(r.code, 1) << r.err;
   expectOneLine(r.err, disk.dir(), "No space left on device");
   EXPECT_NE(r.err.find(".png: "), std::string::npos) << r.err;
+  expectNothingHalfWritten(disk.dir());
+  EXPECT_FALSE(fs::exists(disk.dir() / "plots.part"));
+}
+
+TEST(Outputs, FullDiskWhileThePlotsAreDrawnNamesTheFigure) {
+  // summary-sized outputs fit, the figures do not: the first figure that
+  // cannot be written is named as the file in the output directory.
+  SmallFs disk("fullnative", "600k");
+  if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs: " << disk.why();
+  const auto r = run(appArgs(kSeed, disk.dir(), onlyPlots()), "fullnative");
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r.err, disk.dir(), "No space left on device");
+  const std::regex named(
+      "cannot write [^\n]*/(trajectories|tracking_errors|"
+      "linear_velocity|angular_velocity|overview|"
+      "formation)\\.(png|pdf|svg|gif): ");
+  EXPECT_TRUE(std::regex_search(r.err, named)) << r.err;
+  EXPECT_EQ(r.err.find("plots.part"), std::string::npos) << r.err;
   expectNothingHalfWritten(disk.dir());
   EXPECT_FALSE(fs::exists(disk.dir() / "plots.part"));
 }

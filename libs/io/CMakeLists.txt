@@ -10,7 +10,7 @@ formsim_add_library(NAME io
   SOURCES src/output.cpp src/plots.cpp src/compare.cpp src/summary.cpp src/rawlog.cpp src/maps.cpp
           src/mrpt_obs.cpp src/scene.cpp src/gz_file.cpp src/png.cpp
   DEPS_PUBLIC formsim::sim nlohmann_json::nlohmann_json
-  DEPS_PRIVATE formsim::config formsim::world mrpt::obs
+  DEPS_PRIVATE formsim::config formsim::figure formsim::world mrpt::obs
                mrpt::io mrpt::maps mrpt::serialization mrpt::opengl mrpt::img ZLIB::ZLIB
                ${OCTOMAP_LIBRARIES})
 target_include_directories(formsim_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

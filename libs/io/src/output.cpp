@@ -29,7 +29,7 @@ void OutputParams::visit(params::Visitor& v) {
          "(backend = ode)");
   v.flag("plots", plots,
          "write the four plots as PNG, PDF and SVG, overview.png and "
-         "formation.gif (needs gnuplot; look: [plots])");
+         "formation.gif (look: [plots])");
   v.flag("rawlog", rawlog,
          "write run.rawlog (MRPT observations: odometry, ground truth, "
          "scans)");

@@ -10,21 +10,28 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <iostream>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
 #include "formsim/core/files.h"
 #include "formsim/core/process.h"
+#include "formsim/figure/axes.h"
+#include "formsim/figure/canvas.h"
+#include "formsim/figure/gif.h"
 #include "formsim/formation/controller.h"
 #include "formsim/io/output.h"
 #include "formsim/world/world.h"
@@ -50,6 +57,10 @@ void PlotParams::visit(params::Visitor& v) {
          params::Range::closed(0.0, 1000.0));
   v.flag("animation_scans", animation_scans,
          "draw the leader's laser scan hits in formation.gif");
+  v.choice("renderer", renderer, {"native", "gnuplot"},
+           "native: the figures are drawn in process (cairo); gnuplot: "
+           "plots.gp is written and gnuplot draws them from it (slower; the "
+           "script can be edited and run again)");
 }
 
 const std::vector<std::string>& plotBaseNames() {
@@ -556,9 +567,11 @@ UnknownCells unknownCells(const std::string& world_ini) {
 
 }  // namespace
 
-bool writePlots(const std::string& out_dir, const OutputParams& out,
-                const PlotRecorder& rec, const world::OccupancyWorld* world,
-                const PlotContext& ctx) {
+namespace {
+bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
+                       const PlotRecorder& rec,
+                       const world::OccupancyWorld* world,
+                       const PlotContext& ctx) {
   // gnuplot and formsim write into plots.part/; each file is renamed into
   // out_dir once complete.
   const fs::path dir(out_dir);
@@ -1194,6 +1207,760 @@ bool writePlots(const std::string& out_dir, const OutputParams& out,
   for (const auto& im : images)
     commitFile((stage.dir / im).string(), (dir / im).string());
   return true;
+}
+
+}  // namespace
+
+// ------------------------------------------------------ native renderer --
+
+namespace {
+
+namespace fg = formsim::figure;
+
+fg::Rgb rgbOf(std::size_t i) { return fg::Rgb::hex(detail::robotColourHex(i)); }
+
+/// Work items of the native renderer, each writing its own file or frame;
+/// the argument is the worker's number.
+using Tasks = std::vector<std::function<void(int)>>;
+
+/// Runs the tasks on up to four threads, each taking the next one left;
+/// rethrows the first exception once all have stopped.
+void runParallel(Tasks& tasks) {
+  const unsigned workers =
+      std::max(1u, std::min({4u, std::thread::hardware_concurrency(),
+                             static_cast<unsigned>(tasks.size())}));
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex m;
+  const auto work = [&](int id) {
+    for (;;) {
+      const std::size_t i = next++;
+      if (i >= tasks.size()) return;
+      try {
+        tasks[i](id);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!failure) failure = std::current_exception();
+        next = tasks.size();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned w = 1; w < workers; ++w) pool.emplace_back(work, int(w));
+  work(0);
+  for (auto& t : pool) t.join();
+  tasks.clear();
+  if (failure) std::rethrow_exception(failure);
+}
+
+/// Writes `bytes` to stage/name; a failure names out_dir/name, the file
+/// the user asked for.
+void writeStaged(const fs::path& stage, const fs::path& out_dir,
+                 const std::string& name, const std::string& bytes) {
+  try {
+    writeFileAtomic((stage / name).string(), bytes);
+  } catch (const OutputError& e) {
+    throw OutputError((out_dir / name).string(), e.reason());
+  }
+}
+
+/// Tasks drawing a figure's page in each format (base.png, .pdf, .svg).
+void addPages(Tasks& tasks, const std::vector<fg::Format>& formats, int w,
+              int h, double dpi, std::function<void(fg::Canvas&)> draw,
+              const fs::path& stage, const fs::path& out_dir,
+              const std::string& base, std::vector<std::string>& images) {
+  for (fg::Format f : formats) {
+    const char* ext = f == fg::Format::png   ? ".png"
+                      : f == fg::Format::pdf ? ".pdf"
+                                             : ".svg";
+    const std::string name = base + ext;
+    images.push_back(name);
+    tasks.push_back([f, w, h, dpi, draw, stage, out_dir, name](int) {
+      fg::Canvas c(f, w, h, dpi);
+      draw(c);
+      writeStaged(stage, out_dir, name, c.finish());
+    });
+  }
+}
+
+/// The smallest and largest finite value of several curves (only those
+/// above 0 with `positive`).
+std::pair<double, double> rangeOf(
+    const std::vector<const std::vector<double>*>& ys, bool positive = false) {
+  double lo = 1e300, hi = -1e300;
+  for (const auto* y : ys)
+    for (double v : *y)
+      if (std::isfinite(v) && (!positive || v > 0)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+  if (lo > hi) lo = hi = 0;
+  return {lo, hi};
+}
+
+/// A rectangle shrunk about its centre to the proportions w_m : h_m.
+fg::Area fitArea(fg::Area a, double w_m, double h_m) {
+  if (!(w_m > 0) || !(h_m > 0)) return a;
+  const double s = std::min(a.w() / w_m, a.h() / h_m);
+  const double cx = 0.5 * (a.l + a.r), cy = 0.5 * (a.t + a.b);
+  return {cx - 0.5 * s * w_m, cy - 0.5 * s * h_m, cx + 0.5 * s * w_m,
+          cy + 0.5 * s * h_m};
+}
+
+bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
+                      const PlotRecorder& rec,
+                      const world::OccupancyWorld* world,
+                      const PlotContext& ctx) {
+  const fs::path dir(out_dir);
+  const Staging stage{dir / kPlotsStagingDir};
+  removeOutput(stage.dir.string());
+  {
+    std::error_code ec;
+    fs::create_directory(stage.dir, ec);
+    if (ec) throw OutputError(stage.dir.string(), ec.message());
+  }
+  const auto& names = rec.names();
+  const auto& series = rec.series();
+  std::size_t chars = 12;
+  const auto utf8Length = [](const std::string& t) {
+    return static_cast<std::size_t>(std::count_if(
+        t.begin(), t.end(), [](char c) { return (c & 0xc0) != 0x80; }));
+  };
+  for (const auto& n : names) chars = std::max(chars, utf8Length(n));
+  chars = std::max(chars, utf8Length("limit ±2.84 rad/s"));
+  const Look look = lookFor(out, chars);
+  const PlotParams& pp = out.plot;
+  const double font = look.font_pt * look.dpi / 72.0;  // px
+  const double lw = look.lw * look.dpi / 96.0;         // px
+  const double msize = (look.paper ? 0.45 : 0.55) * font;
+  const fg::Rgb black{0, 0, 0}, grey40 = fg::Rgb::hex("#404040"),
+                                grey70 = fg::Rgb::hex("#707070"),
+                                grey90 = fg::Rgb::hex("#909090");
+  const auto marker = [](std::size_t i) {
+    return static_cast<fg::Marker>(pointType(i));
+  };
+  const auto dashOf = [](std::size_t i) {
+    return static_cast<fg::Dash>(dashType(i));
+  };
+
+  double t0 = 0.0, t1 = 1.0;
+  if (!series.empty() && !series[0].t.empty()) {
+    const auto te = series[0].ev.times();
+    t0 = series[0].t.front();
+    t1 = te.empty() ? series[0].t.back() : te.back();
+    if (!(t1 > t0)) t1 = t0 + 1.0;
+  }
+  std::vector<std::size_t> followers;
+  for (std::size_t i = 1; i < series.size(); ++i)
+    if (!series[i].error.empty()) followers.push_back(i);
+  const sim::FollowerResult* none = nullptr;
+  const auto resultOf = [&](std::size_t i) {
+    if (ctx.result)
+      for (const auto& f : ctx.result->followers)
+        if (f.name == names[i]) return &f;
+    return none;
+  };
+  double max_v = 0.22, max_w = 2.84;
+  if (ctx.scenario) {
+    const auto& sat =
+        ctx.scenario->components.get<formation::SaturationParams>("saturation");
+    max_v = sat.max_v_mps;
+    max_w = sat.max_w_radps;
+  }
+  const std::size_t cols = look.columns();
+  // A decimated curve: its kept times and values.
+  struct Curve {
+    std::vector<double> t, y;
+  };
+  const auto curveOf = [&](const Envelope& e, double floor) {
+    const auto t = e.times();
+    const auto y = e.values();
+    Curve c;
+    for (std::size_t k : decimateMinMax(t, y, t0, t1, cols)) {
+      c.t.push_back(t[k]);
+      c.y.push_back(std::isnan(y[k]) ? y[k] : std::max(y[k], floor));
+    }
+    return c;
+  };
+  double err_floor = 1e300;
+  for (std::size_t i : followers)
+    for (double v : series[i].eerror.values())
+      if (v > 0) err_floor = std::min(err_floor, v);
+  err_floor = err_floor < 1e300 ? std::max(err_floor, 1e-6) : 1e-6;
+  const double lowest = -1e300;
+  std::vector<Curve> cv(series.size()), cw(series.size()), cxe(series.size()),
+      cye(series.size()), ce(series.size()), cth(series.size()),
+      ccv(series.size()), ccw(series.size());
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const auto& s = series[i];
+    cv[i] = curveOf(s.ev, lowest);
+    cw[i] = curveOf(s.ew, lowest);
+    if (s.error.empty()) continue;
+    cxe[i] = curveOf(s.ex_e, lowest);
+    cye[i] = curveOf(s.ey_e, lowest);
+    ce[i] = curveOf(s.eerror, err_floor);
+    cth[i] = curveOf(s.etheta_e, lowest);
+    ccv[i] = curveOf(s.ecmd_v, lowest);
+    ccw[i] = curveOf(s.ecmd_w, lowest);
+  }
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const auto& sr : series)
+    for (std::size_t k = 0; k < sr.x.size(); ++k) {
+      x0 = std::min(x0, sr.x[k]);
+      x1 = std::max(x1, sr.x[k]);
+      y0 = std::min(y0, sr.y[k]);
+      y1 = std::max(y1, sr.y[k]);
+    }
+  const double eps = std::max(x1 - x0, y1 - y0) / (10.0 * look.w_px);
+  std::vector<Curve> path(series.size());
+  for (std::size_t i = 0; i < series.size(); ++i)
+    for (std::size_t k : thinPath(series[i].x, series[i].y, eps)) {
+      path[i].t.push_back(series[i].x[k]);
+      path[i].y.push_back(series[i].y[k]);
+    }
+  const auto every = [&](std::size_t n) {
+    return std::max<std::size_t>(1, n / 6);
+  };
+  const fg::AxesStyle axstyle{font, lw, look.paper ? 5 : 8, look.paper ? 4 : 6};
+  fg::KeyStyle keystyle;
+  keystyle.font = font;
+  keystyle.sample = (look.paper ? 1.5 : 2.5) * font;
+  keystyle.columns = look.paper ? look.key_cols : 1;
+  keystyle.boxed = !look.paper;
+  const auto robotEntry = [&](std::size_t i, bool dashed_by_robot) {
+    fg::KeyEntry e;
+    e.text = names[i];
+    e.stroke = {rgbOf(i), lw, dashed_by_robot ? dashOf(i) : fg::Dash::solid};
+    e.marker = marker(i);
+    e.marker_colour = rgbOf(i);
+    e.marker_size = msize;
+    return e;
+  };
+  // The page's layout: the plot area (px) of a figure of height factor h
+  // and, on screen, the title and the key right of the area; paper: the
+  // key in rows above it.
+  const double W = look.w_px;
+  struct Layout {
+    fg::Area area;
+    double H;
+  };
+  const auto layout = [&](double h, fg::Canvas* c,
+                          const std::vector<fg::KeyEntry>& key,
+                          const std::string& title) {
+    const double H = std::round(look.h_px * h);
+    double top = 0;
+    const double line = 1.3 * look.font_pt / look.heightPt(h);
+    if (look.paper) {
+      const auto rows = (key.size() + std::size_t(look.key_cols) - 1) /
+                        std::size_t(look.key_cols);
+      top = 1.0 - (double(rows) + 0.4) * line;
+    } else {
+      top = 1.0 - 2.2 * line;
+    }
+    const fg::Area a{look.l * W, (1 - top) * H, look.r * W,
+                     (1 - bottomOf(look, h)) * H};
+    if (c) {
+      if (look.paper) {
+        const fg::Pt ks = fg::keySize(*c, key, keystyle);
+        fg::drawKey(*c, 0.5 * (W - ks.x), 0.005 * H, key, keystyle);
+      } else {
+        c->text(title, 0.5 * (a.l + a.r), 0.5 * a.t, font, black,
+                fg::HAlign::centre, fg::VAlign::middle);
+        fg::drawKey(*c, (look.r + 0.01) * W, a.t, key, keystyle);
+      }
+    }
+    return Layout{a, H};
+  };
+  // The vector pages first: they take longest.
+  const std::vector<fg::Format> all3{fg::Format::pdf, fg::Format::svg,
+                                     fg::Format::png};
+  std::vector<std::string> images;
+  Tasks tasks;
+
+  // 1. Trajectories, start (open circle) and end (triangle) markers.
+  {
+    std::vector<fg::KeyEntry> key;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      key.push_back(robotEntry(i, true));
+    const Layout L = layout(1.0, nullptr, key, "");
+    addPages(
+        tasks, all3, int(W), int(L.H), look.dpi,
+        [&, key, L](fg::Canvas& c) {
+          layout(1.0, &c, key, "Trajectories (ground truth)");
+          fg::Axis ax{x0, x1, false, "x [m]"}, ay{y0, y1, false, "y [m]"};
+          fg::niceRange(ax.lo, ax.hi, axstyle.x_ticks);
+          fg::niceRange(ay.lo, ay.hi, axstyle.y_ticks);
+          fg::equalScale(L.area, ax, ay);
+          fg::Axes a(c, L.area, ax, ay, axstyle);
+          a.draw();
+          for (std::size_t i = 0; i < names.size(); ++i) {
+            const auto& p = path[i];
+            a.curve(p.t, p.y, {rgbOf(i), lw, dashOf(i)}, marker(i),
+                    every(p.t.size()), msize);
+            if (p.t.empty()) continue;
+            a.clip();
+            c.marker(a.at(p.t.front(), p.y.front()), fg::Marker::circle_open,
+                     1.8 * msize, rgbOf(i), lw);
+            c.marker(a.at(p.t.back(), p.y.back()), fg::Marker::triangle,
+                     1.8 * msize, rgbOf(i), lw);
+            a.unclip();
+          }
+          a.border();
+        },
+        stage.dir, dir, "trajectories", images);
+  }
+
+  // 2. Tracking errors: four panels sharing one plot area's left and right.
+  if (!followers.empty()) {
+    const double h = look.paper ? 1.9 : 1.45;
+    std::vector<fg::KeyEntry> key;
+    for (std::size_t i : followers) key.push_back(robotEntry(i, true));
+    {
+      fg::KeyEntry e;
+      e.text = "settle time";
+      e.stroke = {grey40, lw, fg::Dash::dashed};
+      key.push_back(e);
+    }
+    const Layout L = layout(h, nullptr, key, "");
+    double thr = -1;
+    for (std::size_t i : followers)
+      if (const auto* r = resultOf(i)) thr = r->settle_threshold_m;
+    addPages(
+        tasks, all3, int(W), int(L.H), look.dpi,
+        [&, key, L, h, thr](fg::Canvas& c) {
+          layout(h, &c, key, "Tracking errors (ground truth, follower frame)");
+          const double gap = 0.012 * L.H;
+          const double ph = L.area.h() / 4.0;
+          const std::vector<Curve>* data[4] = {&cxe, &cye, &ce, &cth};
+          const char* labels[4] = {"x_e [m]", "y_e [m]", "|e| [m]",
+                                   "θ_e [rad]"};
+          for (int p = 0; p < 4; ++p) {
+            const fg::Area pa{L.area.l, L.area.t + p * ph, L.area.r,
+                              L.area.t + (p + 1) * ph - (p < 3 ? gap : 0)};
+            std::vector<const std::vector<double>*> ys;
+            for (std::size_t i : followers) ys.push_back(&(*data[p])[i].y);
+            fg::Axis ax{t0, t1, false, p == 3 ? "t [s]" : "", p == 3};
+            fg::Axis ay{0, 1, p == 2, labels[p]};
+            if (p == 2) {
+              auto [lo, hi] = rangeOf(ys, true);
+              if (thr > 0) hi = std::max(hi, thr);
+              lo = std::max(std::min(lo, err_floor) * 0.8, 1e-12);
+              hi = std::max(hi, lo * 10);
+              ay.lo = std::pow(10.0, std::floor(std::log10(lo)));
+              ay.hi = std::pow(10.0, std::ceil(std::log10(hi)));
+            } else {
+              auto [lo, hi] = rangeOf(ys);
+              fg::niceRange(lo, hi, 4);
+              ay.lo = lo;
+              ay.hi = hi;
+            }
+            fg::AxesStyle st = axstyle;
+            st.y_ticks = 4;
+            st.top_label = p == 0;
+            fg::Axes a(c, pa, ax, ay, st);
+            a.draw();
+            for (std::size_t i : followers) {
+              const Curve& cu = (*data[p])[i];
+              a.curve(cu.t, cu.y, {rgbOf(i), lw, dashOf(i)}, marker(i),
+                      cols / 6 + 1, msize, i * cols / 24);
+            }
+            if (p == 2) {
+              for (std::size_t i : followers)
+                if (const auto* r = resultOf(i); r && r->settle_time_s) {
+                  a.vline(*r->settle_time_s, {rgbOf(i), 0.7 * lw, dashOf(i)});
+                  a.clip();
+                  c.marker(a.at(*r->settle_time_s, thr), marker(i), 1.5 * msize,
+                           rgbOf(i), lw);
+                  a.unclip();
+                }
+              if (thr > 0) {
+                a.hline(thr, {grey40, lw, fg::Dash::dashed});
+                char b[64];
+                std::snprintf(b, sizeof b, "settle threshold %.3g m", thr);
+                c.text(b, pa.r - 0.5 * font, a.Y(thr) - 0.3 * font, font,
+                       grey40, fg::HAlign::right, fg::VAlign::bottom);
+              }
+            }
+            a.border();
+          }
+        },
+        stage.dir, dir, "tracking_errors", images);
+  }
+
+  // 3-4. Velocities: measured (solid, points), commanded (dashed), limits.
+  for (int q = 0; q < 2; ++q) {
+    const double lim = q == 0 ? max_v : max_w;
+    std::vector<fg::KeyEntry> key;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      key.push_back(robotEntry(i, false));
+    fg::KeyEntry e;
+    e.text = "measured";
+    e.stroke = {black, lw, fg::Dash::solid};
+    key.push_back(e);
+    e.text = "commanded";
+    e.stroke.dash = fg::Dash::dashed;
+    key.push_back(e);
+    char b[64];
+    std::snprintf(b, sizeof b, "limit ±%g %s", lim, q == 0 ? "m/s" : "rad/s");
+    e.text = b;
+    e.stroke = {grey70, lw, fg::Dash::dotted};
+    key.push_back(e);
+    const Layout L = layout(1.0, nullptr, key, "");
+    addPages(
+        tasks, all3, int(W), int(L.H), look.dpi,
+        [&, key, L, q, lim](fg::Canvas& c) {
+          const std::vector<Curve>& meas = q == 0 ? cv : cw;
+          const std::vector<Curve>& cmd = q == 0 ? ccv : ccw;
+          layout(1.0, &c, key, q == 0 ? "Linear velocity" : "Angular velocity");
+          std::vector<const std::vector<double>*> ys;
+          for (std::size_t i = 0; i < names.size(); ++i) {
+            ys.push_back(&meas[i].y);
+            ys.push_back(&cmd[i].y);
+          }
+          auto [lo, hi] = rangeOf(ys);
+          lo = std::min(lo, -lim);
+          hi = std::max(hi, lim);
+          fg::niceRange(lo, hi, axstyle.y_ticks);
+          fg::Axes a(c, L.area, {t0, t1, false, "t [s]"},
+                     {lo, hi, false, q == 0 ? "v [m/s]" : "ω [rad/s]"},
+                     axstyle);
+          a.draw();
+          for (std::size_t i = 0; i < names.size(); ++i) {
+            a.curve(meas[i].t, meas[i].y, {rgbOf(i), lw, fg::Dash::solid},
+                    marker(i), cols / 6 + 1, msize, i * cols / 24);
+            if (!series[i].error.empty())
+              a.curve(cmd[i].t, cmd[i].y, {rgbOf(i), lw, fg::Dash::dashed});
+          }
+          a.hline(lim, {grey70, lw, fg::Dash::dotted});
+          a.hline(-lim, {grey70, lw, fg::Dash::dotted});
+          a.border();
+        },
+        stage.dir, dir, q == 0 ? "linear_velocity" : "angular_velocity",
+        images);
+  }
+
+  // 5. Overview: the map (walls black, unknown grey) around the run (or
+  // all of it), every trajectory, start (circle) and end pose (footprint to
+  // scale, arrow along the heading).
+  const double margin = pp.overview_margin_m;
+  const double radius = ctx.scenario
+                            ? std::hypot(0.5 * ctx.scenario->burger.length_m,
+                                         0.5 * ctx.scenario->burger.width_m)
+                            : 0.1125;
+  const double chassis_x = ctx.scenario ? ctx.scenario->burger.chassis_x_m : 0;
+  if (x0 > x1) x0 = x1 = y0 = y1 = 0.0;
+  if (world && pp.overview_extent == "map") {
+    const world::Box bw = world->bounds();
+    x0 = std::min(x0, bw.x_min + margin);
+    x1 = std::max(x1, bw.x_max - margin);
+    y0 = std::min(y0, bw.y_min + margin);
+    y1 = std::max(y1, bw.y_max - margin);
+  }
+  const double vx0 = x0 - margin, vy0 = y0 - margin;
+  const double w_m = x1 - x0 + 2 * margin, h_m = y1 - y0 + 2 * margin;
+  const UnknownCells unknown = world && ctx.scenario
+                                   ? unknownCells(ctx.scenario->world_path)
+                                   : UnknownCells{};
+  // The map as grey pixels over the view at up to max_px across.
+  struct Grey {
+    std::vector<std::uint8_t> px;
+    int w = 0, h = 0;
+  };
+  const auto mapImage = [&](double max_px) {
+    Grey g;
+    if (!world) return g;
+    const double px =
+        std::max(world->resolution(), std::max(w_m, h_m) / max_px);
+    g.w = static_cast<int>(std::ceil(w_m / px));
+    g.h = static_cast<int>(std::ceil(h_m / px));
+    g.px.resize(std::size_t(g.w) * std::size_t(g.h));
+    for (int r = 0; r < g.h; ++r)
+      for (int c = 0; c < g.w; ++c) {
+        const double x = vx0 + (c + 0.5) * px, y = vy0 + (g.h - r - 0.5) * px;
+        g.px[std::size_t(r) * std::size_t(g.w) + std::size_t(c)] =
+            unknown.at(x, y)        ? 205
+            : world->occupied(x, y) ? 0
+                                    : 255;
+      }
+    return g;
+  };
+  tasks.push_back([&](int) {
+    const double ov_w = look.w_px;
+    const bool key_below = w_m > 1.6 * h_m;
+    std::vector<fg::KeyEntry> key;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (series[i].t.empty()) continue;
+      fg::KeyEntry e;
+      e.text = names[i];
+      e.stroke = {rgbOf(i), 2 * lw / look.lw, dashOf(i)};
+      key.push_back(e);
+    }
+    {
+      fg::KeyEntry e;
+      e.text = "start";
+      e.line = false;
+      e.marker = fg::Marker::circle_open;
+      e.marker_size = 1.8 * msize;
+      e.stroke.width = lw;
+      key.push_back(e);
+      e = {};
+      e.text = "end (footprint, heading)";
+      e.circle = true;
+      e.stroke = {black, lw, fg::Dash::solid};
+      key.push_back(e);
+    }
+    if (world) {
+      fg::KeyEntry e;
+      e.text = "wall";
+      e.box = true;
+      key.push_back(e);
+    }
+    if (!unknown.cell.empty()) {
+      fg::KeyEntry e;
+      e.text = "unknown";
+      e.box = true;
+      e.fill = fg::Rgb::hex("#cdcdcd");
+      key.push_back(e);
+    }
+    fg::KeyStyle ks = keystyle;
+    ks.boxed = true;
+    ks.columns = key_below ? int((key.size() + 1) / 2) : 1;
+    // Room: left for the y tics and label, below for the x ones (and the
+    // key), above for the title; the canvas takes the view's proportions.
+    const double left = 5.5 * font, right = 1.5 * font;
+    const double top = look.paper ? 1.0 * font : 2.6 * font;
+    double bottom = 3.6 * font;
+    {
+      fg::Canvas probe(fg::Format::pixels, 8, 8, look.dpi);
+      if (key_below) bottom += fg::keySize(probe, key, ks).y + 0.8 * font;
+    }
+    const double ov_h =
+        std::clamp(std::round((ov_w - left - right) * h_m / w_m + top + bottom),
+                   0.25 * ov_w, 1.6 * ov_w);
+    const fg::Area area =
+        fitArea({left, top, ov_w - right, ov_h - bottom}, w_m, h_m);
+    const Grey map = mapImage(area.w());
+    fg::Canvas c(fg::Format::png, int(ov_w), int(ov_h), look.dpi);
+    fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
+               {vy0, vy0 + h_m, false, "y [m]"}, axstyle);
+    if (world)
+      c.greyImage(map.px, map.w, map.h, area.l, area.t, area.w(), area.h());
+    a.draw();
+    if (!look.paper)
+      c.text("The run (ground truth)", 0.5 * (area.l + area.r), 0.5 * area.t,
+             font, black, fg::HAlign::centre, fg::VAlign::middle);
+    a.clip();
+    const double m_px = area.w() / w_m;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const auto& sr = series[i];
+      if (sr.t.empty()) continue;
+      a.curve(path[i].t, path[i].y, {rgbOf(i), 2 * lw / look.lw, dashOf(i)});
+      c.marker(a.at(sr.x.front(), sr.y.front()), fg::Marker::circle_open,
+               1.8 * msize, rgbOf(i), lw);
+      const double th = sr.theta.back();
+      const fg::Pt centre = a.at(sr.x.back() + chassis_x * std::cos(th),
+                                 sr.y.back() + chassis_x * std::sin(th));
+      c.circle(centre, radius * m_px, {rgbOf(i), lw, fg::Dash::solid});
+      c.arrow(a.at(sr.x.back(), sr.y.back()),
+              a.at(sr.x.back() + 2.5 * radius * std::cos(th),
+                   sr.y.back() + 2.5 * radius * std::sin(th)),
+              {rgbOf(i), 2 * lw / look.lw, fg::Dash::solid}, 0.8 * font);
+    }
+    a.unclip();
+    a.border();
+    if (key_below) {
+      const fg::Pt s = fg::keySize(c, key, ks);
+      fg::drawKey(c, 0.5 * (ov_w - s.x), ov_h - s.y - 0.4 * font, key, ks);
+    } else {
+      fg::drawKey(c, area.l + 0.5 * font, area.t + 0.5 * font, key, ks);
+    }
+    writeStaged(stage.dir, dir, "overview.png", c.finish());
+  });
+  images.push_back("overview.png");
+  runParallel(tasks);
+
+  // 6. The formation moving: an animated GIF of full frames (640 x 480,
+  // frame 0 at t = 0): footprints to scale with headings, slots (x), links
+  // from each leader to its followers, trails.
+  bool gif = false;
+  if (out.animation && !series.empty() && series[0].t.size() > 1) {
+    gif = true;
+    const int GW = 640, GH = 480;
+    const double gf = 13;  // px
+    const std::size_t n = series[0].t.size();
+    const auto frames = static_cast<std::size_t>(out.animation_frames);
+    const std::size_t m = std::min(n, 8 * frames + 1);
+    std::vector<std::size_t> at(m);
+    for (std::size_t j = 0; j < m; ++j) at[j] = (n - 1) * j / (m - 1);
+    std::vector<fg::KeyEntry> key;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      fg::KeyEntry e;
+      e.text = names[i];
+      e.stroke = {rgbOf(i), 1.5, fg::Dash::solid};
+      e.marker = fg::Marker::circle;
+      e.marker_colour = rgbOf(i);
+      e.marker_size = 8;
+      key.push_back(e);
+    }
+    {
+      fg::KeyEntry e;
+      e.text = "slot";
+      e.line = false;
+      e.marker = fg::Marker::cross;
+      e.marker_size = 9;
+      e.stroke.width = 2;
+      key.push_back(e);
+      e = {};
+      e.text = "link";
+      e.stroke = {grey90, 1.5, fg::Dash::solid};
+      key.push_back(e);
+      e = {};
+      char b[64];
+      std::snprintf(b, sizeof b, "r = %.3g m", radius);
+      e.text = b;
+      e.circle = true;
+      e.stroke = {black, 2, fg::Dash::solid};
+      key.push_back(e);
+      if (pp.animation_scans) {
+        e = {};
+        e.text = "scan";
+        e.line = false;
+        e.marker = fg::Marker::circle;
+        e.marker_colour = fg::Rgb::hex("#1f9e89");
+        e.marker_size = 4;
+        key.push_back(e);
+      }
+    }
+    fg::KeyStyle ks;
+    ks.font = gf;
+    ks.sample = 1.6 * gf;
+    fg::Canvas probe(fg::Format::pixels, 8, 8);
+    const fg::Pt kz = fg::keySize(probe, key, ks);
+    const fg::Area area = fitArea(
+        {4.8 * gf, 2.2 * gf, GW - kz.x - 1.2 * gf, GH - 3.4 * gf}, w_m, h_m);
+    const Grey map = mapImage(area.w());
+    std::vector<fg::Rgb> palette{{1, 1, 1}, black};
+    for (std::size_t i = 0; i < names.size() && i < 11; ++i)
+      palette.push_back(rgbOf(i));
+    for (const char* h : {"#909090", "#d9d9d9", "#cdcdcd", "#1f9e89"})
+      palette.push_back(fg::Rgb::hex(h));
+    const fg::GifWriter g(GW, GH, 8, palette);
+    const fg::AxesStyle gs{gf, 1.0, 6, 5};
+    const double m_px = area.w() / w_m;
+    // The frames' fixed part (map, axes, key), drawn once by each worker.
+    std::vector<std::unique_ptr<fg::Canvas>> backs(4);
+    std::vector<std::string> encoded(frames + 1);
+    for (std::size_t f = 0; f <= frames; ++f)
+      tasks.push_back([&, f](int worker) {
+        auto& back = backs[std::size_t(worker)];
+        if (!back) {
+          back = std::make_unique<fg::Canvas>(fg::Format::pixels, GW, GH);
+          fg::Axes a(*back, area, {vx0, vx0 + w_m, false, "x [m]"},
+                     {vy0, vy0 + h_m, false, "y [m]"}, gs);
+          if (world)
+            back->greyImage(map.px, map.w, map.h, area.l, area.t, area.w(),
+                            area.h());
+          a.draw();
+          fg::drawKey(*back, area.r + 0.8 * gf, area.t, key, ks);
+        }
+        const std::size_t k = (n - 1) * f / frames;
+        std::size_t j = 0;
+        while (j + 1 < m && at[j + 1] <= k) ++j;
+        fg::Canvas c(fg::Format::pixels, GW, GH);
+        c.paint(*back);
+        fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
+                   {vy0, vy0 + h_m, false, "y [m]"}, gs);
+        char b[64];
+        std::snprintf(b, sizeof b, "t = %.1f s", series[0].t[k]);
+        c.text(b, 0.5 * (area.l + area.r), 0.5 * area.t, gf, black,
+               fg::HAlign::centre, fg::VAlign::middle);
+        a.clip();
+        if (pp.animation_scans && k < rec.scans().size())
+          for (const Point2& q : rec.scans()[k])
+            c.marker(a.at(q.x, q.y), fg::Marker::circle, 3,
+                     fg::Rgb::hex("#1f9e89"), 1);
+        for (std::size_t i = 0; i < series.size(); ++i) {
+          std::vector<double> tx, ty;
+          for (std::size_t q = 0; q <= j; ++q) {
+            tx.push_back(series[i].x[at[q]]);
+            ty.push_back(series[i].y[at[q]]);
+          }
+          a.curve(tx, ty, {rgbOf(i), 1, fg::Dash::solid});
+        }
+        for (std::size_t i = 1; i < series.size(); ++i) {
+          const auto& s = series[i];
+          if (s.slot_x.size() <= k || s.leader < 0) continue;
+          const auto& l = series[static_cast<std::size_t>(s.leader)];
+          c.segment(a.at(l.x[k], l.y[k]), a.at(s.x[k], s.y[k]),
+                    {grey90, 1.5, fg::Dash::solid});
+        }
+        for (std::size_t i = 0; i < series.size(); ++i) {
+          const auto& s = series[i];
+          const double th = s.theta[k];
+          c.circle(a.at(s.x[k] + chassis_x * std::cos(th),
+                        s.y[k] + chassis_x * std::sin(th)),
+                   radius * m_px, {rgbOf(i), 2, fg::Dash::solid});
+          c.arrow(a.at(s.x[k], s.y[k]),
+                  a.at(s.x[k] + 4 * radius * std::cos(th),
+                       s.y[k] + 4 * radius * std::sin(th)),
+                  {rgbOf(i), 2, fg::Dash::solid}, 8);
+        }
+        for (std::size_t i = 1; i < series.size(); ++i) {
+          const auto& s = series[i];
+          if (s.slot_x.size() <= k || s.leader < 0) continue;
+          c.marker(a.at(s.slot_x[k], s.slot_y[k]), fg::Marker::cross, 9,
+                   rgbOf(i), 2);
+        }
+        a.unclip();
+        encoded[f] = g.encode(c.rgb());
+      });
+    runParallel(tasks);
+    writeStaged(stage.dir, dir, "formation.gif", g.file(encoded));
+    images.push_back("formation.gif");
+  }
+
+  std::ostream& err = ctx.log ? *ctx.log : std::cerr;
+  if (gif) {
+    const ProcessResult mp4 = runProcess(
+        {"ffmpeg",        "-nostdin",   "-y",
+         "-loglevel",     "error",      "-i",
+         "formation.gif", "-an",        "-pix_fmt",
+         "yuv420p",       "-vf",        "scale=trunc(iw/2)*2:trunc(ih/2)*2",
+         "-threads",      "1",          "-fflags",
+         "+bitexact",     "-flags:v",   "+bitexact",
+         "-movflags",     "+faststart", "formation.mp4"},
+        stage.dir.string());
+    std::error_code ec;
+    if (mp4.ok() && fs::file_size(stage.dir / "formation.mp4", ec) > 0 && !ec)
+      images.push_back("formation.mp4");
+    else if (!ctx.quiet)
+      err << "formsim: note: formation.mp4 not made ("
+          << (mp4.started ? "ffmpeg " + mp4.describe()
+                          : std::string("ffmpeg not on PATH"))
+          << ")\n";
+  }
+  for (const auto& im : images)
+    commitFile((stage.dir / im).string(), (dir / im).string());
+  return true;
+}
+
+}  // namespace
+
+bool writePlots(const std::string& out_dir, const OutputParams& out,
+                const PlotRecorder& rec, const world::OccupancyWorld* world,
+                const PlotContext& ctx) {
+  if (out.plot.renderer == "gnuplot")
+    return writePlotsGnuplot(out_dir, out, rec, world, ctx);
+  try {
+    return writePlotsNative(out_dir, out, rec, world, ctx);
+  } catch (const OutputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // Drawing failed (cairo, memory): the run's other outputs stand.
+    (ctx.log ? *ctx.log : std::cerr)
+        << "formsim: warning: plots not made: " << e.what() << "\n";
+    return false;
+  }
 }
 
 }  // namespace formsim::io

@@ -34,6 +34,10 @@ struct PlotParams {
   double overview_margin_m = 1.0;
   /// formation.gif: draw the leader's laser scans.
   bool animation_scans = false;
+  /// native: drawn in process (cairo, libs/figure); gnuplot: plots.gp is
+  /// written and gnuplot draws the figures from it (slower; the script can
+  /// be edited and run again).
+  std::string renderer = "native";
   void visit(params::Visitor& v);
 };
 
@@ -123,10 +127,12 @@ struct PlotContext {
   std::ostream* log = nullptr;
 };
 
-/// Writes plots.gp (self-contained: the data is inlined) and runs gnuplot on
-/// it to make the figures, all in out_dir/plots.part/; each file is moved
-/// into out_dir once complete. Returns false, with a message on stderr, if
-/// gnuplot is missing or fails; the script stays in out_dir either way.
+/// Makes the figures in out_dir/plots.part/ and moves each into out_dir
+/// once all are complete. [plots] renderer = native draws them in process;
+/// gnuplot writes plots.gp (self-contained: the data is inlined) and runs
+/// gnuplot on it. Returns false, with a message on stderr, if they cannot
+/// be drawn (gnuplot missing or failing); plots.gp stays in out_dir either
+/// way.
 /// Throws OutputError if a file cannot be written (a gnuplot image cut
 /// short on a full disk included).
 /// Figures (each as .png, .pdf and .svg): trajectories, tracking_errors,

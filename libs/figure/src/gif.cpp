@@ -1,0 +1,231 @@
+#include "formsim/figure/gif.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace formsim::figure {
+
+namespace {
+
+/// LZW codes packed LSB first into 255-byte sub-blocks.
+class BitWriter {
+ public:
+  explicit BitWriter(std::string& out) : out_(out) {}
+  void put(unsigned code, unsigned bits) {
+    acc_ |= static_cast<std::uint64_t>(code) << n_;
+    n_ += bits;
+    while (n_ >= 8) {
+      byte(static_cast<unsigned char>(acc_ & 255));
+      acc_ >>= 8;
+      n_ -= 8;
+    }
+  }
+  void end() {
+    if (n_ > 0) byte(static_cast<unsigned char>(acc_ & 255));
+    acc_ = 0;
+    n_ = 0;
+    flushBlock();
+    out_ += '\0';  // block terminator
+  }
+
+ private:
+  void byte(unsigned char b) {
+    block_[len_++] = static_cast<char>(b);
+    if (len_ == 255) flushBlock();
+  }
+  void flushBlock() {
+    if (!len_) return;
+    out_ += static_cast<char>(len_);
+    out_.append(block_, len_);
+    len_ = 0;
+  }
+  std::string& out_;
+  std::uint64_t acc_ = 0;
+  unsigned n_ = 0;
+  char block_[255];
+  std::size_t len_ = 0;
+};
+
+constexpr unsigned kSlotBits = 14, kSlots = 1u << kSlotBits;
+
+void le16(std::string& s, int v) {
+  s += static_cast<char>(v & 255);
+  s += static_cast<char>((v >> 8) & 255);
+}
+
+}  // namespace
+
+struct GifWriter::Impl {
+  int w = 0, h = 0, delay = 8;
+  std::string header;                 // up to the first frame
+  std::vector<std::uint8_t> palette;  // 256 x RGB
+  std::vector<std::uint8_t> lut;      // 15-bit RGB -> palette index
+};
+
+GifWriter::GifWriter(int w, int h, int delay_cs,
+                     const std::vector<Rgb>& colours)
+    : impl_(std::make_unique<Impl>()) {
+  if (w <= 0 || h <= 0 || w > 65535 || h > 65535)
+    throw std::invalid_argument("GifWriter: bad size");
+  Impl& m = *impl_;
+  m.w = w;
+  m.h = h;
+  m.delay = std::clamp(delay_cs, 0, 65535);
+  const auto byte = [](double v) {
+    return static_cast<std::uint8_t>(
+        std::lround(std::clamp(v, 0.0, 1.0) * 255));
+  };
+  std::size_t n = 0;
+  const auto add = [&](double r, double g, double b) {
+    if (n == 256) return;
+    m.palette.push_back(byte(r));
+    m.palette.push_back(byte(g));
+    m.palette.push_back(byte(b));
+    ++n;
+  };
+  const std::size_t own = std::min<std::size_t>(32, colours.size());
+  for (std::size_t i = 0; i < own; ++i)
+    add(colours[i].r, colours[i].g, colours[i].b);
+  // Anti-aliased edges: each colour blended with white.
+  for (std::size_t i = 0; i < own; ++i)
+    for (int k = 1; k <= 5; ++k) {
+      const double t = k / 6.0;
+      const Rgb& c = colours[i];
+      add(c.r + (1 - c.r) * t, c.g + (1 - c.g) * t, c.b + (1 - c.b) * t);
+    }
+  const std::size_t greys = 256 - n;
+  for (std::size_t k = 0; k < greys; ++k) {
+    const double v = greys > 1 ? double(k) / double(greys - 1) : 1.0;
+    add(v, v, v);
+  }
+  // Nearest palette colour of each 15-bit colour (weighted RGB distance).
+  m.lut.resize(32768);
+  for (int r = 0; r < 32; ++r)
+    for (int g = 0; g < 32; ++g)
+      for (int b = 0; b < 32; ++b) {
+        const int R = r * 8 + 4, G = g * 8 + 4, B = b * 8 + 4;
+        int best = 0;
+        long bd = -1;
+        for (std::size_t i = 0; i < 256; ++i) {
+          const long dr = R - m.palette[3 * i], dg = G - m.palette[3 * i + 1],
+                     db = B - m.palette[3 * i + 2];
+          const long d = 3 * dr * dr + 4 * dg * dg + 2 * db * db;
+          if (bd < 0 || d < bd) {
+            bd = d;
+            best = static_cast<int>(i);
+          }
+        }
+        m.lut[std::size_t(r << 10 | g << 5 | b)] =
+            static_cast<std::uint8_t>(best);
+      }
+  // The palette's own colours map to themselves, the first of those
+  // sharing a 15-bit cell winning: a figure's exact colours stay exact.
+  for (std::size_t i = 256; i-- > 0;)
+    m.lut[std::size_t(
+        (m.palette[3 * i] >> 3) << 10 | (m.palette[3 * i + 1] >> 3) << 5 |
+        m.palette[3 * i + 2] >> 3)] = static_cast<std::uint8_t>(i);
+  // Header, logical screen with the global colour table, loop forever.
+  std::string& o = m.header;
+  o = "GIF89a";
+  le16(o, w);
+  le16(o, h);
+  o += static_cast<char>(0xf7);  // global table of 2^(7+1) colours
+  o += '\0';                     // background colour
+  o += '\0';                     // aspect
+  o.append(reinterpret_cast<const char*>(m.palette.data()), 768);
+  o += "\x21\xff\x0bNETSCAPE2.0\x03\x01";
+  le16(o, 0);  // loops: forever
+  o += '\0';
+}
+
+GifWriter::~GifWriter() = default;
+
+std::string GifWriter::encode(const std::vector<std::uint8_t>& rgb) const {
+  const Impl& m = *impl_;
+  const std::size_t npx = std::size_t(m.w) * std::size_t(m.h);
+  if (rgb.size() < npx * 3)
+    throw std::invalid_argument("GifWriter::encode: frame of the wrong size");
+  std::vector<std::uint8_t> idx(npx);
+  const std::uint8_t* p = rgb.data();
+  for (std::size_t k = 0; k < npx; ++k, p += 3)
+    idx[k] =
+        m.lut[std::size_t((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | p[2] >> 3)];
+  // The string table: (prefix code, byte) -> code, open addressing in
+  // 2^14 slots of (prefix << 8 | byte) + 1 << 12 | code (0: empty), small
+  // enough to stay in the cache.
+  std::vector<std::uint32_t> dict(kSlots, 0);
+  std::string o;
+  o.reserve(npx / 8);
+  // Graphic control: shown `delay`, then left in place; no transparency.
+  o += "\x21\xf9\x04\x04";
+  le16(o, m.delay);
+  o += '\0';
+  o += '\0';
+  // A full frame at (0, 0), no local colour table.
+  o += '\x2c';
+  le16(o, 0);
+  le16(o, 0);
+  le16(o, m.w);
+  le16(o, m.h);
+  o += '\0';
+  // LZW, 8-bit codes: clear 256, end 257, new codes from 258 up to 4095,
+  // each code as wide as the decoder's next code needs.
+  o += '\x08';
+  BitWriter bw(o);
+  constexpr unsigned kClear = 256, kEnd = 257;
+  unsigned size = 9, next = 258;
+  const auto newTable = [&dict] { std::fill(dict.begin(), dict.end(), 0); };
+  newTable();
+  bw.put(kClear, size);
+  unsigned prefix = idx[0];
+  for (std::size_t k = 1; k < npx; ++k) {
+    const unsigned c = idx[k];
+    const std::uint32_t key = (prefix << 8 | c) + 1;
+    std::uint32_t slot = (key * 2654435761u) >> (32 - kSlotBits);
+    bool found = false;
+    while (dict[slot]) {
+      if ((dict[slot] >> 12) == key) {
+        prefix = dict[slot] & 4095;
+        found = true;
+        break;
+      }
+      slot = (slot + 1) & (kSlots - 1);
+    }
+    if (found) continue;
+    bw.put(prefix, size);
+    if (next < 4096) {
+      dict[slot] = key << 12 | next;
+      if (next == (1u << size) && size < 12) ++size;
+      ++next;
+    } else {
+      // The table is full: start again.
+      bw.put(kClear, size);
+      newTable();
+      size = 9;
+      next = 258;
+    }
+    prefix = c;
+  }
+  bw.put(prefix, size);
+  // The decoder adds an entry on reading that last code and widens its
+  // codes as it would for the encoder's next entry: the end code is read
+  // that wide.
+  if (next < 4096 && next == (1u << size) && size < 12) ++size;
+  bw.put(kEnd, size);
+  bw.end();
+  return o;
+}
+
+std::string GifWriter::file(const std::vector<std::string>& frames) const {
+  std::size_t n = impl_->header.size() + 1;
+  for (const auto& f : frames) n += f.size();
+  std::string out;
+  out.reserve(n);
+  out = impl_->header;
+  for (const auto& f : frames) out += f;
+  out += '\x3b';  // trailer
+  return out;
+}
+
+}  // namespace formsim::figure

@@ -1,0 +1,181 @@
+// libs/figure on its own: ticks, the GIF encoder (decoded by giflib), PNG
+// bytes, SVG and PDF pages.
+#include <gif_lib.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "formsim/figure/axes.h"
+#include "formsim/figure/canvas.h"
+#include "formsim/figure/gif.h"
+
+namespace fg = formsim::figure;
+
+TEST(Ticks, AreOneTwoOrFiveTimesAPowerOfTen) {
+  for (const auto& [lo, hi] : std::vector<std::pair<double, double>>{
+           {0, 1}, {-0.22, 0.22}, {0, 200}, {-3.7, 12.4}, {1e-3, 2e-3}}) {
+    double step = 0;
+    const auto t = fg::niceTicks(lo, hi, 6, &step);
+    ASSERT_GE(t.size(), 3u) << lo << " " << hi;
+    const double m = step / std::pow(10.0, std::floor(std::log10(step)));
+    EXPECT_TRUE(std::abs(m - 1) < 1e-9 || std::abs(m - 2) < 1e-9 ||
+                std::abs(m - 5) < 1e-9)
+        << m;
+    for (double v : t) {
+      EXPECT_GE(v, lo - 1e-9 * step);
+      EXPECT_LE(v, hi + 1e-9 * step);
+    }
+    double a = lo, b = hi;
+    fg::niceRange(a, b, 6);
+    EXPECT_LE(a, lo);
+    EXPECT_GE(b, hi);
+  }
+  double a = 0.12, b = 0.12;  // a flat curve still gets a range
+  fg::niceRange(a, b, 6);
+  EXPECT_LT(a, 0.12);
+  EXPECT_GT(b, 0.12);
+}
+
+TEST(Axes, MapDataToTheAreaLinearAndLog) {
+  fg::Canvas c(fg::Format::pixels, 100, 100);
+  fg::Axes a(c, {10, 10, 90, 90}, {0, 8, false, ""}, {1e-3, 1e1, true, ""}, {});
+  EXPECT_DOUBLE_EQ(a.X(0), 10);
+  EXPECT_DOUBLE_EQ(a.X(8), 90);
+  EXPECT_NEAR(a.Y(1e-3), 90, 1e-9);
+  EXPECT_NEAR(a.Y(1e-1), 50, 1e-9);
+  EXPECT_NEAR(a.Y(1e1), 10, 1e-9);
+  fg::Axis x{0, 10, false, ""}, y{0, 1, false, ""};
+  fg::equalScale({0, 0, 200, 100}, x, y);  // 20 units / 200 px either way
+  EXPECT_NEAR((x.hi - x.lo) / 200, (y.hi - y.lo) / 100, 1e-12);
+}
+
+namespace {
+/// Palette indices of every frame of a GIF file, decoded by giflib.
+std::vector<std::vector<GifByteType>> decode(const std::string& bytes, int& w,
+                                             int& h) {
+  char path[] = "/tmp/formsim_gif_XXXXXX";
+  const int fd = mkstemp(path);
+  EXPECT_GE(fd, 0);
+  EXPECT_EQ(write(fd, bytes.data(), bytes.size()), ssize_t(bytes.size()));
+  close(fd);
+  int err = 0;
+  GifFileType* g = DGifOpenFileName(path, &err);
+  std::vector<std::vector<GifByteType>> out;
+  if (g && DGifSlurp(g) == GIF_OK) {
+    w = g->SWidth;
+    h = g->SHeight;
+    for (int i = 0; i < g->ImageCount; ++i)
+      out.emplace_back(g->SavedImages[i].RasterBits,
+                       g->SavedImages[i].RasterBits + w * h);
+  } else {
+    ADD_FAILURE() << GifErrorString(g ? g->Error : err);
+  }
+  if (g) DGifCloseFile(g, &err);
+  unlink(path);
+  return out;
+}
+}  // namespace
+
+TEST(Gif, DecodesToThePaletteColoursDrawnEvenThroughTableResets) {
+  // Noise over the palette's own colours fills the 4096-code table many
+  // times (codes of every width, resets); a flat frame makes long strings.
+  const std::vector<fg::Rgb> own{{1, 1, 1},
+                                 {0, 0, 0},
+                                 {0.84, 0.15, 0.16},
+                                 {0.17, 0.63, 0.17},
+                                 {0.12, 0.47, 0.71}};
+  const int W = 321, H = 173;
+  fg::GifWriter g(W, H, 8, own);
+  std::mt19937 rng(7);
+  std::vector<std::vector<std::uint8_t>> frames(3), want(3);
+  for (int f = 0; f < 3; ++f)
+    for (int k = 0; k < W * H; ++k) {
+      const std::size_t i = f == 0   ? 0
+                            : f == 1 ? rng() % own.size()
+                                     : (k / 97) % own.size();
+      want[f].push_back(static_cast<std::uint8_t>(i));
+      for (double v : {own[i].r, own[i].g, own[i].b})
+        frames[f].push_back(static_cast<std::uint8_t>(std::lround(v * 255)));
+    }
+  std::vector<std::string> enc;
+  for (const auto& fr : frames) enc.push_back(g.encode(fr));
+  int w = 0, h = 0;
+  const auto got = decode(g.file(enc), w, h);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(w, W);
+  EXPECT_EQ(h, H);
+  for (int f = 0; f < 3; ++f) {
+    std::size_t bad = 0, first = 0;
+    for (std::size_t k = 0; k < want[f].size(); ++k)
+      if (want[f][k] != got[f][k] && !bad++) first = k;
+    EXPECT_EQ(bad, 0u) << "frame " << f << ": first at " << first << ", "
+                       << int(want[f][first]) << " decoded as "
+                       << int(got[f][first]);
+  }
+}
+
+TEST(Png, RoundTripsThroughZlib) {
+  std::vector<std::uint8_t> rgb(37 * 11 * 3);
+  for (std::size_t k = 0; k < rgb.size(); ++k) rgb[k] = std::uint8_t(k * 7);
+  const std::string png = fg::encodePngRgb(37, 11, rgb);
+  ASSERT_EQ(png.compare(0, 8, "\x89PNG\r\n\x1a\n"), 0);
+  // IDAT: rows after their filter byte (0 first, then 2: up).
+  const auto p = png.find("IDAT");
+  ASSERT_NE(p, std::string::npos);
+  const auto u = [&](std::size_t i) { return unsigned(std::uint8_t(png[i])); };
+  const std::size_t n =
+      u(p - 4) << 24 | u(p - 3) << 16 | u(p - 2) << 8 | u(p - 1);
+  std::vector<std::uint8_t> raw(11 * (37 * 3 + 1));
+  uLongf len = raw.size();
+  ASSERT_EQ(uncompress(raw.data(), &len,
+                       reinterpret_cast<const Bytef*>(png.data() + p + 4), n),
+            Z_OK);
+  std::vector<std::uint8_t> back;
+  for (std::size_t r = 0; r < 11; ++r)
+    for (std::size_t k = 0; k < 111; ++k) {
+      const std::uint8_t v = raw[r * 112 + 1 + k];
+      back.push_back(r ? std::uint8_t(v + back[(r - 1) * 111 + k]) : v);
+    }
+  EXPECT_EQ(back, rgb);
+}
+
+TEST(Svg, TextIsEscapedAndEveryGroupClosed) {
+  fg::Canvas c(fg::Format::svg, 200, 100, 96);
+  c.clip(0, 0, 100, 100);
+  c.text("a<b & c>d", 10, 10, 12, {}, fg::HAlign::left, fg::VAlign::top);
+  c.text("x_e [m]", 10, 50, 12, {}, fg::HAlign::centre, fg::VAlign::middle,
+         true, true);
+  const std::string s = c.finish();
+  EXPECT_NE(s.find("a&lt;b &amp; c&gt;d"), std::string::npos);
+  EXPECT_NE(s.find("rotate(-90)"), std::string::npos);
+  EXPECT_NE(s.find(">e</tspan>"), std::string::npos);  // the subscript
+  std::size_t open = 0, close = 0;
+  for (std::size_t i = 0; (i = s.find("<g ", i)) != std::string::npos; ++i)
+    ++open;
+  for (std::size_t i = 0; (i = s.find("</g>", i)) != std::string::npos; ++i)
+    ++close;
+  EXPECT_EQ(open, close);
+  EXPECT_EQ(s.substr(s.size() - 7), "</svg>\n");
+}
+
+TEST(Pdf, IsCompleteWithoutATimeOfItsOwn) {
+  std::string a, b;
+  for (std::string* s : {&a, &b}) {
+    fg::Canvas c(fg::Format::pdf, 300, 200, 96);
+    c.text("θ_e [rad]", 20, 20, 16, {}, fg::HAlign::left, fg::VAlign::top,
+           false, true);
+    c.polyline({{0, 0}, {100, 50}, {200, 10}},
+               {{1, 0, 0}, 1.5, fg::Dash::dashed});
+    *s = c.finish();
+  }
+  EXPECT_EQ(a.compare(0, 5, "%PDF-"), 0);
+  EXPECT_NE(a.rfind("%%EOF"), std::string::npos);
+  EXPECT_EQ(a, b);  // same page, same bytes
+  EXPECT_NE(a.find("/MediaBox [ 0 0 225 150 ]"), std::string::npos);
+}
