@@ -238,6 +238,9 @@ void drawKey(Canvas& c, double x, double y, const std::vector<KeyEntry>& e,
                  0.6 * s.font, k.fill);
     } else if (k.circle) {
       c.circle({x0 + 0.5 * s.sample, cy}, 0.35 * s.font, k.stroke);
+    } else if (k.vertical) {
+      c.segment({x0 + 0.5 * s.sample, cy - 0.55 * s.font},
+                {x0 + 0.5 * s.sample, cy + 0.55 * s.font}, k.stroke);
     } else if (k.line) {
       c.segment({x0, cy}, {x0 + s.sample, cy}, k.stroke);
     }

@@ -238,6 +238,18 @@ Canvas::Canvas(Format format, int w_px, int h_px, double dpi)
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
                          CAIRO_FONT_WEIGHT_NORMAL);
+  // Every page asks for the same font options (no hinting, grey
+  // anti-aliasing, as a PDF's): cairo resolves a font once, with the
+  // options of the first page that uses it, so pages asking for different
+  // ones would draw glyphs as whichever thread came first (measured: PNG
+  // titles differed between runs). The same unhinted metrics also give
+  // every format the same layout.
+  cairo_font_options_t* fo = cairo_font_options_create();
+  cairo_font_options_set_hint_style(fo, CAIRO_HINT_STYLE_NONE);
+  cairo_font_options_set_hint_metrics(fo, CAIRO_HINT_METRICS_OFF);
+  cairo_font_options_set_antialias(fo, CAIRO_ANTIALIAS_GRAY);
+  cairo_set_font_options(cr, fo);
+  cairo_font_options_destroy(fo);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
   if (impl_->svg) {
@@ -684,6 +696,18 @@ void Canvas::svgText(const std::string& t, double x, double y, double size,
   m.bytes += "</text>\n";
 }
 
+const std::uint32_t* Canvas::data() const {
+  if (format_ != Format::png && format_ != Format::pixels) return nullptr;
+  cairo_surface_flush(impl_->surface);
+  return reinterpret_cast<const std::uint32_t*>(
+      cairo_image_surface_get_data(impl_->surface));
+}
+
+int Canvas::stride() const {
+  if (format_ != Format::png && format_ != Format::pixels) return 0;
+  return cairo_image_surface_get_stride(impl_->surface) / 4;
+}
+
 std::vector<std::uint8_t> Canvas::rgb() const {
   std::vector<std::uint8_t> out;
   if (format_ != Format::png && format_ != Format::pixels) return out;
@@ -707,10 +731,8 @@ std::vector<std::uint8_t> Canvas::rgb() const {
 std::string Canvas::finish() {
   if (impl_->finished) throw std::logic_error("Canvas::finish twice");
   impl_->finished = true;
-  if (format_ == Format::png || format_ == Format::pixels) {
-    std::string png = encodePngRgb(w_, h_, rgb());
-    return png;
-  }
+  if (format_ == Format::png || format_ == Format::pixels)
+    return encodePng(w_, h_, data(), stride());
   if (impl_->svg) {
     while (impl_->open_clips > 0) unclip();
     impl_->bytes += "</svg>\n";
@@ -744,32 +766,39 @@ void chunk(std::string& out, const char* type, const std::string& data) {
 }
 }  // namespace
 
-std::string encodePngRgb(int w, int h, const std::vector<std::uint8_t>& rgb) {
-  if (w <= 0 || h <= 0 || rgb.size() < std::size_t(w) * std::size_t(h) * 3)
-    throw std::invalid_argument("encodePngRgb: bad image size");
-  // Each row after its filter byte: 2 (up), which makes the long runs of
-  // a figure's rows (white, grid lines) zeros.
+namespace {
+/// PNG bytes from rows of 3-byte pixels, each row `row(r)` filled by the
+/// caller's function (RGB order).
+template <class FillRow>
+std::string pngOf(int w, int h, FillRow fill) {
+  // Each row after its filter byte: 2 (up) but the first, which makes a
+  // figure's long runs (white, grid lines) zeros; deflate at level 1 with
+  // the filtered strategy: 3.5x faster than level 6 for a 10 % larger file.
   const std::size_t row = std::size_t(w) * 3;
   std::string raw(std::size_t(h) * (row + 1), '\0');
+  std::vector<std::uint8_t> prev(row), cur(row);
   for (std::size_t r = 0; r < std::size_t(h); ++r) {
+    fill(r, cur.data());
     char* d = &raw[r * (row + 1)];
     *d++ = r ? 2 : 0;
-    const std::uint8_t* s = &rgb[r * row];
-    if (r == 0) {
-      for (std::size_t k = 0; k < row; ++k) d[k] = static_cast<char>(s[k]);
-    } else {
-      const std::uint8_t* u = s - row;
-      for (std::size_t k = 0; k < row; ++k)
-        d[k] = static_cast<char>(static_cast<std::uint8_t>(s[k] - u[k]));
-    }
+    for (std::size_t k = 0; k < row; ++k)
+      d[k] = static_cast<char>(
+          static_cast<std::uint8_t>(cur[k] - (r ? prev[k] : 0)));
+    std::swap(prev, cur);
   }
-  uLongf n = compressBound(static_cast<uLong>(raw.size()));
-  std::string z(n, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(z.data()), &n,
-                reinterpret_cast<const Bytef*>(raw.data()),
-                static_cast<uLong>(raw.size()), 6) != Z_OK)
+  z_stream z{};
+  if (deflateInit2(&z, 1, Z_DEFLATED, 15, 8, Z_FILTERED) != Z_OK)
+    throw std::runtime_error("PNG: zlib cannot start");
+  std::string packed(deflateBound(&z, static_cast<uLong>(raw.size())), '\0');
+  z.next_in = reinterpret_cast<Bytef*>(raw.data());
+  z.avail_in = static_cast<uInt>(raw.size());
+  z.next_out = reinterpret_cast<Bytef*>(packed.data());
+  z.avail_out = static_cast<uInt>(packed.size());
+  const int rc = deflate(&z, Z_FINISH);
+  packed.resize(z.total_out);
+  deflateEnd(&z);
+  if (rc != Z_STREAM_END)
     throw std::runtime_error("PNG: zlib compression failed");
-  z.resize(n);
   std::string out("\x89PNG\r\n\x1a\n", 8);
   std::string ihdr;
   for (int v : {w, h})
@@ -778,9 +807,31 @@ std::string encodePngRgb(int w, int h, const std::vector<std::uint8_t>& rgb) {
   ihdr += char(2);  // RGB
   ihdr += std::string(3, '\0');
   chunk(out, "IHDR", ihdr);
-  chunk(out, "IDAT", z);
+  chunk(out, "IDAT", packed);
   chunk(out, "IEND", "");
   return out;
+}
+}  // namespace
+
+std::string encodePngRgb(int w, int h, const std::vector<std::uint8_t>& rgb) {
+  if (w <= 0 || h <= 0 || rgb.size() < std::size_t(w) * std::size_t(h) * 3)
+    throw std::invalid_argument("encodePngRgb: bad image size");
+  const std::size_t row = std::size_t(w) * 3;
+  return pngOf(w, h, [&](std::size_t r, std::uint8_t* d) {
+    std::copy(rgb.begin() + std::ptrdiff_t(r * row),
+              rgb.begin() + std::ptrdiff_t((r + 1) * row), d);
+  });
+}
+
+std::string encodePng(int w, int h, const std::uint32_t* px, int stride) {
+  return pngOf(w, h, [&](std::size_t r, std::uint8_t* d) {
+    const std::uint32_t* s = px + r * std::size_t(stride);
+    for (int c = 0; c < w; ++c) {
+      *d++ = static_cast<std::uint8_t>(s[c] >> 16);
+      *d++ = static_cast<std::uint8_t>(s[c] >> 8);
+      *d++ = static_cast<std::uint8_t>(s[c]);
+    }
+  });
 }
 
 }  // namespace formsim::figure

@@ -151,6 +151,31 @@ std::string GifWriter::encode(const std::vector<std::uint8_t>& rgb) const {
   for (std::size_t k = 0; k < npx; ++k, p += 3)
     idx[k] =
         m.lut[std::size_t((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | p[2] >> 3)];
+  return lzw(idx);
+}
+
+std::string GifWriter::encode(const Canvas& page) const {
+  const Impl& m = *impl_;
+  const std::uint32_t* px = page.data();
+  if (!px || page.width() != m.w || page.height() != m.h)
+    throw std::invalid_argument("GifWriter::encode: not a page of its size");
+  const int stride = page.stride();
+  std::vector<std::uint8_t> idx(std::size_t(m.w) * std::size_t(m.h));
+  std::size_t k = 0;
+  for (int r = 0; r < m.h; ++r) {
+    const std::uint32_t* row = px + std::size_t(r) * std::size_t(stride);
+    for (int c = 0; c < m.w; ++c) {
+      const std::uint32_t v = row[c];
+      idx[k++] = m.lut[((v >> 19) & 31) << 10 | ((v >> 11) & 31) << 5 |
+                       ((v >> 3) & 31)];
+    }
+  }
+  return lzw(idx);
+}
+
+std::string GifWriter::lzw(const std::vector<std::uint8_t>& idx) const {
+  const Impl& m = *impl_;
+  const std::size_t npx = idx.size();
   // The string table: (prefix code, byte) -> code, open addressing in
   // 2^14 slots of (prefix << 8 | byte) + 1 << 12 | code (0: empty), small
   // enough to stay in the cache.
@@ -175,12 +200,41 @@ std::string GifWriter::encode(const std::vector<std::uint8_t>& rgb) const {
   BitWriter bw(o);
   constexpr unsigned kClear = 256, kEnd = 257;
   unsigned size = 9, next = 258;
-  const auto newTable = [&dict] { std::fill(dict.begin(), dict.end(), 0); };
+  // The frame's most common colour (its background) has a direct table:
+  // (prefix, background) -> code, 0: none; most pixels take that path.
+  std::size_t count[256] = {};
+  for (std::size_t k = 0; k < npx; k += 61) ++count[idx[k]];
+  const unsigned bg =
+      static_cast<unsigned>(std::max_element(count, count + 256) - count);
+  std::vector<std::uint16_t> with_bg(4096, 0);
+  const auto newTable = [&dict, &with_bg] {
+    std::fill(dict.begin(), dict.end(), 0);
+    std::fill(with_bg.begin(), with_bg.end(), 0);
+  };
   newTable();
   bw.put(kClear, size);
   unsigned prefix = idx[0];
   for (std::size_t k = 1; k < npx; ++k) {
     const unsigned c = idx[k];
+    if (c == bg) {
+      if (const unsigned code = with_bg[prefix]) {
+        prefix = code;
+        continue;
+      }
+      bw.put(prefix, size);
+      if (next < 4096) {
+        with_bg[prefix] = static_cast<std::uint16_t>(next);
+        if (next == (1u << size) && size < 12) ++size;
+        ++next;
+      } else {
+        bw.put(kClear, size);
+        newTable();
+        size = 9;
+        next = 258;
+      }
+      prefix = c;
+      continue;
+    }
     const std::uint32_t key = (prefix << 8 | c) + 1;
     std::uint32_t slot = (key * 2654435761u) >> (32 - kSlotBits);
     bool found = false;

@@ -1411,7 +1411,8 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
       y0 = std::min(y0, sr.y[k]);
       y1 = std::max(y1, sr.y[k]);
     }
-  const double eps = std::max(x1 - x0, y1 - y0) / (10.0 * look.w_px);
+  // Paths thinned to a pixel of the view (the curves' resolution).
+  const double eps = std::max(x1 - x0, y1 - y0) / look.w_px;
   std::vector<Curve> path(series.size());
   for (std::size_t i = 0; i < series.size(); ++i)
     for (std::size_t k : thinPath(series[i].x, series[i].y, eps)) {
@@ -1516,8 +1517,11 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     std::vector<fg::KeyEntry> key;
     for (std::size_t i : followers) key.push_back(robotEntry(i, true));
     {
+      // The settle times: upright lines in each follower's colour and
+      // dashes (the threshold, dotted, is labelled where it is drawn).
       fg::KeyEntry e;
       e.text = "settle time";
+      e.vertical = true;
       e.stroke = {grey40, lw, fg::Dash::dashed};
       key.push_back(e);
     }
@@ -1574,7 +1578,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
                   a.unclip();
                 }
               if (thr > 0) {
-                a.hline(thr, {grey40, lw, fg::Dash::dashed});
+                a.hline(thr, {grey40, lw, fg::Dash::dotted});
                 char b[64];
                 std::snprintf(b, sizeof b, "settle threshold %.3g m", thr);
                 c.text(b, pa.r - 0.5 * font, a.Y(thr) - 0.3 * font, font,
@@ -1777,6 +1781,17 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     writeStaged(stage.dir, dir, "overview.png", c.finish());
   });
   images.push_back("overview.png");
+  // The GIF's palette and colour table, made beside the figures.
+  std::unique_ptr<fg::GifWriter> gif_writer;
+  if (out.animation)
+    tasks.push_back([&](int) {
+      std::vector<fg::Rgb> palette{{1, 1, 1}, black};
+      for (std::size_t i = 0; i < names.size() && i < 11; ++i)
+        palette.push_back(rgbOf(i));
+      for (const char* h : {"#909090", "#d9d9d9", "#cdcdcd", "#1f9e89"})
+        palette.push_back(fg::Rgb::hex(h));
+      gif_writer = std::make_unique<fg::GifWriter>(640, 480, 8, palette);
+    });
   runParallel(tasks);
 
   // 6. The formation moving: an animated GIF of full frames (640 x 480,
@@ -1839,12 +1854,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     const fg::Area area = fitArea(
         {4.8 * gf, 2.2 * gf, GW - kz.x - 1.2 * gf, GH - 3.4 * gf}, w_m, h_m);
     const Grey map = mapImage(area.w());
-    std::vector<fg::Rgb> palette{{1, 1, 1}, black};
-    for (std::size_t i = 0; i < names.size() && i < 11; ++i)
-      palette.push_back(rgbOf(i));
-    for (const char* h : {"#909090", "#d9d9d9", "#cdcdcd", "#1f9e89"})
-      palette.push_back(fg::Rgb::hex(h));
-    const fg::GifWriter g(GW, GH, 8, palette);
+    const fg::GifWriter& g = *gif_writer;
     const fg::AxesStyle gs{gf, 1.0, 6, 5};
     const double m_px = area.w() / w_m;
     // The frames' fixed part (map, axes, key), drawn once by each worker.
@@ -1912,7 +1922,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
                    rgbOf(i), 2);
         }
         a.unclip();
-        encoded[f] = g.encode(c.rgb());
+        encoded[f] = g.encode(c);
       });
     runParallel(tasks);
     writeStaged(stage.dir, dir, "formation.gif", g.file(encoded));

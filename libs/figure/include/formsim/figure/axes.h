@@ -87,8 +87,9 @@ struct KeyEntry {
   Marker marker = Marker::none;
   Rgb marker_colour;
   double marker_size = 8;
-  bool circle = false;  ///< an open circle (a footprint)
-  bool box = false;     ///< a filled box of `fill`
+  bool circle = false;    ///< an open circle (a footprint)
+  bool vertical = false;  ///< the line upright (a time marker)
+  bool box = false;       ///< a filled box of `fill`
   Rgb fill;
 };
 

@@ -113,6 +113,10 @@ class Canvas {
   /// The page's pixels so far as RGB bytes, row by row (Format::pixels or
   /// png).
   std::vector<std::uint8_t> rgb() const;
+  /// The page's pixels in place: row r at data() + r * stride(), each
+  /// 0x00RRGGBB (Format::pixels or png; null otherwise).
+  const std::uint32_t* data() const;
+  int stride() const;  ///< in pixels
 
  private:
   void svgText(const std::string& text, double x, double y, double size,
@@ -125,5 +129,7 @@ class Canvas {
 
 /// PNG bytes of an RGB image (w * h * 3 bytes, row 0 at the top).
 std::string encodePngRgb(int w, int h, const std::vector<std::uint8_t>& rgb);
+/// The same from 0x00RRGGBB pixels, row r at px + r * stride.
+std::string encodePng(int w, int h, const std::uint32_t* px, int stride);
 
 }  // namespace formsim::figure

@@ -22,10 +22,13 @@ class GifWriter {
   /// each pixel the palette's nearest colour, LZW-coded. Frames can be
   /// encoded at once on several threads.
   std::string encode(const std::vector<std::uint8_t>& rgb) const;
+  /// The same from a raster page of the writer's size (no RGB copy).
+  std::string encode(const Canvas& page) const;
   /// The file: header, palette, loop forever, the frames in order.
   std::string file(const std::vector<std::string>& frames) const;
 
  private:
+  std::string lzw(const std::vector<std::uint8_t>& idx) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
