@@ -90,7 +90,7 @@ double Axes::Y(double y) const {
 void Axes::draw() {
   const double thin = std::max(0.5, 0.5 * s_.lw);
   // Ticks: major ones with the grid; minor: the log decades' 2..9.
-  const auto xt = ticks(x_, s_.x_ticks), yt = ticks(y_, s_.y_ticks);
+  const auto xt = ticks(x_, xTicks()), yt = ticks(y_, yTicks());
   for (const Tick& t : xt)
     if (t.major)
       c_.segment({X(t.v), a_.t}, {X(t.v), a_.b}, {kGrid, thin, Dash::solid});
@@ -152,7 +152,7 @@ std::vector<Axes::Tick> Axes::ticks(const Axis& ax, int n) {
 void Axes::border() {
   const double tick = 0.45 * s_.font, thin = std::max(0.5, 0.5 * s_.lw);
   const Stroke ts{kBlack, thin, Dash::solid};
-  const auto xt = ticks(x_, s_.x_ticks), yt = ticks(y_, s_.y_ticks);
+  const auto xt = ticks(x_, xTicks()), yt = ticks(y_, yTicks());
   for (const Tick& t : xt) {
     const double x = X(t.v), l = t.major ? tick : 0.5 * tick;
     c_.segment({x, a_.b}, {x, a_.b - l}, ts);
@@ -164,6 +164,14 @@ void Axes::border() {
     c_.segment({a_.r, y}, {a_.r - l, y}, ts);
   }
   c_.strokeRect(a_.l, a_.t, a_.w(), a_.h(), {kBlack, thin * 1.4, Dash::solid});
+}
+
+// As many ticks as asked, but no closer than their labels need.
+int Axes::xTicks() const {
+  return std::max(2, std::min(s_.x_ticks, int(a_.w() / (4.5 * s_.font))));
+}
+int Axes::yTicks() const {
+  return std::max(2, std::min(s_.y_ticks, int(a_.h() / (2.2 * s_.font))));
 }
 
 void Axes::clip() { c_.clip(a_.l, a_.t, a_.w(), a_.h()); }

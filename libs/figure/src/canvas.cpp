@@ -488,7 +488,8 @@ void Canvas::arrow(Pt a, Pt b, const Stroke& s, double head) {
 }
 
 void Canvas::greyImage(const std::vector<std::uint8_t>& grey, int w, int h,
-                       double x, double y, double dw, double dh) {
+                       double x, double y, double dw, double dh,
+                       bool multiply) {
   if (w <= 0 || h <= 0 || grey.size() < std::size_t(w) * std::size_t(h)) return;
   if (impl_->svg) {
     std::vector<std::uint8_t> rgb(grey.size() * 3);
@@ -539,6 +540,7 @@ void Canvas::greyImage(const std::vector<std::uint8_t>& grey, int w, int h,
   cairo_scale(cr, dw / w, dh / h);
   cairo_set_source_surface(cr, img, 0, 0);
   cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
+  if (multiply) cairo_set_operator(cr, CAIRO_OPERATOR_MULTIPLY);
   cairo_paint(cr);
   cairo_restore(cr);
   cairo_surface_destroy(img);

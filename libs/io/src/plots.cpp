@@ -1747,9 +1747,10 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     fg::Canvas c(fg::Format::png, int(ov_w), int(ov_h), look.dpi);
     fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
                {vy0, vy0 + h_m, false, "y [m]"}, axstyle);
-    if (world)
-      c.greyImage(map.px, map.w, map.h, area.l, area.t, area.w(), area.h());
     a.draw();
+    if (world)
+      c.greyImage(map.px, map.w, map.h, area.l, area.t, area.w(), area.h(),
+                  true);
     if (!look.paper)
       c.text("The run (ground truth)", 0.5 * (area.l + area.r), 0.5 * area.t,
              font, black, fg::HAlign::centre, fg::VAlign::middle);
@@ -1867,10 +1868,11 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
           back = std::make_unique<fg::Canvas>(fg::Format::pixels, GW, GH);
           fg::Axes a(*back, area, {vx0, vx0 + w_m, false, "x [m]"},
                      {vy0, vy0 + h_m, false, "y [m]"}, gs);
+          a.draw();
           if (world)
             back->greyImage(map.px, map.w, map.h, area.l, area.t, area.w(),
-                            area.h());
-          a.draw();
+                            area.h(), true);
+          a.border();
           fg::drawKey(*back, area.r + 0.8 * gf, area.t, key, ks);
         }
         const std::size_t k = (n - 1) * f / frames;

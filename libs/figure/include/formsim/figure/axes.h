@@ -72,6 +72,8 @@ class Axes {
     std::string label;
   };
   static std::vector<Tick> ticks(const Axis& ax, int n);
+  int xTicks() const;
+  int yTicks() const;
   Canvas& c_;
   Area a_;
   Axis x_, y_;

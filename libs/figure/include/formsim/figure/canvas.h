@@ -92,9 +92,11 @@ class Canvas {
   void marker(Pt c, Marker m, double size, const Rgb& colour, double lw);
   /// A line from `a` to `b` ending in a filled head `head` px long.
   void arrow(Pt a, Pt b, const Stroke& s, double head);
-  /// A grey image (row 0 at the top), drawn unsmoothed into the rectangle.
+  /// A grey image (row 0 at the top), drawn unsmoothed into the rectangle;
+  /// `multiply`: multiplied with what is there (a map over a grid: the grid
+  /// shows on free space, not on walls).
   void greyImage(const std::vector<std::uint8_t>& grey, int w, int h, double x,
-                 double y, double dw, double dh);
+                 double y, double dw, double dh, bool multiply = false);
   /// Another raster page (png or pixels) of the same size painted over
   /// this one: a frame's fixed background drawn once.
   void paint(const Canvas& other);
