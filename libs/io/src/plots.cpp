@@ -269,9 +269,21 @@ int probeWrite(const fs::path& dir) {
   return e;
 }
 
-/// Removes the plots' temporary directory on every way out.
+/// The plots' temporary directory in `out_dir`, made empty; removed on
+/// every way out.
 struct Staging {
   fs::path dir;
+  explicit Staging(fs::path d) : dir(std::move(d)) {}
+  Staging(const Staging&) = delete;
+  Staging& operator=(const Staging&) = delete;
+  static Staging make(const fs::path& out_dir) {
+    const fs::path d = out_dir / kPlotsStagingDir;
+    removeOutput(d.string());
+    std::error_code ec;
+    fs::create_directory(d, ec);
+    if (ec) throw OutputError(d.string(), ec.message());
+    return Staging(d);
+  }
   ~Staging() {
     std::error_code ec;
     fs::remove_all(dir, ec);
@@ -568,6 +580,77 @@ UnknownCells unknownCells(const std::string& world_ini) {
 }  // namespace
 
 namespace {
+/// What both renderers take from the run besides its curves: the look
+/// (sized for the longest key title), the time range, the followers
+/// (robot indices), their results and the Burger's limits.
+struct RunFacts {
+  RunFacts(const OutputParams& out, const PlotRecorder& rec,
+           const PlotContext& ctx)
+      : names_(rec.names()), ctx_(ctx) {
+    const auto& series = rec.series();
+    std::size_t chars = 12;
+    const auto utf8Length = [](const std::string& t) {
+      return static_cast<std::size_t>(std::count_if(
+          t.begin(), t.end(), [](char c) { return (c & 0xc0) != 0x80; }));
+    };
+    for (const auto& n : names_) chars = std::max(chars, utf8Length(n));
+    chars = std::max(chars, utf8Length("limit ±2.84 rad/s"));
+    look = lookFor(out, chars);
+    if (!series.empty() && !series[0].t.empty()) {
+      const auto te = series[0].ev.times();
+      t0 = series[0].t.front();
+      t1 = te.empty() ? series[0].t.back() : te.back();
+      if (!(t1 > t0)) t1 = t0 + 1.0;
+    }
+    for (std::size_t i = 1; i < series.size(); ++i)
+      if (!series[i].error.empty()) followers.push_back(i);
+    if (ctx.scenario) {
+      const auto& sat =
+          ctx.scenario->components.get<formation::SaturationParams>(
+              "saturation");
+      max_v = sat.max_v_mps;
+      max_w = sat.max_w_radps;
+    }
+  }
+  /// Robot i's figures in the run's result, or null.
+  const sim::FollowerResult* result(std::size_t i) const {
+    if (ctx_.result)
+      for (const auto& f : ctx_.result->followers)
+        if (f.name == names_[i]) return &f;
+    return nullptr;
+  }
+  Look look;
+  double t0 = 0.0, t1 = 1.0, max_v = 0.22, max_w = 2.84;
+  std::vector<std::size_t> followers;
+
+ private:
+  const std::vector<std::string>& names_;
+  const PlotContext& ctx_;
+};
+
+/// formation.mp4 beside stage/formation.gif, if ffmpeg is there (not a
+/// dependency): its name joins `images`, or a note says why not.
+void makeMp4(const fs::path& stage, std::vector<std::string>& images,
+             const PlotContext& ctx, std::ostream& err) {
+  const ProcessResult mp4 = runProcess(
+      {"ffmpeg",        "-nostdin",   "-y",
+       "-loglevel",     "error",      "-i",
+       "formation.gif", "-an",        "-pix_fmt",
+       "yuv420p",       "-vf",        "scale=trunc(iw/2)*2:trunc(ih/2)*2",
+       "-threads",      "1",          "-fflags",
+       "+bitexact",     "-flags:v",   "+bitexact",
+       "-movflags",     "+faststart", "formation.mp4"},
+      stage.string());
+  std::error_code ec;
+  if (mp4.ok() && fs::file_size(stage / "formation.mp4", ec) > 0 && !ec)
+    images.push_back("formation.mp4");
+  else if (!ctx.quiet)
+    err << "formsim: note: formation.mp4 not made ("
+        << (mp4.started ? "ffmpeg " + mp4.describe()
+                        : std::string("ffmpeg not on PATH"))
+        << ")\n";
+}
+
 bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
                        const PlotRecorder& rec,
                        const world::OccupancyWorld* world,
@@ -575,25 +658,10 @@ bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
   // gnuplot and formsim write into plots.part/; each file is renamed into
   // out_dir once complete.
   const fs::path dir(out_dir);
-  const Staging stage{dir / kPlotsStagingDir};
-  removeOutput(stage.dir.string());
-  {
-    std::error_code ec;
-    fs::create_directory(stage.dir, ec);
-    if (ec) throw OutputError(stage.dir.string(), ec.message());
-  }
+  const Staging stage = Staging::make(dir);
   const auto colour = detail::robotColourHex;
   const auto& names = rec.names();
   const auto& series = rec.series();
-  // The longest key title of the time plots (UTF-8 characters).
-  std::size_t chars = 12;
-  const auto utf8Length = [](const std::string& t) {
-    return static_cast<std::size_t>(std::count_if(
-        t.begin(), t.end(), [](char c) { return (c & 0xc0) != 0x80; }));
-  };
-  for (const auto& n : rec.names()) chars = std::max(chars, utf8Length(n));
-  chars = std::max(chars, utf8Length("limit ±2.84 rad/s"));
-  const Look look = lookFor(out, chars);
   const PlotParams& pp = out.plot;
   std::ostringstream gp;
   gp << "# formsim plots; run: gnuplot plots.gp (in this directory)\n"
@@ -602,31 +670,12 @@ bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
         "set encoding utf8\n";
   char buf[1024];
 
-  // The time range and the follower figures of the run.
-  double t0 = 0.0, t1 = 1.0;
-  if (!series.empty() && !series[0].t.empty()) {
-    const auto te = series[0].ev.times();
-    t0 = series[0].t.front();
-    t1 = te.empty() ? series[0].t.back() : te.back();
-    if (!(t1 > t0)) t1 = t0 + 1.0;
-  }
-  std::vector<std::size_t> followers;  // robot indices
-  for (std::size_t i = 1; i < series.size(); ++i)
-    if (!series[i].error.empty()) followers.push_back(i);
-  const sim::FollowerResult* none = nullptr;
-  const auto resultOf = [&](std::size_t i) {
-    if (ctx.result)
-      for (const auto& f : ctx.result->followers)
-        if (f.name == names[i]) return &f;
-    return none;
-  };
-  double max_v = 0.22, max_w = 2.84;
-  if (ctx.scenario) {
-    const auto& sat =
-        ctx.scenario->components.get<formation::SaturationParams>("saturation");
-    max_v = sat.max_v_mps;
-    max_w = sat.max_w_radps;
-  }
+  const RunFacts facts(out, rec, ctx);
+  const Look& look = facts.look;
+  const double t0 = facts.t0, t1 = facts.t1, max_v = facts.max_v,
+               max_w = facts.max_w;
+  const std::vector<std::size_t>& followers = facts.followers;
+  const auto resultOf = [&](std::size_t i) { return facts.result(i); };
   const std::size_t cols = look.columns();
 
   // Datablocks of the time plots: per robot and quantity, decimated.
@@ -1184,26 +1233,7 @@ bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
     if (!rc.output.empty()) err << rc.output;
     return false;
   }
-  // formation.mp4 beside the GIF, if ffmpeg is there (not a dependency).
-  if (gif) {
-    const ProcessResult mp4 = runProcess(
-        {"ffmpeg",        "-nostdin",   "-y",
-         "-loglevel",     "error",      "-i",
-         "formation.gif", "-an",        "-pix_fmt",
-         "yuv420p",       "-vf",        "scale=trunc(iw/2)*2:trunc(ih/2)*2",
-         "-threads",      "1",          "-fflags",
-         "+bitexact",     "-flags:v",   "+bitexact",
-         "-movflags",     "+faststart", "formation.mp4"},
-        stage.dir.string());
-    std::error_code ec;
-    if (mp4.ok() && fs::file_size(stage.dir / "formation.mp4", ec) > 0 && !ec)
-      images.push_back("formation.mp4");
-    else if (!ctx.quiet)
-      err << "formsim: note: formation.mp4 not made ("
-          << (mp4.started ? "ffmpeg " + mp4.describe()
-                          : std::string("ffmpeg not on PATH"))
-          << ")\n";
-  }
+  if (gif) makeMp4(stage.dir, images, ctx, err);
   for (const auto& im : images)
     commitFile((stage.dir / im).string(), (dir / im).string());
   return true;
@@ -1312,24 +1342,16 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
                       const world::OccupancyWorld* world,
                       const PlotContext& ctx) {
   const fs::path dir(out_dir);
-  const Staging stage{dir / kPlotsStagingDir};
-  removeOutput(stage.dir.string());
-  {
-    std::error_code ec;
-    fs::create_directory(stage.dir, ec);
-    if (ec) throw OutputError(stage.dir.string(), ec.message());
-  }
+  const Staging stage = Staging::make(dir);
   const auto& names = rec.names();
   const auto& series = rec.series();
-  std::size_t chars = 12;
-  const auto utf8Length = [](const std::string& t) {
-    return static_cast<std::size_t>(std::count_if(
-        t.begin(), t.end(), [](char c) { return (c & 0xc0) != 0x80; }));
-  };
-  for (const auto& n : names) chars = std::max(chars, utf8Length(n));
-  chars = std::max(chars, utf8Length("limit ±2.84 rad/s"));
-  const Look look = lookFor(out, chars);
   const PlotParams& pp = out.plot;
+  const RunFacts facts(out, rec, ctx);
+  const Look& look = facts.look;
+  const double t0 = facts.t0, t1 = facts.t1, max_v = facts.max_v,
+               max_w = facts.max_w;
+  const std::vector<std::size_t>& followers = facts.followers;
+  const auto resultOf = [&](std::size_t i) { return facts.result(i); };
   const double font = look.font_pt * look.dpi / 72.0;  // px
   const double lw = look.lw * look.dpi / 96.0;         // px
   const double msize = (look.paper ? 0.45 : 0.55) * font;
@@ -1343,30 +1365,6 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     return static_cast<fg::Dash>(dashType(i));
   };
 
-  double t0 = 0.0, t1 = 1.0;
-  if (!series.empty() && !series[0].t.empty()) {
-    const auto te = series[0].ev.times();
-    t0 = series[0].t.front();
-    t1 = te.empty() ? series[0].t.back() : te.back();
-    if (!(t1 > t0)) t1 = t0 + 1.0;
-  }
-  std::vector<std::size_t> followers;
-  for (std::size_t i = 1; i < series.size(); ++i)
-    if (!series[i].error.empty()) followers.push_back(i);
-  const sim::FollowerResult* none = nullptr;
-  const auto resultOf = [&](std::size_t i) {
-    if (ctx.result)
-      for (const auto& f : ctx.result->followers)
-        if (f.name == names[i]) return &f;
-    return none;
-  };
-  double max_v = 0.22, max_w = 2.84;
-  if (ctx.scenario) {
-    const auto& sat =
-        ctx.scenario->components.get<formation::SaturationParams>("saturation");
-    max_v = sat.max_v_mps;
-    max_w = sat.max_w_radps;
-  }
   const std::size_t cols = look.columns();
   // A decimated curve: its kept times and values.
   struct Curve {
@@ -1932,25 +1930,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
   }
 
   std::ostream& err = ctx.log ? *ctx.log : std::cerr;
-  if (gif) {
-    const ProcessResult mp4 = runProcess(
-        {"ffmpeg",        "-nostdin",   "-y",
-         "-loglevel",     "error",      "-i",
-         "formation.gif", "-an",        "-pix_fmt",
-         "yuv420p",       "-vf",        "scale=trunc(iw/2)*2:trunc(ih/2)*2",
-         "-threads",      "1",          "-fflags",
-         "+bitexact",     "-flags:v",   "+bitexact",
-         "-movflags",     "+faststart", "formation.mp4"},
-        stage.dir.string());
-    std::error_code ec;
-    if (mp4.ok() && fs::file_size(stage.dir / "formation.mp4", ec) > 0 && !ec)
-      images.push_back("formation.mp4");
-    else if (!ctx.quiet)
-      err << "formsim: note: formation.mp4 not made ("
-          << (mp4.started ? "ffmpeg " + mp4.describe()
-                          : std::string("ffmpeg not on PATH"))
-          << ")\n";
-  }
+  if (gif) makeMp4(stage.dir, images, ctx, err);
   for (const auto& im : images)
     commitFile((stage.dir / im).string(), (dir / im).string());
   return true;
