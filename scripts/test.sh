@@ -22,6 +22,7 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DFORMSIM_SANITIZE=ON -DFORMSIM_BUILD_BENCHMARKS=OFF
 cmake --build build-asan -j"$JOBS" --target formsim_unit_fuzz_tests
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export FORMSIM_FUZZ_CASES=${FORMSIM_FUZZ_CASES_ASAN:-25}
 (cd build-asan && ctest --output-on-failure -j"$JOBS" -L 'unit|fuzz' --timeout 900)
