@@ -13,7 +13,7 @@
 //   trajectories.csv  one row per robot per control tick (ground truth pose
 //                     and twist), for plots and external tools
 //   trajectories.png, tracking_errors.png, linear_velocity.png,
-//   angular_velocity.png   the thesis's four plots (gnuplot)
+//   angular_velocity.png   the thesis's four plots (and .pdf, .svg)
 //   overview.png, formation.gif   the run over the world map, and animated
 //   run.3Dscene       MRPT 3-D scene: walls, trajectories
 //   run.rawlog        MRPT rawlog: odometry, ground truth, laser scans

@@ -1,4 +1,5 @@
-// formsim io: the run's plots (gnuplot) and the data they are drawn from.
+// formsim io: the run's plots (drawn by libs/figure, or by gnuplot) and the
+// data they are drawn from.
 #pragma once
 
 #include <iosfwd>
