@@ -586,20 +586,47 @@ std::vector<unsigned char> greyPixels(const std::string& png, unsigned& w,
 }
 }  // namespace
 
+/// A 5 s run of two robots started inside the ROS map's room (4 x 3 m in
+/// grey unknown space), only the plots written, without the animation;
+/// `settings`: more --set KEY=VALUE.
+std::vector<std::string> rosRoomRun(const fs::path& out,
+                                    const std::vector<std::string>& settings) {
+  std::vector<std::string> a{
+      kApp,
+      kSeed,
+      "--out",
+      out.string(),
+      "-q",
+      "--set",
+      "scenario.world=" + kSrc + "/worlds/ros_example.ini",
+      "--set",
+      "scenario.duration_s=5",
+      "--set",
+      "output.animation=false",
+      "--set",
+      "scenario.backend=kinematic",
+      "--set",
+      "scenario.followers=fol1",
+      "--set",
+      "leader.x_m=-0.5",
+      "--set",
+      "leader.y_m=-0.5",
+      "--set",
+      "fol1.x_m=-1.2",
+      "--set",
+      "fol1.y_m=-0.5"};
+  for (const auto& kv : settings) {
+    a.push_back("--set");
+    a.push_back(kv);
+  }
+  return onlyPlots(a);
+}
+
 TEST(Overview, UnknownCellsAreGreyAndTheViewIsTheRun) {
   // The ROS map (4 x 3 m room in grey unknown space): walls black, free
   // white, unknown grey; the view is the run's box plus the margin.
   const fs::path d = scratch("ov_ros");
-  const auto r = run(
-      onlyPlots({kApp, kSeed, "--out", d.string(), "-q", "--set",
-                 "scenario.world=" + kSrc + "/worlds/ros_example.ini", "--set",
-                 "scenario.duration_s=5", "--set", "output.animation=false",
-                 "--set", "scenario.backend=kinematic",
-                 // Two robots, started inside the room.
-                 "--set", "scenario.followers=fol1", "--set", "leader.x_m=-0.5",
-                 "--set", "leader.y_m=-0.5", "--set", "fol1.x_m=-1.2", "--set",
-                 "fol1.y_m=-0.5", "--set", "plots.renderer=gnuplot"}),
-      "ov_ros");
+  const auto r = run(rosRoomRun(d, {"plots.renderer=gnuplot"}), "ov_ros");
   ASSERT_EQ(r.code, 0) << r.err;
   unsigned w = 0, h = 0;
   const auto px = greyPixels(slurp(d / "world_map.png"), w, h);
@@ -637,33 +664,8 @@ TEST(Overview, UnknownCellsAreGreyAndTheViewIsTheRun) {
   EXPECT_NEAR(x1, hi + 1.0, 0.05);
   // overview_extent = map: the whole map (x from -2 to 2 at least).
   const fs::path d2 = scratch("ov_ros_map");
-  ASSERT_EQ(run(onlyPlots({kApp,
-                           kSeed,
-                           "--out",
-                           d2.string(),
-                           "-q",
-                           "--set",
-                           "scenario.world=" + kSrc + "/worlds/ros_example.ini",
-                           "--set",
-                           "scenario.duration_s=5",
-                           "--set",
-                           "output.animation=false",
-                           "--set",
-                           "scenario.backend=kinematic",
-                           "--set",
-                           "plots.overview_extent=map",
-                           "--set",
-                           "scenario.followers=fol1",
-                           "--set",
-                           "leader.x_m=-0.5",
-                           "--set",
-                           "leader.y_m=-0.5",
-                           "--set",
-                           "fol1.x_m=-1.2",
-                           "--set",
-                           "fol1.y_m=-0.5",
-                           "--set",
-                           "plots.renderer=gnuplot"}),
+  ASSERT_EQ(run(rosRoomRun(d2, {"plots.overview_extent=map",
+                                "plots.renderer=gnuplot"}),
                 "ov_ros_map")
                 .code,
             0);
@@ -1032,31 +1034,7 @@ TEST_F(FiguresRun, NativeAnimationFramesShowEveryRobotAndMove) {
 
 TEST(Overview, NativeUnknownCellsAreGreyAndTheKeyInside) {
   const fs::path d = scratch("ov_ros_native");
-  const auto r =
-      run(onlyPlots({kApp,
-                     kSeed,
-                     "--out",
-                     d.string(),
-                     "-q",
-                     "--set",
-                     "scenario.world=" + kSrc + "/worlds/ros_example.ini",
-                     "--set",
-                     "scenario.duration_s=5",
-                     "--set",
-                     "output.animation=false",
-                     "--set",
-                     "scenario.backend=kinematic",
-                     "--set",
-                     "scenario.followers=fol1",
-                     "--set",
-                     "leader.x_m=-0.5",
-                     "--set",
-                     "leader.y_m=-0.5",
-                     "--set",
-                     "fol1.x_m=-1.2",
-                     "--set",
-                     "fol1.y_m=-0.5"}),
-          "ov_ros_native");
+  const auto r = run(rosRoomRun(d, {}), "ov_ros_native");
   ASSERT_EQ(r.code, 0) << r.err;
   const Image im = rgbPng(slurp(d / "overview.png"));
   ASSERT_GT(im.w, 0u);
@@ -1066,4 +1044,21 @@ TEST(Overview, NativeUnknownCellsAreGreyAndTheKeyInside) {
   EXPECT_GT(count["#cdcdcd"], 1000u);        // unknown
   EXPECT_GT(count["#000000"], 1000u);        // walls
   EXPECT_FALSE(fs::exists(d / "plots.gp"));  // gnuplot's script only
+}
+
+TEST(Overview, TheMapExtentChangesOnlyTheOverview) {
+  // overview_extent = map widens overview.png (and the animation) to the
+  // whole map; the trajectories plot keeps the run's own box.
+  for (const char* renderer : {"native", "gnuplot"}) {
+    const fs::path a = scratch("extent_run"), b = scratch("extent_map");
+    const std::string r = std::string("plots.renderer=") + renderer;
+    ASSERT_EQ(run(rosRoomRun(a, {r}), "extent_run").code, 0);
+    ASSERT_EQ(
+        run(rosRoomRun(b, {r, "plots.overview_extent=map"}), "extent_map").code,
+        0);
+    for (const char* f :
+         {"trajectories.png", "trajectories.svg", "tracking_errors.png"})
+      EXPECT_EQ(slurp(a / f), slurp(b / f)) << renderer << " " << f;
+    EXPECT_NE(slurp(a / "overview.png"), slurp(b / "overview.png")) << renderer;
+  }
 }

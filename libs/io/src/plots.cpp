@@ -582,10 +582,11 @@ UnknownCells unknownCells(const std::string& world_ini) {
 namespace {
 /// What both renderers take from the run besides its curves: the look
 /// (sized for the longest key title), the time range, the followers
-/// (robot indices), their results and the Burger's limits.
+/// (robot indices), their results, the Burger's limits and footprint, the
+/// trajectories' bounding box and the overview's view.
 struct RunFacts {
   RunFacts(const OutputParams& out, const PlotRecorder& rec,
-           const PlotContext& ctx)
+           const world::OccupancyWorld* world, const PlotContext& ctx)
       : names_(rec.names()), ctx_(ctx) {
     const auto& series = rec.series();
     std::size_t chars = 12;
@@ -610,7 +611,33 @@ struct RunFacts {
               "saturation");
       max_v = sat.max_v_mps;
       max_w = sat.max_w_radps;
+      const auto& b = ctx.scenario->burger;
+      radius = std::hypot(0.5 * b.length_m, 0.5 * b.width_m);
+      chassis_x = b.chassis_x_m;
     }
+    for (const auto& sr : series)
+      for (std::size_t k = 0; k < sr.x.size(); ++k) {
+        x0 = std::min(x0, sr.x[k]);
+        x1 = std::max(x1, sr.x[k]);
+        y0 = std::min(y0, sr.y[k]);
+        y1 = std::max(y1, sr.y[k]);
+      }
+    // The overview: the run's box (a point if nothing moved) or with
+    // overview_extent = map the whole map, plus the margin.
+    const double margin = out.plot.overview_margin_m;
+    double a0 = x0, a1 = x1, b0 = y0, b1 = y1;
+    if (a0 > a1) a0 = a1 = b0 = b1 = 0.0;
+    if (world && out.plot.overview_extent == "map") {
+      const world::Box bw = world->bounds();
+      a0 = std::min(a0, bw.x_min + margin);
+      a1 = std::max(a1, bw.x_max - margin);
+      b0 = std::min(b0, bw.y_min + margin);
+      b1 = std::max(b1, bw.y_max - margin);
+    }
+    vx0 = a0 - margin;
+    vy0 = b0 - margin;
+    w_m = a1 - a0 + 2 * margin;
+    h_m = b1 - b0 + 2 * margin;
   }
   /// Robot i's figures in the run's result, or null.
   const sim::FollowerResult* result(std::size_t i) const {
@@ -622,6 +649,11 @@ struct RunFacts {
   Look look;
   double t0 = 0.0, t1 = 1.0, max_v = 0.22, max_w = 2.84;
   std::vector<std::size_t> followers;
+  double radius = 0.1125, chassis_x = 0.0;  ///< footprint [m]
+  /// Every robot's samples' bounding box (x0 > x1: no samples).
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  /// The overview's (and the animation's) view: lower left corner, size.
+  double vx0 = 0, vy0 = 0, w_m = 0, h_m = 0;
 
  private:
   const std::vector<std::string>& names_;
@@ -670,7 +702,7 @@ bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
         "set encoding utf8\n";
   char buf[1024];
 
-  const RunFacts facts(out, rec, ctx);
+  const RunFacts facts(out, rec, world, ctx);
   const Look& look = facts.look;
   const double t0 = facts.t0, t1 = facts.t1, max_v = facts.max_v,
                max_w = facts.max_w;
@@ -706,14 +738,7 @@ bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
     emit("$cw" + n, s.ecmd_w, -1e300);
   }
   // Trajectories, thinned to a tenth of a pixel of the view.
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (const auto& sr : series)
-    for (std::size_t k = 0; k < sr.x.size(); ++k) {
-      x0 = std::min(x0, sr.x[k]);
-      x1 = std::max(x1, sr.x[k]);
-      y0 = std::min(y0, sr.y[k]);
-      y1 = std::max(y1, sr.y[k]);
-    }
+  const double x0 = facts.x0, x1 = facts.x1, y0 = facts.y0, y1 = facts.y1;
   const double eps = std::max(x1 - x0, y1 - y0) / (10.0 * look.w_px);
   for (std::size_t i = 0; i < series.size(); ++i) {
     const auto& s = series[i];
@@ -917,22 +942,9 @@ bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
   // 5. Overview: the world map (walls black, free white) around the run
   // (or all of it), every trajectory, start (circle) and end pose (the
   // footprint to scale and an arrow along the final heading).
-  const double margin = pp.overview_margin_m;
-  const double radius = ctx.scenario
-                            ? std::hypot(0.5 * ctx.scenario->burger.length_m,
-                                         0.5 * ctx.scenario->burger.width_m)
-                            : 0.1125;
-  const double chassis_x = ctx.scenario ? ctx.scenario->burger.chassis_x_m : 0;
-  if (x0 > x1) x0 = x1 = y0 = y1 = 0.0;
-  if (world && pp.overview_extent == "map") {
-    const world::Box bw = world->bounds();
-    x0 = std::min(x0, bw.x_min + margin);
-    x1 = std::max(x1, bw.x_max - margin);
-    y0 = std::min(y0, bw.y_min + margin);
-    y1 = std::max(y1, bw.y_max - margin);
-  }
-  const double vx0 = x0 - margin, vy0 = y0 - margin;
-  const double w_m = x1 - x0 + 2 * margin, h_m = y1 - y0 + 2 * margin;
+  const double radius = facts.radius, chassis_x = facts.chassis_x;
+  const double vx0 = facts.vx0, vy0 = facts.vy0, w_m = facts.w_m,
+               h_m = facts.h_m;
   // The overview's canvas takes the view's proportions (no empty bands).
   const double ov_w = look.w_px;
   // A wide view (a corridor) has its legend below the map, in one or two
@@ -1346,7 +1358,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
   const auto& names = rec.names();
   const auto& series = rec.series();
   const PlotParams& pp = out.plot;
-  const RunFacts facts(out, rec, ctx);
+  const RunFacts facts(out, rec, world, ctx);
   const Look& look = facts.look;
   const double t0 = facts.t0, t1 = facts.t1, max_v = facts.max_v,
                max_w = facts.max_w;
@@ -1401,14 +1413,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     ccv[i] = curveOf(s.ecmd_v, lowest);
     ccw[i] = curveOf(s.ecmd_w, lowest);
   }
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (const auto& sr : series)
-    for (std::size_t k = 0; k < sr.x.size(); ++k) {
-      x0 = std::min(x0, sr.x[k]);
-      x1 = std::max(x1, sr.x[k]);
-      y0 = std::min(y0, sr.y[k]);
-      y1 = std::max(y1, sr.y[k]);
-    }
+  const double x0 = facts.x0, x1 = facts.x1, y0 = facts.y0, y1 = facts.y1;
   // Paths thinned to a pixel of the view (the curves' resolution).
   const double eps = std::max(x1 - x0, y1 - y0) / look.w_px;
   std::vector<Curve> path(series.size());
@@ -1644,22 +1649,9 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
   // 5. Overview: the map (walls black, unknown grey) around the run (or
   // all of it), every trajectory, start (circle) and end pose (footprint to
   // scale, arrow along the heading).
-  const double margin = pp.overview_margin_m;
-  const double radius = ctx.scenario
-                            ? std::hypot(0.5 * ctx.scenario->burger.length_m,
-                                         0.5 * ctx.scenario->burger.width_m)
-                            : 0.1125;
-  const double chassis_x = ctx.scenario ? ctx.scenario->burger.chassis_x_m : 0;
-  if (x0 > x1) x0 = x1 = y0 = y1 = 0.0;
-  if (world && pp.overview_extent == "map") {
-    const world::Box bw = world->bounds();
-    x0 = std::min(x0, bw.x_min + margin);
-    x1 = std::max(x1, bw.x_max - margin);
-    y0 = std::min(y0, bw.y_min + margin);
-    y1 = std::max(y1, bw.y_max - margin);
-  }
-  const double vx0 = x0 - margin, vy0 = y0 - margin;
-  const double w_m = x1 - x0 + 2 * margin, h_m = y1 - y0 + 2 * margin;
+  const double radius = facts.radius, chassis_x = facts.chassis_x;
+  const double vx0 = facts.vx0, vy0 = facts.vy0, w_m = facts.w_m,
+               h_m = facts.h_m;
   const UnknownCells unknown = world && ctx.scenario
                                    ? unknownCells(ctx.scenario->world_path)
                                    : UnknownCells{};
