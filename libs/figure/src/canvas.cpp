@@ -710,26 +710,6 @@ int Canvas::stride() const {
   return cairo_image_surface_get_stride(impl_->surface) / 4;
 }
 
-std::vector<std::uint8_t> Canvas::rgb() const {
-  std::vector<std::uint8_t> out;
-  if (format_ != Format::png && format_ != Format::pixels) return out;
-  cairo_surface_flush(impl_->surface);
-  const unsigned char* data = cairo_image_surface_get_data(impl_->surface);
-  const int stride = cairo_image_surface_get_stride(impl_->surface);
-  out.resize(std::size_t(w_) * std::size_t(h_) * 3);
-  std::size_t k = 0;
-  for (int r = 0; r < h_; ++r) {
-    const auto* row = reinterpret_cast<const std::uint32_t*>(data + r * stride);
-    for (int c = 0; c < w_; ++c) {
-      const std::uint32_t p = row[c];
-      out[k++] = static_cast<std::uint8_t>(p >> 16);
-      out[k++] = static_cast<std::uint8_t>(p >> 8);
-      out[k++] = static_cast<std::uint8_t>(p);
-    }
-  }
-  return out;
-}
-
 std::string Canvas::finish() {
   if (impl_->finished) throw std::logic_error("Canvas::finish twice");
   impl_->finished = true;

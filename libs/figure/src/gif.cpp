@@ -216,40 +216,33 @@ std::string GifWriter::lzw(const std::vector<std::uint8_t>& idx) const {
   unsigned prefix = idx[0];
   for (std::size_t k = 1; k < npx; ++k) {
     const unsigned c = idx[k];
+    // The string prefix + c: its code if known, else where it goes.
+    std::uint32_t key = 0, slot = 0;
     if (c == bg) {
       if (const unsigned code = with_bg[prefix]) {
         prefix = code;
         continue;
       }
-      bw.put(prefix, size);
-      if (next < 4096) {
-        with_bg[prefix] = static_cast<std::uint16_t>(next);
-        if (next == (1u << size) && size < 12) ++size;
-        ++next;
-      } else {
-        bw.put(kClear, size);
-        newTable();
-        size = 9;
-        next = 258;
+    } else {
+      key = (prefix << 8 | c) + 1;
+      slot = (key * 2654435761u) >> (32 - kSlotBits);
+      bool found = false;
+      while (dict[slot]) {
+        if ((dict[slot] >> 12) == key) {
+          prefix = dict[slot] & 4095;
+          found = true;
+          break;
+        }
+        slot = (slot + 1) & (kSlots - 1);
       }
-      prefix = c;
-      continue;
+      if (found) continue;
     }
-    const std::uint32_t key = (prefix << 8 | c) + 1;
-    std::uint32_t slot = (key * 2654435761u) >> (32 - kSlotBits);
-    bool found = false;
-    while (dict[slot]) {
-      if ((dict[slot] >> 12) == key) {
-        prefix = dict[slot] & 4095;
-        found = true;
-        break;
-      }
-      slot = (slot + 1) & (kSlots - 1);
-    }
-    if (found) continue;
     bw.put(prefix, size);
     if (next < 4096) {
-      dict[slot] = key << 12 | next;
+      if (c == bg)
+        with_bg[prefix] = static_cast<std::uint16_t>(next);
+      else
+        dict[slot] = key << 12 | next;
       if (next == (1u << size) && size < 12) ++size;
       ++next;
     } else {

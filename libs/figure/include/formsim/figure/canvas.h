@@ -112,9 +112,6 @@ class Canvas {
 
   /// The file's bytes (PNG, PDF or SVG); the page cannot be drawn on after.
   std::string finish();
-  /// The page's pixels so far as RGB bytes, row by row (Format::pixels or
-  /// png).
-  std::vector<std::uint8_t> rgb() const;
   /// The page's pixels in place: row r at data() + r * stride(), each
   /// 0x00RRGGBB (Format::pixels or png; null otherwise).
   const std::uint32_t* data() const;

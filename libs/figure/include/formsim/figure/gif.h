@@ -18,7 +18,7 @@ class GifWriter {
   /// of each with white (anti-aliased edges), and greys.
   GifWriter(int w, int h, int delay_cs, const std::vector<Rgb>& colours);
   ~GifWriter();
-  /// One frame's bytes from its RGB pixels, row by row (Canvas::rgb()):
+  /// One frame's bytes from its RGB pixels, row by row:
   /// each pixel the palette's nearest colour, LZW-coded. Frames can be
   /// encoded at once on several threads.
   std::string encode(const std::vector<std::uint8_t>& rgb) const;
