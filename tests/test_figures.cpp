@@ -549,30 +549,45 @@ TEST(Compare, BadInputExitsTwoAndWritesNothing) {
 }
 
 namespace {
-/// The grey levels of an 8-bit grey PNG as formsim writes it (filter 0 on
-/// every row); empty if it is not one.
-std::vector<unsigned char> greyPixels(const std::string& png, unsigned& w,
-                                      unsigned& h) {
+/// A PNG's header fields and its IDAT chunks' bytes joined (still
+/// compressed).
+struct PngParts {
+  unsigned w = 0, h = 0;
+  int depth = -1, colour = -1;
+  std::string idat;
+};
+PngParts pngParts(const std::string& png) {
   const auto be32 = [&](std::size_t i) {
     return (unsigned(static_cast<unsigned char>(png[i])) << 24) |
            (unsigned(static_cast<unsigned char>(png[i + 1])) << 16) |
            (unsigned(static_cast<unsigned char>(png[i + 2])) << 8) |
            unsigned(static_cast<unsigned char>(png[i + 3]));
   };
-  std::string z;
-  std::size_t i = 8;
-  w = h = 0;
-  while (i + 8 <= png.size()) {
+  PngParts p;
+  for (std::size_t i = 8; i + 8 <= png.size();) {
     const unsigned n = be32(i);
     const std::string type = png.substr(i + 4, 4);
     if (type == "IHDR") {
-      w = be32(i + 8);
-      h = be32(i + 12);
-      if (png[i + 8 + 8] != 8 || png[i + 8 + 9] != 0) return {};
+      p.w = be32(i + 8);
+      p.h = be32(i + 12);
+      p.depth = static_cast<unsigned char>(png[i + 16]);
+      p.colour = static_cast<unsigned char>(png[i + 17]);
     }
-    if (type == "IDAT") z += png.substr(i + 8, n);
+    if (type == "IDAT") p.idat += png.substr(i + 8, n);
     i += 12 + n;
   }
+  return p;
+}
+
+/// The grey levels of an 8-bit grey PNG as formsim writes it (filter 0 on
+/// every row); empty if it is not one.
+std::vector<unsigned char> greyPixels(const std::string& png, unsigned& w,
+                                      unsigned& h) {
+  const PngParts p = pngParts(png);
+  w = p.w;
+  h = p.h;
+  if (p.depth != 8 || p.colour != 0) return {};
+  const std::string& z = p.idat;
   std::vector<unsigned char> raw((w + 1) * h);
   uLongf len = raw.size();
   if (uncompress(raw.data(), &len, reinterpret_cast<const Bytef*>(z.data()),
@@ -749,24 +764,11 @@ struct Image {
 
 Image rgbPng(const std::string& png) {
   Image im;
-  const auto be32 = [&](std::size_t i) {
-    return (unsigned(static_cast<unsigned char>(png[i])) << 24) |
-           (unsigned(static_cast<unsigned char>(png[i + 1])) << 16) |
-           (unsigned(static_cast<unsigned char>(png[i + 2])) << 8) |
-           unsigned(static_cast<unsigned char>(png[i + 3]));
-  };
-  std::string z;
-  for (std::size_t i = 8; i + 8 <= png.size();) {
-    const unsigned n = be32(i);
-    const std::string type = png.substr(i + 4, 4);
-    if (type == "IHDR") {
-      im.w = be32(i + 8);
-      im.h = be32(i + 12);
-      if (png[i + 16] != 8 || png[i + 17] != 2) return {};
-    }
-    if (type == "IDAT") z += png.substr(i + 8, n);
-    i += 12 + n;
-  }
+  const PngParts parts = pngParts(png);
+  if (parts.depth != 8 || parts.colour != 2) return {};
+  im.w = parts.w;
+  im.h = parts.h;
+  const std::string& z = parts.idat;
   const std::size_t row = std::size_t(im.w) * 3;
   std::vector<unsigned char> raw((row + 1) * im.h);
   uLongf len = raw.size();
