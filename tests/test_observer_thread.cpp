@@ -98,6 +98,27 @@ TEST(ObserverThread, DestroyedWithoutDrainStops) {
   EXPECT_LE(a.t.size(), 1000u);
 }
 
+TEST(Profile, GivesThePlotsCpuFigureByFigure) {
+  const std::string app = FORMSIM_APP;
+  const std::string cfg =
+      std::string(FORMSIM_SOURCE_DIR) + "/config/seed_rounded_lyapunov.ini";
+  const fs::path dir = formsim::test::scratch("profile_plots");
+  const auto r =
+      formsim::test::run({app, cfg, "--quiet", "--out", dir.string(), "--set",
+                          "scenario.duration_s=4", "--profile"},
+                         "profile_plots");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto at = r.err.find("formsim: profile [ms]: plots' CPU ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  const std::string line = r.err.substr(at, r.err.find('\n', at) - at);
+  for (const char* name :
+       {"trajectories.pdf", "trajectories.svg", "trajectories.png",
+        "tracking_errors.pdf", "linear_velocity.png", "angular_velocity.svg",
+        "overview.png", "formation.gif frames"})
+    EXPECT_NE(line.find(std::string(name) + " "), std::string::npos)
+        << name << " in " << line;
+}
+
 TEST(Profile, PrintsTheStartUpPhasesAndTheOutputsStayTheSame) {
   const std::string app = FORMSIM_APP;
   const std::string cfg =

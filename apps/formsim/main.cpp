@@ -120,6 +120,20 @@ void printProfile(double pre_main_cpu_s, const formsim::run::Profile& p,
                  "formsim: profile [ms]:   %-26s in the loop %7.1f, after "
                  "it %7.1f\n",
                  o.name.c_str(), ms(o.observe_s), ms(o.finish_s));
+  if (p.plot_cpu.empty()) return;
+  double all = 0;
+  std::string each;
+  for (const auto& [name, s] : p.plot_cpu) {
+    all += s;
+    char b[160];
+    std::snprintf(b, sizeof b, "%s%s %.1f", each.empty() ? "" : ", ",
+                  name.c_str(), ms(s));
+    each += b;
+  }
+  std::fprintf(stderr,
+               "formsim: profile [ms]: plots' CPU %.1f (thread CPU, on up to "
+               "4 threads): %s\n",
+               ms(all), each.c_str());
 }
 
 /// The GUI module (formsim/viz/options.h): beside the executable (a build

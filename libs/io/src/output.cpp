@@ -222,7 +222,7 @@ class PlotsOutput final : public OutputWriter {
   void start(const sim::Result& r) override {
     job_ = std::async(std::launch::async, [this, &r] {
       writePlots(c_.out_dir, *c_.output, rec_, c_.world,
-                 PlotContext{&r, c_.scenario, c_.quiet, &log_});
+                 PlotContext{&r, c_.scenario, c_.quiet, &log_, c_.plot_cpu});
     });
   }
   void finish(const sim::Result& r) override {

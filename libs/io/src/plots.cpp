@@ -15,6 +15,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -1261,25 +1262,39 @@ namespace fg = formsim::figure;
 
 fg::Rgb rgbOf(std::size_t i) { return fg::Rgb::hex(detail::robotColourHex(i)); }
 
-/// Work items of the native renderer, each writing its own file or frame;
-/// the argument is the worker's number.
-using Tasks = std::vector<std::function<void(int)>>;
+/// Work items of the native renderer, each writing its own file or frame
+/// (`name`: what the profile calls it); the argument is the worker's number.
+struct Task {
+  std::string name;
+  std::function<void(int)> run;
+};
+using Tasks = std::vector<Task>;
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 /// Runs the tasks on up to four threads, each taking the next one left;
-/// rethrows the first exception once all have stopped.
-void runParallel(Tasks& tasks) {
+/// rethrows the first exception once all have stopped. With `cpu`, each
+/// task's thread CPU time is added to its name's entry (in task order).
+void runParallel(Tasks& tasks, PlotCpu* cpu) {
   const unsigned workers =
       std::max(1u, std::min({4u, std::thread::hardware_concurrency(),
                              static_cast<unsigned>(tasks.size())}));
   std::atomic<std::size_t> next{0};
   std::exception_ptr failure;
   std::mutex m;
+  std::vector<double> spent(tasks.size(), 0.0);
   const auto work = [&](int id) {
     for (;;) {
       const std::size_t i = next++;
       if (i >= tasks.size()) return;
       try {
-        tasks[i](id);
+        const double c0 = cpu ? threadCpuSeconds() : 0.0;
+        tasks[i].run(id);
+        if (cpu) spent[i] = threadCpuSeconds() - c0;
       } catch (...) {
         std::lock_guard<std::mutex> lock(m);
         if (!failure) failure = std::current_exception();
@@ -1291,6 +1306,14 @@ void runParallel(Tasks& tasks) {
   for (unsigned w = 1; w < workers; ++w) pool.emplace_back(work, int(w));
   work(0);
   for (auto& t : pool) t.join();
+  if (cpu)
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      auto it = std::find_if(cpu->begin(), cpu->end(), [&](const auto& e) {
+        return e.first == tasks[i].name;
+      });
+      if (it == cpu->end()) it = cpu->insert(cpu->end(), {tasks[i].name, 0.0});
+      it->second += spent[i];
+    }
   tasks.clear();
   if (failure) std::rethrow_exception(failure);
 }
@@ -1317,11 +1340,11 @@ void addPages(Tasks& tasks, const std::vector<fg::Format>& formats, int w,
                                              : ".svg";
     const std::string name = base + ext;
     images.push_back(name);
-    tasks.push_back([f, w, h, dpi, draw, stage, out_dir, name](int) {
-      fg::Canvas c(f, w, h, dpi);
-      draw(c);
-      writeStaged(stage, out_dir, name, c.finish());
-    });
+    tasks.push_back({name, [f, w, h, dpi, draw, stage, out_dir, name](int) {
+                       fg::Canvas c(f, w, h, dpi);
+                       draw(c);
+                       writeStaged(stage, out_dir, name, c.finish());
+                     }});
   }
 }
 
@@ -1678,112 +1701,116 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
       }
     return g;
   };
-  tasks.push_back([&](int) {
-    const double ov_w = look.w_px;
-    const bool key_below = w_m > 1.6 * h_m;
-    std::vector<fg::KeyEntry> key;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      if (series[i].t.empty()) continue;
-      fg::KeyEntry e;
-      e.text = names[i];
-      e.stroke = {rgbOf(i), 2 * lw / look.lw, dashOf(i)};
-      key.push_back(e);
-    }
-    {
-      fg::KeyEntry e;
-      e.text = "start";
-      e.line = false;
-      e.marker = fg::Marker::circle_open;
-      e.marker_size = 1.8 * msize;
-      e.stroke.width = lw;
-      key.push_back(e);
-      e = {};
-      e.text = "end (footprint, heading)";
-      e.circle = true;
-      e.stroke = {black, lw, fg::Dash::solid};
-      key.push_back(e);
-    }
-    if (world) {
-      fg::KeyEntry e;
-      e.text = "wall";
-      e.box = true;
-      key.push_back(e);
-    }
-    if (!unknown.cell.empty()) {
-      fg::KeyEntry e;
-      e.text = "unknown";
-      e.box = true;
-      e.fill = fg::Rgb::hex("#cdcdcd");
-      key.push_back(e);
-    }
-    fg::KeyStyle ks = keystyle;
-    ks.boxed = true;
-    ks.columns = key_below ? int((key.size() + 1) / 2) : 1;
-    // Room: left for the y tics and label, below for the x ones (and the
-    // key), above for the title; the canvas takes the view's proportions.
-    const double left = 5.5 * font, right = 1.5 * font;
-    const double top = look.paper ? 1.0 * font : 2.6 * font;
-    double bottom = 3.6 * font;
-    {
-      fg::Canvas probe(fg::Format::pixels, 8, 8, look.dpi);
-      if (key_below) bottom += fg::keySize(probe, key, ks).y + 0.8 * font;
-    }
-    const double ov_h =
-        std::clamp(std::round((ov_w - left - right) * h_m / w_m + top + bottom),
-                   0.25 * ov_w, 1.6 * ov_w);
-    const fg::Area area =
-        fitArea({left, top, ov_w - right, ov_h - bottom}, w_m, h_m);
-    const Grey map = mapImage(area.w());
-    fg::Canvas c(fg::Format::png, int(ov_w), int(ov_h), look.dpi);
-    fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
-               {vy0, vy0 + h_m, false, "y [m]"}, axstyle);
-    a.draw();
-    if (world)
-      c.greyImage(map.px, map.w, map.h, area.l, area.t, area.w(), area.h(),
-                  true);
-    if (!look.paper)
-      c.text("The run (ground truth)", 0.5 * (area.l + area.r), 0.5 * area.t,
-             font, black, fg::HAlign::centre, fg::VAlign::middle);
-    a.clip();
-    const double m_px = area.w() / w_m;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      const auto& sr = series[i];
-      if (sr.t.empty()) continue;
-      a.curve(path[i].t, path[i].y, {rgbOf(i), 2 * lw / look.lw, dashOf(i)});
-      c.marker(a.at(sr.x.front(), sr.y.front()), fg::Marker::circle_open,
-               1.8 * msize, rgbOf(i), lw);
-      const double th = sr.theta.back();
-      const fg::Pt centre = a.at(sr.x.back() + chassis_x * std::cos(th),
-                                 sr.y.back() + chassis_x * std::sin(th));
-      c.circle(centre, radius * m_px, {rgbOf(i), lw, fg::Dash::solid});
-      c.arrow(a.at(sr.x.back(), sr.y.back()),
-              a.at(sr.x.back() + 2.5 * radius * std::cos(th),
-                   sr.y.back() + 2.5 * radius * std::sin(th)),
-              {rgbOf(i), 2 * lw / look.lw, fg::Dash::solid}, 0.8 * font);
-    }
-    a.unclip();
-    a.border();
-    if (key_below) {
-      const fg::Pt s = fg::keySize(c, key, ks);
-      fg::drawKey(c, 0.5 * (ov_w - s.x), ov_h - s.y - 0.4 * font, key, ks);
-    } else {
-      fg::drawKey(c, area.l + 0.5 * font, area.t + 0.5 * font, key, ks);
-    }
-    writeStaged(stage.dir, dir, "overview.png", c.finish());
-  });
+  tasks.push_back(
+      {"overview.png", [&](int) {
+         const double ov_w = look.w_px;
+         const bool key_below = w_m > 1.6 * h_m;
+         std::vector<fg::KeyEntry> key;
+         for (std::size_t i = 0; i < names.size(); ++i) {
+           if (series[i].t.empty()) continue;
+           fg::KeyEntry e;
+           e.text = names[i];
+           e.stroke = {rgbOf(i), 2 * lw / look.lw, dashOf(i)};
+           key.push_back(e);
+         }
+         {
+           fg::KeyEntry e;
+           e.text = "start";
+           e.line = false;
+           e.marker = fg::Marker::circle_open;
+           e.marker_size = 1.8 * msize;
+           e.stroke.width = lw;
+           key.push_back(e);
+           e = {};
+           e.text = "end (footprint, heading)";
+           e.circle = true;
+           e.stroke = {black, lw, fg::Dash::solid};
+           key.push_back(e);
+         }
+         if (world) {
+           fg::KeyEntry e;
+           e.text = "wall";
+           e.box = true;
+           key.push_back(e);
+         }
+         if (!unknown.cell.empty()) {
+           fg::KeyEntry e;
+           e.text = "unknown";
+           e.box = true;
+           e.fill = fg::Rgb::hex("#cdcdcd");
+           key.push_back(e);
+         }
+         fg::KeyStyle ks = keystyle;
+         ks.boxed = true;
+         ks.columns = key_below ? int((key.size() + 1) / 2) : 1;
+         // Room: left for the y tics and label, below for the x ones (and the
+         // key), above for the title; the canvas takes the view's proportions.
+         const double left = 5.5 * font, right = 1.5 * font;
+         const double top = look.paper ? 1.0 * font : 2.6 * font;
+         double bottom = 3.6 * font;
+         {
+           fg::Canvas probe(fg::Format::pixels, 8, 8, look.dpi);
+           if (key_below) bottom += fg::keySize(probe, key, ks).y + 0.8 * font;
+         }
+         const double ov_h = std::clamp(
+             std::round((ov_w - left - right) * h_m / w_m + top + bottom),
+             0.25 * ov_w, 1.6 * ov_w);
+         const fg::Area area =
+             fitArea({left, top, ov_w - right, ov_h - bottom}, w_m, h_m);
+         const Grey map = mapImage(area.w());
+         fg::Canvas c(fg::Format::png, int(ov_w), int(ov_h), look.dpi);
+         fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
+                    {vy0, vy0 + h_m, false, "y [m]"}, axstyle);
+         a.draw();
+         if (world)
+           c.greyImage(map.px, map.w, map.h, area.l, area.t, area.w(), area.h(),
+                       true);
+         if (!look.paper)
+           c.text("The run (ground truth)", 0.5 * (area.l + area.r),
+                  0.5 * area.t, font, black, fg::HAlign::centre,
+                  fg::VAlign::middle);
+         a.clip();
+         const double m_px = area.w() / w_m;
+         for (std::size_t i = 0; i < names.size(); ++i) {
+           const auto& sr = series[i];
+           if (sr.t.empty()) continue;
+           a.curve(path[i].t, path[i].y,
+                   {rgbOf(i), 2 * lw / look.lw, dashOf(i)});
+           c.marker(a.at(sr.x.front(), sr.y.front()), fg::Marker::circle_open,
+                    1.8 * msize, rgbOf(i), lw);
+           const double th = sr.theta.back();
+           const fg::Pt centre = a.at(sr.x.back() + chassis_x * std::cos(th),
+                                      sr.y.back() + chassis_x * std::sin(th));
+           c.circle(centre, radius * m_px, {rgbOf(i), lw, fg::Dash::solid});
+           c.arrow(a.at(sr.x.back(), sr.y.back()),
+                   a.at(sr.x.back() + 2.5 * radius * std::cos(th),
+                        sr.y.back() + 2.5 * radius * std::sin(th)),
+                   {rgbOf(i), 2 * lw / look.lw, fg::Dash::solid}, 0.8 * font);
+         }
+         a.unclip();
+         a.border();
+         if (key_below) {
+           const fg::Pt s = fg::keySize(c, key, ks);
+           fg::drawKey(c, 0.5 * (ov_w - s.x), ov_h - s.y - 0.4 * font, key, ks);
+         } else {
+           fg::drawKey(c, area.l + 0.5 * font, area.t + 0.5 * font, key, ks);
+         }
+         writeStaged(stage.dir, dir, "overview.png", c.finish());
+       }});
   images.push_back("overview.png");
   // The GIF's palette and colour table, made beside the figures.
   std::unique_ptr<fg::GifWriter> gif_writer;
   if (out.animation)
-    tasks.push_back([&](int) {
-      std::vector<fg::Rgb> palette{{1, 1, 1}, black};
-      for (std::size_t i = 0; i < names.size() && i < 11; ++i)
-        palette.push_back(rgbOf(i));
-      for (const char* h : {"#909090", "#d9d9d9", "#cdcdcd", "#1f9e89"})
-        palette.push_back(fg::Rgb::hex(h));
-      gif_writer = std::make_unique<fg::GifWriter>(640, 480, 8, palette);
-    });
-  runParallel(tasks);
+    tasks.push_back(
+        {"formation.gif colour table", [&](int) {
+           std::vector<fg::Rgb> palette{{1, 1, 1}, black};
+           for (std::size_t i = 0; i < names.size() && i < 11; ++i)
+             palette.push_back(rgbOf(i));
+           for (const char* h : {"#909090", "#d9d9d9", "#cdcdcd", "#1f9e89"})
+             palette.push_back(fg::Rgb::hex(h));
+           gif_writer = std::make_unique<fg::GifWriter>(640, 480, 8, palette);
+         }});
+  runParallel(tasks, ctx.cpu);
 
   // 6. The formation moving: an animated GIF of full frames (640 x 480,
   // frame 0 at t = 0): footprints to scale with headings, slots (x), links
@@ -1852,71 +1879,72 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     std::vector<std::unique_ptr<fg::Canvas>> backs(4);
     std::vector<std::string> encoded(frames + 1);
     for (std::size_t f = 0; f <= frames; ++f)
-      tasks.push_back([&, f](int worker) {
-        auto& back = backs[std::size_t(worker)];
-        if (!back) {
-          back = std::make_unique<fg::Canvas>(fg::Format::pixels, GW, GH);
-          fg::Axes a(*back, area, {vx0, vx0 + w_m, false, "x [m]"},
-                     {vy0, vy0 + h_m, false, "y [m]"}, gs);
-          a.draw();
-          if (world)
-            back->greyImage(map.px, map.w, map.h, area.l, area.t, area.w(),
-                            area.h(), true);
-          a.border();
-          fg::drawKey(*back, area.r + 0.8 * gf, area.t, key, ks);
-        }
-        const std::size_t k = (n - 1) * f / frames;
-        std::size_t j = 0;
-        while (j + 1 < m && at[j + 1] <= k) ++j;
-        fg::Canvas c(fg::Format::pixels, GW, GH);
-        c.paint(*back);
-        fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
-                   {vy0, vy0 + h_m, false, "y [m]"}, gs);
-        char b[64];
-        std::snprintf(b, sizeof b, "t = %.1f s", series[0].t[k]);
-        c.text(b, 0.5 * (area.l + area.r), 0.5 * area.t, gf, black,
-               fg::HAlign::centre, fg::VAlign::middle);
-        a.clip();
-        if (pp.animation_scans && k < rec.scans().size())
-          for (const Point2& q : rec.scans()[k])
-            c.marker(a.at(q.x, q.y), fg::Marker::circle, 3,
-                     fg::Rgb::hex("#1f9e89"), 1);
-        for (std::size_t i = 0; i < series.size(); ++i) {
-          std::vector<double> tx, ty;
-          for (std::size_t q = 0; q <= j; ++q) {
-            tx.push_back(series[i].x[at[q]]);
-            ty.push_back(series[i].y[at[q]]);
-          }
-          a.curve(tx, ty, {rgbOf(i), 1, fg::Dash::solid});
-        }
-        for (std::size_t i = 1; i < series.size(); ++i) {
-          const auto& s = series[i];
-          if (s.slot_x.size() <= k || s.leader < 0) continue;
-          const auto& l = series[static_cast<std::size_t>(s.leader)];
-          c.segment(a.at(l.x[k], l.y[k]), a.at(s.x[k], s.y[k]),
-                    {grey90, 1.5, fg::Dash::solid});
-        }
-        for (std::size_t i = 0; i < series.size(); ++i) {
-          const auto& s = series[i];
-          const double th = s.theta[k];
-          c.circle(a.at(s.x[k] + chassis_x * std::cos(th),
-                        s.y[k] + chassis_x * std::sin(th)),
-                   radius * m_px, {rgbOf(i), 2, fg::Dash::solid});
-          c.arrow(a.at(s.x[k], s.y[k]),
-                  a.at(s.x[k] + 4 * radius * std::cos(th),
-                       s.y[k] + 4 * radius * std::sin(th)),
-                  {rgbOf(i), 2, fg::Dash::solid}, 8);
-        }
-        for (std::size_t i = 1; i < series.size(); ++i) {
-          const auto& s = series[i];
-          if (s.slot_x.size() <= k || s.leader < 0) continue;
-          c.marker(a.at(s.slot_x[k], s.slot_y[k]), fg::Marker::cross, 9,
-                   rgbOf(i), 2);
-        }
-        a.unclip();
-        encoded[f] = g.encode(c);
-      });
-    runParallel(tasks);
+      tasks.push_back(
+          {"formation.gif frames", [&, f](int worker) {
+             auto& back = backs[std::size_t(worker)];
+             if (!back) {
+               back = std::make_unique<fg::Canvas>(fg::Format::pixels, GW, GH);
+               fg::Axes a(*back, area, {vx0, vx0 + w_m, false, "x [m]"},
+                          {vy0, vy0 + h_m, false, "y [m]"}, gs);
+               a.draw();
+               if (world)
+                 back->greyImage(map.px, map.w, map.h, area.l, area.t, area.w(),
+                                 area.h(), true);
+               a.border();
+               fg::drawKey(*back, area.r + 0.8 * gf, area.t, key, ks);
+             }
+             const std::size_t k = (n - 1) * f / frames;
+             std::size_t j = 0;
+             while (j + 1 < m && at[j + 1] <= k) ++j;
+             fg::Canvas c(fg::Format::pixels, GW, GH);
+             c.paint(*back);
+             fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
+                        {vy0, vy0 + h_m, false, "y [m]"}, gs);
+             char b[64];
+             std::snprintf(b, sizeof b, "t = %.1f s", series[0].t[k]);
+             c.text(b, 0.5 * (area.l + area.r), 0.5 * area.t, gf, black,
+                    fg::HAlign::centre, fg::VAlign::middle);
+             a.clip();
+             if (pp.animation_scans && k < rec.scans().size())
+               for (const Point2& q : rec.scans()[k])
+                 c.marker(a.at(q.x, q.y), fg::Marker::circle, 3,
+                          fg::Rgb::hex("#1f9e89"), 1);
+             for (std::size_t i = 0; i < series.size(); ++i) {
+               std::vector<double> tx, ty;
+               for (std::size_t q = 0; q <= j; ++q) {
+                 tx.push_back(series[i].x[at[q]]);
+                 ty.push_back(series[i].y[at[q]]);
+               }
+               a.curve(tx, ty, {rgbOf(i), 1, fg::Dash::solid});
+             }
+             for (std::size_t i = 1; i < series.size(); ++i) {
+               const auto& s = series[i];
+               if (s.slot_x.size() <= k || s.leader < 0) continue;
+               const auto& l = series[static_cast<std::size_t>(s.leader)];
+               c.segment(a.at(l.x[k], l.y[k]), a.at(s.x[k], s.y[k]),
+                         {grey90, 1.5, fg::Dash::solid});
+             }
+             for (std::size_t i = 0; i < series.size(); ++i) {
+               const auto& s = series[i];
+               const double th = s.theta[k];
+               c.circle(a.at(s.x[k] + chassis_x * std::cos(th),
+                             s.y[k] + chassis_x * std::sin(th)),
+                        radius * m_px, {rgbOf(i), 2, fg::Dash::solid});
+               c.arrow(a.at(s.x[k], s.y[k]),
+                       a.at(s.x[k] + 4 * radius * std::cos(th),
+                            s.y[k] + 4 * radius * std::sin(th)),
+                       {rgbOf(i), 2, fg::Dash::solid}, 8);
+             }
+             for (std::size_t i = 1; i < series.size(); ++i) {
+               const auto& s = series[i];
+               if (s.slot_x.size() <= k || s.leader < 0) continue;
+               c.marker(a.at(s.slot_x[k], s.slot_y[k]), fg::Marker::cross, 9,
+                        rgbOf(i), 2);
+             }
+             a.unclip();
+             encoded[f] = g.encode(c);
+           }});
+    runParallel(tasks, ctx.cpu);
     writeStaged(stage.dir, dir, "formation.gif", g.file(encoded));
     images.push_back("formation.gif");
   }

@@ -243,6 +243,10 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   ctx.robot_names = simu.robotNames();
   ctx.world = simu.world();
   ctx.quiet = opt.quiet;
+  if (prof) {
+    prof->plot_cpu.clear();
+    ctx.plot_cpu = &prof->plot_cpu;
+  }
   std::vector<std::unique_ptr<io::OutputWriter>> writers;
   std::vector<std::unique_ptr<TimedObserver>> timers;
   std::vector<sim::Observer*> observers;

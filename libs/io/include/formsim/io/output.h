@@ -72,6 +72,8 @@ struct OutputContext {
   std::vector<std::string> robot_names;          ///< indexed by sim::RobotId
   const world::OccupancyWorld* world = nullptr;  ///< or null
   bool quiet = false;  ///< nothing on stderr but warnings
+  /// Filled with the native plots' CPU time per figure, if set (--profile).
+  PlotCpu* plot_cpu = nullptr;
 };
 
 /// One output of a run.

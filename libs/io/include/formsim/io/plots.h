@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "formsim/core/params.h"
@@ -117,6 +118,10 @@ class PlotRecorder final : public sim::Observer {
   bool envelopes_ = false, record_scans_ = false;
 };
 
+/// The native renderer's CPU time per figure (or group of frames), thread
+/// CPU seconds in drawing order (formsim --profile).
+using PlotCpu = std::vector<std::pair<std::string, double>>;
+
 /// What the plots show of a run besides the recorder's series.
 struct PlotContext {
   /// The run's figures (settle threshold and time per follower, from the
@@ -126,6 +131,8 @@ struct PlotContext {
   bool quiet = false;  ///< no notes on stderr (warnings still)
   /// Where the warnings and notes go; null: std::cerr.
   std::ostream* log = nullptr;
+  /// Filled with the native renderer's CPU time per figure, if set.
+  PlotCpu* cpu = nullptr;
 };
 
 /// Makes the figures in out_dir/plots.part/ and moves each into out_dir

@@ -94,6 +94,9 @@ struct Profile {
   /// plots' gnuplot runs alongside the others).
   double finish_s = 0.0;
   double summary_s = 0.0;
+  /// The native plots: each figure's (or all the GIF frames') drawing and
+  /// encoding, in thread CPU seconds (the pages run on up to 4 threads).
+  io::PlotCpu plot_cpu;
 };
 
 struct RunOptions {
