@@ -178,7 +178,7 @@ find_library(FORMSIM_GIF_LIBRARY gif REQUIRED)
 target_include_directories(test_figures SYSTEM PRIVATE ${FORMSIM_GIF_INCLUDE_DIR})
 target_link_libraries(test_figures PRIVATE ${FORMSIM_GIF_LIBRARY})
 add_dependencies(test_figures formsim formsim-compare)
-formsim_test(test_figure SOURCES test_figure.cpp LIBS formsim::figure
+formsim_test(test_figure SOURCES test_figure.cpp LIBS formsim::figure formsim::core
              LABELS unit)
 target_include_directories(test_figure SYSTEM PRIVATE ${FORMSIM_GIF_INCLUDE_DIR})
 target_link_libraries(test_figure PRIVATE ${FORMSIM_GIF_LIBRARY})

@@ -5,8 +5,11 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -14,6 +17,7 @@
 #include "formsim/figure/axes.h"
 #include "formsim/figure/canvas.h"
 #include "formsim/figure/gif.h"
+#include "test_util.h"
 
 namespace fg = formsim::figure;
 
@@ -178,4 +182,145 @@ TEST(Pdf, IsCompleteWithoutATimeOfItsOwn) {
   EXPECT_NE(a.rfind("%%EOF"), std::string::npos);
   EXPECT_EQ(a, b);  // same page, same bytes
   EXPECT_NE(a.find("/MediaBox [ 0 0 225 150 ]"), std::string::npos);
+}
+
+namespace {
+/// Everything a page can draw: grid lines, a map multiplied over them,
+/// clipped dashed curves, markers, a circle, an arrow, text (rich and
+/// upright).
+void scene(fg::Canvas& c) {
+  const fg::Rgb red{0.8, 0.1, 0.1}, blue{0.1, 0.3, 0.8}, grey{0.6, 0.6, 0.6};
+  for (int x = 40; x < 400; x += 40)
+    c.segment({double(x), 20}, {double(x), 280}, {grey, 1, fg::Dash::solid});
+  std::vector<std::uint8_t> map(40 * 30, 255);
+  for (int r = 5; r < 20; ++r)
+    for (int k = 5; k < 15; ++k) map[std::size_t(r * 40 + k)] = 0;
+  for (int r = 20; r < 30; ++r)
+    for (int k = 20; k < 40; ++k) map[std::size_t(r * 40 + k)] = 205;
+  c.greyImage(map, 40, 30, 200, 150, 160, 120, true);
+  c.clip(20, 20, 360, 260);
+  std::vector<fg::Pt> wave;
+  for (int k = 0; k <= 200; ++k)
+    wave.push_back({10 + 2.0 * k, 80 + 40 * std::sin(k * 0.08)});
+  c.curve(wave, {red, 2, fg::Dash::dashed});
+  c.polyline({{20, 260}, {200, 140}, {380, 250}}, {blue, 3, fg::Dash::dotted});
+  c.unclip();
+  int k = 0;
+  for (fg::Marker m :
+       {fg::Marker::plus, fg::Marker::square, fg::Marker::circle_open,
+        fg::Marker::triangle, fg::Marker::diamond_open, fg::Marker::pentagon})
+    c.marker({60.0 + 50 * k++, 200}, m, 14, blue, 1.5);
+  c.circle({100, 140}, 25, {red, 2, fg::Dash::solid});
+  c.arrow({100, 140}, {170, 110}, {red, 2, fg::Dash::solid}, 12);
+  c.fillRect(300, 30, 60, 20, blue);
+  c.strokeRect(295, 25, 70, 30, {{0, 0, 0}, 1, fg::Dash::solid});
+  c.text("Tracking errors θ_e", 200, 12, 14, {}, fg::HAlign::centre,
+         fg::VAlign::middle, false, true);
+  c.text("|e| [m] 10^{-3}", 12, 150, 13, {}, fg::HAlign::centre,
+         fg::VAlign::middle, true, true);
+  c.text("±0.22 m/s", 380, 290, 12, red, fg::HAlign::right, fg::VAlign::bottom);
+}
+
+/// A binary PPM (P6) file's pixels as 0x00RRGGBB; empty if it is not one.
+std::vector<std::uint32_t> readPpm(const std::string& s, int& w, int& h) {
+  std::size_t i = 0;
+  const auto token = [&] {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    std::string t;
+    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i])))
+      t += s[i++];
+    return t;
+  };
+  if (token() != "P6") return {};
+  w = std::stoi(token());
+  h = std::stoi(token());
+  if (token() != "255") return {};
+  ++i;
+  std::vector<std::uint32_t> px;
+  for (; i + 2 < s.size() + 0 && px.size() < std::size_t(w) * h; i += 3)
+    px.push_back(std::uint32_t(std::uint8_t(s[i])) << 16 |
+                 std::uint32_t(std::uint8_t(s[i + 1])) << 8 |
+                 std::uint8_t(s[i + 2]));
+  return px;
+}
+
+double luma(std::uint32_t v) {
+  return 0.299 * ((v >> 16) & 255) + 0.587 * ((v >> 8) & 255) +
+         0.114 * (v & 255);
+}
+}  // namespace
+
+TEST(Pdf, RendersAsThePngOfTheSameDrawing) {
+  ASSERT_TRUE(formsim::test::onPath("pdftoppm"))
+      << "poppler-utils renders the PDF (scripts/install-deps.sh)";
+  const int W = 400, H = 300;
+  fg::Canvas png(fg::Format::png, W, H, 96), pdf(fg::Format::pdf, W, H, 96);
+  scene(png);
+  scene(pdf);
+  const auto dir = formsim::test::scratch("pdf_render");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir / "page.pdf", std::ios::binary);
+    f << pdf.finish();
+  }
+  const auto r =
+      formsim::test::run({"pdftoppm", "-r", "96", "-singlefile",
+                          (dir / "page.pdf").string(), (dir / "page").string()},
+                         "pdf_render_run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  int w = 0, h = 0;
+  const auto got = readPpm(formsim::test::slurp(dir / "page.ppm"), w, h);
+  ASSERT_EQ(w, W);
+  ASSERT_EQ(h, H);
+  ASSERT_EQ(got.size(), std::size_t(W) * H);
+  // Block by block (10 x 10 px) the same ink: text, shapes and the map
+  // where the PNG has them (anti-aliasing differs a little).
+  const std::uint32_t* want = png.data();
+  const int stride = png.stride();
+  double worst = 0, all = 0;
+  for (int by = 0; by < H; by += 10)
+    for (int bx = 0; bx < W; bx += 10) {
+      double a = 0, b = 0;
+      for (int y = by; y < by + 10; ++y)
+        for (int x = bx; x < bx + 10; ++x) {
+          a += luma(want[std::size_t(y) * stride + x]);
+          b += luma(got[std::size_t(y) * W + x]);
+        }
+      const double d = std::abs(a - b) / 100;
+      worst = std::max(worst, d);
+      all += d;
+    }
+  EXPECT_LT(worst, 20) << "a 10 px block's mean grey differs by that much";
+  EXPECT_LT(all / (W / 10 * H / 10), 3.0);  // 1 px lines: poppler snaps them
+  // The map multiplied: its wall black, the grid line through its free
+  // part still there, its unknown part grey.
+  EXPECT_LT(luma(got[std::size_t(150 + 4 * 10) * W + 200 + 4 * 8]), 40);
+  EXPECT_LT(luma(got[std::size_t(150 + 4 * 2) * W + 320]), 200);
+  EXPECT_NEAR(luma(got[std::size_t(150 + 4 * 25) * W + 200 + 4 * 35]), 205, 8);
+}
+
+TEST(Pdf, EmbedsItsFontAndItsTextCanBeCopied) {
+  ASSERT_TRUE(formsim::test::onPath("pdftotext"))
+      << "poppler-utils reads the PDF (scripts/install-deps.sh)";
+  fg::Canvas c(fg::Format::pdf, 400, 300, 96);
+  scene(c);
+  const std::string bytes = c.finish();
+  EXPECT_NE(bytes.find("/FontFile2"), std::string::npos);
+  EXPECT_NE(bytes.find("/ToUnicode"), std::string::npos);
+  const auto dir = formsim::test::scratch("pdf_text");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir / "page.pdf", std::ios::binary);
+    f << bytes;
+  }
+  const auto r = formsim::test::run(
+      {"pdftotext", (dir / "page.pdf").string(), "-"}, "pdf_text_run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* t : {"Tracking errors", "θ", "±0.22 m/s", "[m]"})
+    EXPECT_NE(r.out.find(t), std::string::npos) << t << " in " << r.out;
+  const auto f = formsim::test::run({"pdffonts", (dir / "page.pdf").string()},
+                                    "pdf_fonts_run");
+  ASSERT_EQ(f.code, 0) << f.err;
+  EXPECT_NE(f.out.find("CID TrueType"), std::string::npos) << f.out;
+  EXPECT_NE(f.out.find("yes yes yes"), std::string::npos) << f.out;  // emb
 }

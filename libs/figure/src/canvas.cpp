@@ -2,6 +2,7 @@
 
 #include <cairo-pdf.h>
 #include <cairo.h>
+#include <fontconfig/fontconfig.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -9,7 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <mutex>
 #include <stdexcept>
+
+#include "pdf.h"
+#include "truetype.h"
 
 namespace formsim::figure {
 
@@ -35,37 +40,37 @@ void colour(cairo_t* cr, const Rgb& c) {
   cairo_set_source_rgb(cr, c.r, c.g, c.b);
 }
 
-/// A dash pattern in units of the line width (gnuplot's look: dashes a few
-/// widths long, dots round).
-void dash(cairo_t* cr, const Stroke& s) {
+/// A dash pattern in px (empty: solid), in units of the line width as
+/// gnuplot's look (dashes a few widths long, dots round: `round`).
+std::vector<double> dashPattern(const Stroke& s, bool& round) {
   const double w = std::max(1.0, s.width);
-  cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+  round = s.dash == Dash::dotted;
+  std::vector<double> d;
   switch (s.dash) {
     case Dash::solid:
-      cairo_set_dash(cr, nullptr, 0, 0);
-      return;
-    case Dash::dashed: {
-      const double d[] = {5 * w, 3 * w};
-      cairo_set_dash(cr, d, 2, 0);
-      return;
-    }
-    case Dash::dotted: {
-      const double d[] = {0.01, 2.5 * w};
-      cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-      cairo_set_dash(cr, d, 2, 0);
-      return;
-    }
-    case Dash::dash_dot: {
-      const double d[] = {5 * w, 2 * w, 1 * w, 2 * w};
-      cairo_set_dash(cr, d, 4, 0);
-      return;
-    }
-    case Dash::dash_dot_dot: {
-      const double d[] = {5 * w, 2 * w, 1 * w, 2 * w, 1 * w, 2 * w};
-      cairo_set_dash(cr, d, 6, 0);
-      return;
-    }
+      break;
+    case Dash::dashed:
+      d = {5, 3};
+      break;
+    case Dash::dotted:
+      d = {0.01 / w, 2.5};
+      break;
+    case Dash::dash_dot:
+      d = {5, 2, 1, 2};
+      break;
+    case Dash::dash_dot_dot:
+      d = {5, 2, 1, 2, 1, 2};
+      break;
   }
+  for (double& v : d) v *= w;
+  return d;
+}
+
+void dash(cairo_t* cr, const Stroke& s) {
+  bool round = false;
+  const std::vector<double> d = dashPattern(s, round);
+  cairo_set_line_cap(cr, round ? CAIRO_LINE_CAP_ROUND : CAIRO_LINE_CAP_BUTT);
+  cairo_set_dash(cr, d.empty() ? nullptr : d.data(), int(d.size()), 0);
 }
 
 void stroke(cairo_t* cr, const Stroke& s) {
@@ -154,34 +159,16 @@ struct Canvas::Impl {
   void strokeAttrs(const Stroke& s) {
     bytes += " fill=\"none\" stroke=\"" + hex(s.colour) + '"';
     attr("stroke-width", s.width);
-    const double w = std::max(1.0, s.width);
-    const auto dashes = [&](std::initializer_list<double> d) {
-      bytes += " stroke-dasharray=\"";
-      bool first = true;
-      for (double v : d) {
-        if (!first) bytes += ',';
-        first = false;
-        num(v * w);
-      }
-      bytes += '"';
-    };
-    switch (s.dash) {
-      case Dash::solid:
-        break;
-      case Dash::dashed:
-        dashes({5, 3});
-        break;
-      case Dash::dotted:
-        dashes({0.01, 2.5});
-        bytes += " stroke-linecap=\"round\"";
-        break;
-      case Dash::dash_dot:
-        dashes({5, 2, 1, 2});
-        break;
-      case Dash::dash_dot_dot:
-        dashes({5, 2, 1, 2, 1, 2});
-        break;
+    bool round = false;
+    const std::vector<double> d = dashPattern(s, round);
+    if (d.empty()) return;
+    bytes += " stroke-dasharray=\"";
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      if (i) bytes += ',';
+      num(d[i]);
     }
+    bytes += '"';
+    if (round) bytes += " stroke-linecap=\"round\"";
   }
   void pathStart() { bytes += "<path d=\""; }
   void move(double x, double y) {
@@ -197,11 +184,91 @@ struct Canvas::Impl {
     num(y);
   }
 
+  // A PDF page written here (null: cairo's PDF surface, the fallback
+  // when the font is not a TrueType file); cr then gives metrics only.
+  std::unique_ptr<detail::PdfPage> pdf;
+
+  // Paths on a cairo page or the PDF page.
+  void moveTo(double x, double y) {
+    pdf ? pdf->moveTo(x, y) : cairo_move_to(cr, x, y);
+  }
+  void lineTo(double x, double y) {
+    pdf ? pdf->lineTo(x, y) : cairo_line_to(cr, x, y);
+  }
+  void closePath() { pdf ? pdf->closePath() : cairo_close_path(cr); }
+  void rect(double x, double y, double w, double h) {
+    pdf ? pdf->rect(x, y, w, h) : cairo_rectangle(cr, x, y, w, h);
+  }
+  void circlePath(double x, double y, double r) {
+    if (pdf) {
+      pdf->circle(x, y, r);
+      return;
+    }
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, x, y, r, 0, 2 * M_PI);
+  }
+  void strokePath(const Stroke& s) {
+    if (!pdf) {
+      stroke(cr, s);
+      return;
+    }
+    bool round = false;
+    const std::vector<double> d = dashPattern(s, round);
+    pdf->strokeColour(s.colour.r, s.colour.g, s.colour.b);
+    pdf->lineWidth(s.width);
+    pdf->dash(d, round);
+    pdf->stroke();
+  }
+  void fillPath(const Rgb& c) {
+    if (!pdf) {
+      colour(cr, c);
+      cairo_fill(cr);
+      return;
+    }
+    pdf->fillColour(c.r, c.g, c.b);
+    pdf->fill();
+  }
+
   ~Impl() {
     if (cr) cairo_destroy(cr);
     if (surface) cairo_surface_destroy(surface);
   }
 };
+
+namespace {
+/// The text's font file for the PDF pages, found as cairo finds "DejaVu
+/// Sans" (fontconfig); null if it is not a TrueType file, and the PDF
+/// pages are then cairo's.
+const detail::TrueTypeFont* pdfFont() {
+  static std::once_flag once;
+  static std::unique_ptr<detail::TrueTypeFont> font;
+  std::call_once(once, [] {
+    FcPattern* pat =
+        FcNameParse(reinterpret_cast<const FcChar8*>("DejaVu Sans"));
+    if (!pat) return;
+    FcConfigSubstitute(nullptr, pat, FcMatchPattern);
+    FcDefaultSubstitute(pat);
+    FcResult res = FcResultNoMatch;
+    FcPattern* match = FcFontMatch(nullptr, pat, &res);
+    FcPatternDestroy(pat);
+    if (!match) return;
+    FcChar8* file = nullptr;
+    int index = 0;
+    if (FcPatternGetString(match, FC_FILE, 0, &file) == FcResultMatch &&
+        FcPatternGetInteger(match, FC_INDEX, 0, &index) == FcResultMatch &&
+        index == 0) {
+      try {
+        font = std::make_unique<detail::TrueTypeFont>(
+            reinterpret_cast<const char*>(file));
+      } catch (const std::exception&) {
+        font.reset();  // not TrueType: cairo's PDF pages
+      }
+    }
+    FcPatternDestroy(match);
+  });
+  return font.get();
+}
+}  // namespace
 
 Canvas::Canvas(Format format, int w_px, int h_px, double dpi)
     : impl_(std::make_unique<Impl>()), format_(format), w_(w_px), h_(h_px) {
@@ -212,6 +279,13 @@ Canvas::Canvas(Format format, int w_px, int h_px, double dpi)
       impl_->surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w_, h_);
       break;
     case Format::pdf:
+      if (const detail::TrueTypeFont* f = pdfFont()) {
+        // Written here (cairo's PDF writer took a third of the plots'
+        // CPU); cairo gives the font's metrics, from the same file.
+        impl_->pdf = std::make_unique<detail::PdfPage>(w_, h_, pt, *f);
+        impl_->surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 1, 1);
+        break;
+      }
       impl_->surface = cairo_pdf_surface_create_for_stream(
           append, &impl_->bytes, w_ * pt, h_ * pt);
       // Same run, same bytes: no creation time of its own.
@@ -234,7 +308,7 @@ Canvas::Canvas(Format format, int w_px, int h_px, double dpi)
         cairo_status_to_string(cairo_surface_status(impl_->surface)));
   impl_->cr = cairo_create(impl_->surface);
   cairo_t* cr = impl_->cr;
-  if (format == Format::pdf) cairo_scale(cr, pt, pt);
+  if (format == Format::pdf && !impl_->pdf) cairo_scale(cr, pt, pt);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
                          CAIRO_FONT_WEIGHT_NORMAL);
@@ -252,6 +326,10 @@ Canvas::Canvas(Format format, int w_px, int h_px, double dpi)
   cairo_font_options_destroy(fo);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
+  if (impl_->pdf) {
+    impl_->rect(0, 0, w_, h_);
+    impl_->fillPath({1, 1, 1});
+  }
   if (impl_->svg) {
     std::string& b = impl_->bytes;
     b = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -281,10 +359,8 @@ void Canvas::fillRect(double x, double y, double w, double h, const Rgb& c) {
     m.bytes += " fill=\"" + Impl::hex(c) + "\"/>\n";
     return;
   }
-  cairo_t* cr = impl_->cr;
-  cairo_rectangle(cr, x, y, w, h);
-  colour(cr, c);
-  cairo_fill(cr);
+  impl_->rect(x, y, w, h);
+  impl_->fillPath(c);
 }
 
 void Canvas::strokeRect(double x, double y, double w, double h,
@@ -293,8 +369,8 @@ void Canvas::strokeRect(double x, double y, double w, double h,
     polyline({{x, y}, {x + w, y}, {x + w, y + h}, {x, y + h}, {x, y}}, s);
     return;
   }
-  cairo_rectangle(impl_->cr, x, y, w, h);
-  stroke(impl_->cr, s);
+  impl_->rect(x, y, w, h);
+  impl_->strokePath(s);
 }
 
 void Canvas::polyline(const std::vector<Pt>& p, const Stroke& s) {
@@ -319,7 +395,7 @@ void Canvas::polyline(const std::vector<Pt>& p, const Stroke& s) {
     m.bytes += "/>\n";
     return;
   }
-  cairo_t* cr = impl_->cr;
+  Impl& m = *impl_;
   bool pen = false;
   for (const Pt& q : p) {
     if (!std::isfinite(q.x) || !std::isfinite(q.y)) {
@@ -327,12 +403,12 @@ void Canvas::polyline(const std::vector<Pt>& p, const Stroke& s) {
       continue;
     }
     if (pen)
-      cairo_line_to(cr, q.x, q.y);
+      m.lineTo(q.x, q.y);
     else
-      cairo_move_to(cr, q.x, q.y);
+      m.moveTo(q.x, q.y);
     pen = true;
   }
-  stroke(cr, s);
+  m.strokePath(s);
 }
 
 void Canvas::curve(const std::vector<Pt>& p, const Stroke& s) {
@@ -353,9 +429,8 @@ void Canvas::circle(Pt c, double r, const Stroke& s) {
     m.bytes += "/>\n";
     return;
   }
-  cairo_new_sub_path(impl_->cr);
-  cairo_arc(impl_->cr, c.x, c.y, r, 0, 2 * M_PI);
-  stroke(impl_->cr, s);
+  impl_->circlePath(c.x, c.y, r);
+  impl_->strokePath(s);
 }
 
 void Canvas::marker(Pt c, Marker m, double size, const Rgb& col, double lw) {
@@ -440,25 +515,19 @@ void Canvas::marker(Pt c, Marker m, double size, const Rgb& col, double lw) {
     im.bytes += "/>\n";
     return;
   }
-  cairo_t* cr = impl_->cr;
-  cairo_new_path(cr);
+  Impl& im = *impl_;
+  if (!im.pdf) cairo_new_path(im.cr);
   if (circle_r > 0) {
-    cairo_arc(cr, c.x, c.y, circle_r, 0, 2 * M_PI);
+    im.circlePath(c.x, c.y, circle_r);
   } else {
     for (std::size_t k = 0; k < poly.size(); ++k)
-      k ? cairo_line_to(cr, poly[k].x, poly[k].y)
-        : cairo_move_to(cr, poly[k].x, poly[k].y);
-    cairo_close_path(cr);
+      k ? im.lineTo(poly[k].x, poly[k].y) : im.moveTo(poly[k].x, poly[k].y);
+    im.closePath();
   }
-  colour(cr, col);
-  if (filled) {
-    cairo_fill(cr);
-  } else {
-    cairo_set_line_width(cr, lw);
-    cairo_set_dash(cr, nullptr, 0, 0);
-    cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
-    cairo_stroke(cr);
-  }
+  if (filled)
+    im.fillPath(col);
+  else
+    im.strokePath(st);
 }
 
 void Canvas::arrow(Pt a, Pt b, const Stroke& s, double head) {
@@ -478,13 +547,12 @@ void Canvas::arrow(Pt a, Pt b, const Stroke& s, double head) {
     m.bytes += "Z\" fill=\"" + Impl::hex(s.colour) + "\"/>\n";
     return;
   }
-  cairo_t* cr = impl_->cr;
-  cairo_move_to(cr, b.x, b.y);
-  cairo_line_to(cr, base.x - uy * hw, base.y + ux * hw);
-  cairo_line_to(cr, base.x + uy * hw, base.y - ux * hw);
-  cairo_close_path(cr);
-  colour(cr, s.colour);
-  cairo_fill(cr);
+  Impl& m = *impl_;
+  m.moveTo(b.x, b.y);
+  m.lineTo(base.x - uy * hw, base.y + ux * hw);
+  m.lineTo(base.x + uy * hw, base.y - ux * hw);
+  m.closePath();
+  m.fillPath(s.colour);
 }
 
 void Canvas::greyImage(const std::vector<std::uint8_t>& grey, int w, int h,
@@ -518,6 +586,10 @@ void Canvas::greyImage(const std::vector<std::uint8_t>& grey, int w, int h,
         " preserveAspectRatio=\"none\" style=\"image-rendering:"
         "pixelated\" xlink:href=\"data:image/png;base64," +
         b64 + "\"/>\n";
+    return;
+  }
+  if (impl_->pdf) {
+    impl_->pdf->greyImage(grey, w, h, x, y, dw, dh, multiply);
     return;
   }
   cairo_surface_t* img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
@@ -567,6 +639,10 @@ void Canvas::clip(double x, double y, double w, double h) {
     ++m.open_clips;
     return;
   }
+  if (impl_->pdf) {
+    impl_->pdf->clipRect(x, y, w, h);
+    return;
+  }
   cairo_save(impl_->cr);
   cairo_rectangle(impl_->cr, x, y, w, h);
   cairo_clip(impl_->cr);
@@ -580,7 +656,10 @@ void Canvas::unclip() {
     }
     return;
   }
-  cairo_restore(impl_->cr);
+  if (impl_->pdf)
+    impl_->pdf->restore();
+  else
+    cairo_restore(impl_->cr);
 }
 
 double Canvas::textWidth(const std::string& t, double size, bool rich) {
@@ -618,7 +697,11 @@ void Canvas::text(const std::string& t, double x, double y, double size,
                     : v == VAlign::middle ? 0.5 * cap
                     : v == VAlign::bottom ? -fe.descent
                                           : 0.0;
-  colour(cr, c);
+  detail::PdfPage* pdf = impl_->pdf.get();
+  if (pdf)
+    pdf->fillColour(c.r, c.g, c.b);
+  else
+    colour(cr, c);
   for (const Run& r : runs(t, rich)) {
     if (r.text.empty()) continue;
     const double s = r.level ? kScript * size : size;
@@ -626,8 +709,17 @@ void Canvas::text(const std::string& t, double x, double y, double size,
     const double dy = r.level < 0   ? 0.22 * size
                       : r.level > 0 ? -0.38 * size
                                     : 0;
-    cairo_move_to(cr, x0, y0 + dy);
-    cairo_show_text(cr, r.text.c_str());
+    if (pdf) {
+      // The run's origin (x0, y0 + dy) in the text's frame, on the page.
+      const double u = x0, v = y0 + dy;
+      const double m[6] = {vertical ? 0.0 : 1.0,     vertical ? -1.0 : 0.0,
+                           vertical ? 1.0 : 0.0,     vertical ? 0.0 : 1.0,
+                           vertical ? x + v : x + u, vertical ? y - u : y + v};
+      pdf->text(r.text, m, s);
+    } else {
+      cairo_move_to(cr, x0, y0 + dy);
+      cairo_show_text(cr, r.text.c_str());
+    }
     cairo_text_extents_t e;
     cairo_text_extents(cr, r.text.c_str(), &e);
     x0 += e.x_advance;
@@ -720,6 +812,7 @@ std::string Canvas::finish() {
     impl_->bytes += "</svg>\n";
     return std::move(impl_->bytes);
   }
+  if (impl_->pdf) return impl_->pdf->finish();
   cairo_destroy(impl_->cr);
   impl_->cr = nullptr;
   cairo_surface_finish(impl_->surface);
