@@ -181,6 +181,9 @@ add_dependencies(test_figures formsim formsim-compare)
 formsim_test(test_figure SOURCES test_figure.cpp LIBS formsim::figure formsim::core
              LABELS unit)
 target_include_directories(test_figure SYSTEM PRIVATE ${FORMSIM_GIF_INCLUDE_DIR})
+# The PDF's font reader is internal to libs/figure; its tests read it.
+target_include_directories(test_figure PRIVATE
+  ${PROJECT_SOURCE_DIR}/libs/figure/src)
 target_link_libraries(test_figure PRIVATE ${FORMSIM_GIF_LIBRARY})
 formsim_test(test_assignment SOURCES test_assignment.cpp
              LIBS formsim::formation LABELS unit)

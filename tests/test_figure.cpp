@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "formsim/figure/canvas.h"
 #include "formsim/figure/gif.h"
 #include "test_util.h"
+#include "truetype.h"  // libs/figure/src: the PDF's font reader
 
 namespace fg = formsim::figure;
 
@@ -323,4 +325,74 @@ TEST(Pdf, EmbedsItsFontAndItsTextCanBeCopied) {
   ASSERT_EQ(f.code, 0) << f.err;
   EXPECT_NE(f.out.find("CID TrueType"), std::string::npos) << f.out;
   EXPECT_NE(f.out.find("yes yes yes"), std::string::npos) << f.out;  // emb
+}
+
+namespace {
+const char* kDejaVu = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+}
+
+TEST(TrueType, ReadsTheFontAndItsSubsetKeepsGlyphIdsAndAdvances) {
+  const fg::detail::TrueTypeFont f(kDejaVu);
+  const std::uint16_t a = f.glyph('A'), theta = f.glyph(0x3b8),
+                      pm = f.glyph(0xb1);
+  EXPECT_GT(a, 0);
+  EXPECT_GT(theta, 0);
+  EXPECT_GT(pm, 0);
+  EXPECT_EQ(f.glyph(0x10ffff), 0);  // none: .notdef
+  EXPECT_EQ(f.unitsPerEm(), 2048);
+  EXPECT_GT(f.advance(a), 0);
+  const std::string sub = f.subset({a, theta, pm});
+  const auto dir = formsim::test::scratch("ttf_subset");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream o(dir / "sub.ttf", std::ios::binary);
+    o << sub;
+  }
+  const fg::detail::TrueTypeFont s((dir / "sub.ttf").string());
+  EXPECT_EQ(s.numGlyphs(), std::size_t(std::max({a, theta, pm})) + 1);
+  for (std::uint32_t cp : {std::uint32_t('A'), 0x3b8u, 0xb1u}) {
+    EXPECT_EQ(s.glyph(cp), f.glyph(cp)) << cp;
+    EXPECT_EQ(s.advance(s.glyph(cp)), f.advance(f.glyph(cp))) << cp;
+  }
+  EXPECT_LT(sub.size(), 40000u);  // the outlines of three glyphs, not 750 KB
+}
+
+TEST(TrueType, ADamagedFontFileIsRefusedNotRead) {
+  const std::string good = formsim::test::slurp(kDejaVu);
+  ASSERT_GT(good.size(), 100000u);
+  const auto dir = formsim::test::scratch("ttf_bad");
+  std::filesystem::create_directories(dir);
+  std::mt19937 rng(7);
+  int refused = 0;
+  for (int k = 0; k < 60; ++k) {
+    std::string bad = good;
+    if (k < 20) {
+      bad.resize(std::size_t(k) * 37);  // cut short, the directory too
+    } else if (k < 40) {
+      bad.resize(good.size() * std::size_t(k - 19) / 21);
+    } else {
+      // Bytes of the table directory and the tables' headers changed.
+      for (int n = 0; n < 8; ++n)
+        bad[std::uniform_int_distribution<std::size_t>(0, 700)(rng)] =
+            static_cast<char>(rng());
+    }
+    const auto p = dir / ("f" + std::to_string(k) + ".ttf");
+    {
+      std::ofstream o(p, std::ios::binary);
+      o << bad;
+    }
+    try {
+      const fg::detail::TrueTypeFont f(p.string());
+      // Read anyway: every use stays inside the file.
+      std::set<std::uint16_t> g;
+      for (std::uint32_t cp = 32; cp < 400; cp += 7) g.insert(f.glyph(cp));
+      for (std::uint16_t x : g) (void)f.advance(x);
+      (void)f.subset(g);
+    } catch (const std::runtime_error& e) {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_GE(refused, 40);  // every cut one at least
 }

@@ -72,7 +72,8 @@ TrueTypeFont::TrueTypeFont(const std::string& path) : path_(path) {
   const Want want[] = {{"head", &head_}, {"hhea", &hhea_}, {"maxp", &maxp_},
                        {"hmtx", &hmtx_}, {"loca", &loca_}, {"glyf", &glyf_},
                        {"cmap", &cmap_}, {"OS/2", &os2_},  {"name", &name_},
-                       {"cvt ", &cvt_},  {"fpgm", &fpgm_}, {"prep", &prep_}};
+                       {"post", &post_}, {"cvt ", &cvt_},  {"fpgm", &fpgm_},
+                       {"prep", &prep_}};
   for (unsigned i = 0; i < n; ++i) {
     const std::size_t r = 12 + 16 * std::size_t(i);
     u32(r + 12);  // the record is there
@@ -305,6 +306,10 @@ std::string TrueTypeFont::subset(const std::set<std::uint16_t>& wanted) const {
   const auto copy = [&](const char* tag, const Table& t) {
     if (t.present) tables.push_back({tag, file_.substr(t.offset, t.length)});
   };
+  // The tables a viewer may look for besides the outlines: OS/2, the
+  // character map (it maps to empty glyphs too), post without names.
+  copy("OS/2", os2_);
+  copy("cmap", cmap_);
   copy("cvt ", cvt_);
   copy("fpgm", fpgm_);
   tables.push_back({"glyf", std::move(glyf)});
@@ -313,6 +318,11 @@ std::string TrueTypeFont::subset(const std::set<std::uint16_t>& wanted) const {
   tables.push_back({"hmtx", std::move(hmtx)});
   tables.push_back({"loca", std::move(loca)});
   tables.push_back({"maxp", std::move(maxp)});
+  if (post_.present && post_.length >= 32) {
+    std::string post = file_.substr(post_.offset, 32);
+    set32(post, 0, 0x00030000u);  // version 3: no glyph names
+    tables.push_back({"post", std::move(post)});
+  }
   copy("prep", prep_);
   const auto n = static_cast<unsigned>(tables.size());
   unsigned pow2 = 1, log2 = 0;

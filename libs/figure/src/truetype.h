@@ -46,8 +46,8 @@ class TrueTypeFont {
   std::uint32_t glyphOffset(std::uint16_t gid) const;
   std::string file_;
   std::string path_;
-  Table head_, hhea_, maxp_, hmtx_, loca_, glyf_, cmap_, os2_, name_, cvt_,
-      fpgm_, prep_;
+  Table head_, hhea_, maxp_, hmtx_, loca_, glyf_, cmap_, os2_, name_, post_,
+      cvt_, fpgm_, prep_;
   int units_per_em_ = 2048, ascent_ = 0, descent_ = 0, cap_height_ = 0;
   int bbox_[4] = {0, 0, 0, 0};
   int loca_long_ = 0;
