@@ -126,6 +126,27 @@ TEST(Gif, DecodesToThePaletteColoursDrawnEvenThroughTableResets) {
   }
 }
 
+TEST(Gif, APageCodesAsItsPixelsDo) {
+  // Anti-aliased strokes and text: many colours off the palette, met by
+  // two writers in another order (the colour table fills as it meets them).
+  const std::vector<fg::Rgb> own{{1, 1, 1}, {0, 0, 0}, {0.84, 0.15, 0.16}};
+  fg::Canvas c(fg::Format::pixels, 160, 120);
+  c.circle({60, 60}, 30, {own[2], 2.5, fg::Dash::solid});
+  c.text("t = 1.5 s", 80, 20, 13, {}, fg::HAlign::centre, fg::VAlign::middle);
+  c.curve({{0, 119}, {80, 40}, {159, 100}}, {{0.1, 0.4, 0.8}, 1.5});
+  std::vector<std::uint8_t> rgb;
+  for (int r = 0; r < 120; ++r)
+    for (int k = 0; k < 160; ++k) {
+      const std::uint32_t v = c.data()[std::size_t(r) * c.stride() + k];
+      for (int sh : {16, 8, 0})
+        rgb.push_back(static_cast<std::uint8_t>(v >> sh));
+    }
+  const fg::GifWriter a(160, 120, 8, own), b(160, 120, 8, own);
+  const std::string from_page = a.encode(c);
+  EXPECT_EQ(b.encode(rgb), from_page);
+  EXPECT_EQ(a.encode(rgb), b.encode(c));
+}
+
 TEST(Png, RoundTripsThroughZlib) {
   std::vector<std::uint8_t> rgb(37 * 11 * 3);
   for (std::size_t k = 0; k < rgb.size(); ++k) rgb[k] = std::uint8_t(k * 7);

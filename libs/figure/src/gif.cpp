@@ -1,6 +1,7 @@
 #include "formsim/figure/gif.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -60,7 +61,37 @@ struct GifWriter::Impl {
   int w = 0, h = 0, delay = 8;
   std::string header;                 // up to the first frame
   std::vector<std::uint8_t> palette;  // 256 x RGB
-  std::vector<std::uint8_t> lut;      // 15-bit RGB -> palette index
+  /// 15-bit RGB -> palette index, filled as the frames meet each colour
+  /// (kUnknown: not yet); threads that meet one at once store the same.
+  static constexpr std::uint16_t kUnknown = 0xffff;
+  mutable std::unique_ptr<std::atomic<std::uint16_t>[]> lut;
+
+  /// The nearest palette colour of a 15-bit cell (weighted RGB distance,
+  /// the first of equals).
+  std::uint8_t nearest(std::size_t cell) const {
+    const int R = int(cell >> 10 & 31) * 8 + 4, G = int(cell >> 5 & 31) * 8 + 4,
+              B = int(cell & 31) * 8 + 4;
+    int best = 0;
+    long bd = -1;
+    for (int i = 0; i < 256; ++i) {
+      const long dr = R - palette[3 * i], dg = G - palette[3 * i + 1],
+                 db = B - palette[3 * i + 2];
+      const long d = 3 * dr * dr + 4 * dg * dg + 2 * db * db;
+      if (bd < 0 || d < bd) {
+        bd = d;
+        best = i;
+      }
+    }
+    return static_cast<std::uint8_t>(best);
+  }
+  unsigned index(std::size_t cell) const {
+    std::uint16_t v = lut[cell].load(std::memory_order_relaxed);
+    if (v == kUnknown) {
+      v = nearest(cell);
+      lut[cell].store(v, std::memory_order_relaxed);
+    }
+    return v;
+  }
 };
 
 GifWriter::GifWriter(int w, int h, int delay_cs,
@@ -99,32 +130,14 @@ GifWriter::GifWriter(int w, int h, int delay_cs,
     const double v = greys > 1 ? double(k) / double(greys - 1) : 1.0;
     add(v, v, v);
   }
-  // Nearest palette colour of each 15-bit colour (weighted RGB distance).
-  m.lut.resize(32768);
-  for (int r = 0; r < 32; ++r)
-    for (int g = 0; g < 32; ++g)
-      for (int b = 0; b < 32; ++b) {
-        const int R = r * 8 + 4, G = g * 8 + 4, B = b * 8 + 4;
-        int best = 0;
-        long bd = -1;
-        for (std::size_t i = 0; i < 256; ++i) {
-          const long dr = R - m.palette[3 * i], dg = G - m.palette[3 * i + 1],
-                     db = B - m.palette[3 * i + 2];
-          const long d = 3 * dr * dr + 4 * dg * dg + 2 * db * db;
-          if (bd < 0 || d < bd) {
-            bd = d;
-            best = static_cast<int>(i);
-          }
-        }
-        m.lut[std::size_t(r << 10 | g << 5 | b)] =
-            static_cast<std::uint8_t>(best);
-      }
+  m.lut = std::make_unique<std::atomic<std::uint16_t>[]>(32768);
+  for (std::size_t k = 0; k < 32768; ++k) m.lut[k] = Impl::kUnknown;
   // The palette's own colours map to themselves, the first of those
   // sharing a 15-bit cell winning: a figure's exact colours stay exact.
   for (std::size_t i = 256; i-- > 0;)
     m.lut[std::size_t(
         (m.palette[3 * i] >> 3) << 10 | (m.palette[3 * i + 1] >> 3) << 5 |
-        m.palette[3 * i + 2] >> 3)] = static_cast<std::uint8_t>(i);
+        m.palette[3 * i + 2] >> 3)] = static_cast<std::uint16_t>(i);
   // Header, logical screen with the global colour table, loop forever.
   std::string& o = m.header;
   o = "GIF89a";
@@ -141,58 +154,67 @@ GifWriter::GifWriter(int w, int h, int delay_cs,
 
 GifWriter::~GifWriter() = default;
 
-std::string GifWriter::encode(const std::vector<std::uint8_t>& rgb) const {
-  const Impl& m = *impl_;
-  const std::size_t npx = std::size_t(m.w) * std::size_t(m.h);
-  if (rgb.size() < npx * 3)
-    throw std::invalid_argument("GifWriter::encode: frame of the wrong size");
-  std::vector<std::uint8_t> idx(npx);
-  const std::uint8_t* p = rgb.data();
-  for (std::size_t k = 0; k < npx; ++k, p += 3)
-    idx[k] =
-        m.lut[std::size_t((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | p[2] >> 3)];
-  return lzw(idx);
-}
+namespace {
 
-std::string GifWriter::encode(const Canvas& page) const {
-  const Impl& m = *impl_;
-  const std::uint32_t* px = page.data();
-  if (!px || page.width() != m.w || page.height() != m.h)
-    throw std::invalid_argument("GifWriter::encode: not a page of its size");
-  const int stride = page.stride();
-  std::vector<std::uint8_t> idx(std::size_t(m.w) * std::size_t(m.h));
+/// A frame's palette indices in row order: from an index buffer.
+struct Indices {
+  const std::uint8_t* idx;
   std::size_t k = 0;
-  for (int r = 0; r < m.h; ++r) {
-    const std::uint32_t* row = px + std::size_t(r) * std::size_t(stride);
-    for (int c = 0; c < m.w; ++c) {
-      const std::uint32_t v = row[c];
-      idx[k++] = m.lut[((v >> 19) & 31) << 10 | ((v >> 11) & 31) << 5 |
-                       ((v >> 3) & 31)];
-    }
-  }
-  return lzw(idx);
-}
+  unsigned next() { return idx[k++]; }
+  unsigned at(std::size_t i) const { return idx[i]; }
+};
 
-std::string GifWriter::lzw(const std::vector<std::uint8_t>& idx) const {
-  const Impl& m = *impl_;
-  const std::size_t npx = idx.size();
+/// The same quantised from a page's pixels as they are read (a run of one
+/// colour looks the table up once).
+template <class Lut>
+struct PagePixels {
+  const std::uint32_t* row;
+  std::size_t w, stride;
+  const Lut& lut;
+  std::size_t c = 0;
+  std::uint32_t last = 0xffffffffu;
+  unsigned last_index = 0;
+  static std::size_t cell(std::uint32_t v) {
+    return ((v >> 19) & 31) << 10 | ((v >> 11) & 31) << 5 | ((v >> 3) & 31);
+  }
+  unsigned next() {
+    if (c == w) {
+      c = 0;
+      row += stride;
+    }
+    const std::uint32_t v = row[c++];
+    if (v != last) {
+      last = v;
+      last_index = lut.index(cell(v));
+    }
+    return last_index;
+  }
+  unsigned at(std::size_t i) const {
+    return lut.index(cell(row[(i / w) * stride + i % w]));
+  }
+};
+
+/// One frame's bytes: graphic control (shown `delay`, then left in place,
+/// no transparency), a full w x h image at (0, 0) without a local colour
+/// table, its indices (`src`, npx of them) LZW-coded.
+template <class Source>
+std::string frameBytes(int w, int h, int delay, Source src) {
+  const std::size_t npx = std::size_t(w) * std::size_t(h);
   // The string table: (prefix code, byte) -> code, open addressing in
   // 2^14 slots of (prefix << 8 | byte) + 1 << 12 | code (0: empty), small
   // enough to stay in the cache.
   std::vector<std::uint32_t> dict(kSlots, 0);
   std::string o;
   o.reserve(npx / 8);
-  // Graphic control: shown `delay`, then left in place; no transparency.
   o += "\x21\xf9\x04\x04";
-  le16(o, m.delay);
+  le16(o, delay);
   o += '\0';
   o += '\0';
-  // A full frame at (0, 0), no local colour table.
   o += '\x2c';
   le16(o, 0);
   le16(o, 0);
-  le16(o, m.w);
-  le16(o, m.h);
+  le16(o, w);
+  le16(o, h);
   o += '\0';
   // LZW, 8-bit codes: clear 256, end 257, new codes from 258 up to 4095,
   // each code as wide as the decoder's next code needs.
@@ -203,7 +225,7 @@ std::string GifWriter::lzw(const std::vector<std::uint8_t>& idx) const {
   // The frame's most common colour (its background) has a direct table:
   // (prefix, background) -> code, 0: none; most pixels take that path.
   std::size_t count[256] = {};
-  for (std::size_t k = 0; k < npx; k += 61) ++count[idx[k]];
+  for (std::size_t k = 0; k < npx; k += 61) ++count[src.at(k)];
   const unsigned bg =
       static_cast<unsigned>(std::max_element(count, count + 256) - count);
   std::vector<std::uint16_t> with_bg(4096, 0);
@@ -213,9 +235,9 @@ std::string GifWriter::lzw(const std::vector<std::uint8_t>& idx) const {
   };
   newTable();
   bw.put(kClear, size);
-  unsigned prefix = idx[0];
+  unsigned prefix = src.next();
   for (std::size_t k = 1; k < npx; ++k) {
-    const unsigned c = idx[k];
+    const unsigned c = src.next();
     // The string prefix + c: its code if known, else where it goes.
     std::uint32_t key = 0, slot = 0;
     if (c == bg) {
@@ -262,6 +284,31 @@ std::string GifWriter::lzw(const std::vector<std::uint8_t>& idx) const {
   bw.put(kEnd, size);
   bw.end();
   return o;
+}
+
+}  // namespace
+
+std::string GifWriter::encode(const std::vector<std::uint8_t>& rgb) const {
+  const Impl& m = *impl_;
+  const std::size_t npx = std::size_t(m.w) * std::size_t(m.h);
+  if (rgb.size() < npx * 3)
+    throw std::invalid_argument("GifWriter::encode: frame of the wrong size");
+  std::vector<std::uint8_t> idx(npx);
+  const std::uint8_t* p = rgb.data();
+  for (std::size_t k = 0; k < npx; ++k, p += 3)
+    idx[k] = static_cast<std::uint8_t>(
+        m.index(std::size_t((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | p[2] >> 3)));
+  return frameBytes(m.w, m.h, m.delay, Indices{idx.data()});
+}
+
+std::string GifWriter::encode(const Canvas& page) const {
+  const Impl& m = *impl_;
+  const std::uint32_t* px = page.data();
+  if (!px || page.width() != m.w || page.height() != m.h)
+    throw std::invalid_argument("GifWriter::encode: not a page of its size");
+  return frameBytes(
+      m.w, m.h, m.delay,
+      PagePixels<Impl>{px, std::size_t(m.w), std::size_t(page.stride()), m});
 }
 
 std::string GifWriter::file(const std::vector<std::string>& frames) const {

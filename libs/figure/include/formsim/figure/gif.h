@@ -28,7 +28,6 @@ class GifWriter {
   std::string file(const std::vector<std::string>& frames) const;
 
  private:
-  std::string lzw(const std::vector<std::uint8_t>& idx) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
