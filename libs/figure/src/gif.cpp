@@ -156,49 +156,20 @@ GifWriter::~GifWriter() = default;
 
 namespace {
 
-/// A frame's palette indices in row order: from an index buffer.
-struct Indices {
-  const std::uint8_t* idx;
-  std::size_t k = 0;
-  unsigned next() { return idx[k++]; }
-  unsigned at(std::size_t i) const { return idx[i]; }
-};
-
-/// The same quantised from a page's pixels as they are read (a run of one
-/// colour looks the table up once).
-template <class Lut>
-struct PagePixels {
-  const std::uint32_t* row;
-  std::size_t w, stride;
-  const Lut& lut;
-  std::size_t c = 0;
-  std::uint32_t last = 0xffffffffu;
-  unsigned last_index = 0;
-  static std::size_t cell(std::uint32_t v) {
-    return ((v >> 19) & 31) << 10 | ((v >> 11) & 31) << 5 | ((v >> 3) & 31);
-  }
-  unsigned next() {
-    if (c == w) {
-      c = 0;
-      row += stride;
-    }
-    const std::uint32_t v = row[c++];
-    if (v != last) {
-      last = v;
-      last_index = lut.index(cell(v));
-    }
-    return last_index;
-  }
-  unsigned at(std::size_t i) const {
-    return lut.index(cell(row[(i / w) * stride + i % w]));
-  }
-};
+/// A 0x00RRGGBB pixel's 15-bit colour cell.
+std::size_t cell(std::uint32_t v) {
+  return ((v >> 19) & 31) << 10 | ((v >> 11) & 31) << 5 | ((v >> 3) & 31);
+}
 
 /// One frame's bytes: graphic control (shown `delay`, then left in place,
 /// no transparency), a full w x h image at (0, 0) without a local colour
 /// table, its indices (`src`, npx of them) LZW-coded.
-template <class Source>
-std::string frameBytes(int w, int h, int delay, Source src) {
+/// The pixels are rows of `w` (`stride` apart) of palette indices
+/// (uint8_t) or of 0x00RRGGBB colours, `index` giving a pixel's palette
+/// index (called once per run of one value).
+template <class Pixel, class Index>
+std::string frameBytes(int w, int h, int delay, const Pixel* px,
+                       std::size_t stride, Index index) {
   const std::size_t npx = std::size_t(w) * std::size_t(h);
   // The string table: (prefix code, byte) -> code, open addressing in
   // 2^14 slots of (prefix << 8 | byte) + 1 << 12 | code (0: empty), small
@@ -225,7 +196,8 @@ std::string frameBytes(int w, int h, int delay, Source src) {
   // The frame's most common colour (its background) has a direct table:
   // (prefix, background) -> code, 0: none; most pixels take that path.
   std::size_t count[256] = {};
-  for (std::size_t k = 0; k < npx; k += 61) ++count[src.at(k)];
+  for (std::size_t k = 0; k < npx; k += 61)
+    ++count[index(px[(k / std::size_t(w)) * stride + k % std::size_t(w)])];
   const unsigned bg =
       static_cast<unsigned>(std::max_element(count, count + 256) - count);
   std::vector<std::uint16_t> with_bg(4096, 0);
@@ -235,46 +207,54 @@ std::string frameBytes(int w, int h, int delay, Source src) {
   };
   newTable();
   bw.put(kClear, size);
-  unsigned prefix = src.next();
-  for (std::size_t k = 1; k < npx; ++k) {
-    const unsigned c = src.next();
-    // The string prefix + c: its code if known, else where it goes.
-    std::uint32_t key = 0, slot = 0;
-    if (c == bg) {
-      if (const unsigned code = with_bg[prefix]) {
-        prefix = code;
-        continue;
+  Pixel last = px[0];
+  unsigned last_index = index(last), prefix = last_index;
+  for (std::size_t r = 0; r < std::size_t(h); ++r) {
+    const Pixel* row = px + r * stride;
+    for (std::size_t x = r ? 0 : 1; x < std::size_t(w); ++x) {
+      if (row[x] != last) {
+        last = row[x];
+        last_index = index(last);
       }
-    } else {
-      key = (prefix << 8 | c) + 1;
-      slot = (key * 2654435761u) >> (32 - kSlotBits);
-      bool found = false;
-      while (dict[slot]) {
-        if ((dict[slot] >> 12) == key) {
-          prefix = dict[slot] & 4095;
-          found = true;
-          break;
+      const unsigned c = last_index;
+      // The string prefix + c: its code if known, else where it goes.
+      std::uint32_t key = 0, slot = 0;
+      if (c == bg) {
+        if (const unsigned code = with_bg[prefix]) {
+          prefix = code;
+          continue;
         }
-        slot = (slot + 1) & (kSlots - 1);
+      } else {
+        key = (prefix << 8 | c) + 1;
+        slot = (key * 2654435761u) >> (32 - kSlotBits);
+        bool found = false;
+        while (dict[slot]) {
+          if ((dict[slot] >> 12) == key) {
+            prefix = dict[slot] & 4095;
+            found = true;
+            break;
+          }
+          slot = (slot + 1) & (kSlots - 1);
+        }
+        if (found) continue;
       }
-      if (found) continue;
+      bw.put(prefix, size);
+      if (next < 4096) {
+        if (c == bg)
+          with_bg[prefix] = static_cast<std::uint16_t>(next);
+        else
+          dict[slot] = key << 12 | next;
+        if (next == (1u << size) && size < 12) ++size;
+        ++next;
+      } else {
+        // The table is full: start again.
+        bw.put(kClear, size);
+        newTable();
+        size = 9;
+        next = 258;
+      }
+      prefix = c;
     }
-    bw.put(prefix, size);
-    if (next < 4096) {
-      if (c == bg)
-        with_bg[prefix] = static_cast<std::uint16_t>(next);
-      else
-        dict[slot] = key << 12 | next;
-      if (next == (1u << size) && size < 12) ++size;
-      ++next;
-    } else {
-      // The table is full: start again.
-      bw.put(kClear, size);
-      newTable();
-      size = 9;
-      next = 258;
-    }
-    prefix = c;
   }
   bw.put(prefix, size);
   // The decoder adds an entry on reading that last code and widens its
@@ -298,7 +278,8 @@ std::string GifWriter::encode(const std::vector<std::uint8_t>& rgb) const {
   for (std::size_t k = 0; k < npx; ++k, p += 3)
     idx[k] = static_cast<std::uint8_t>(
         m.index(std::size_t((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | p[2] >> 3)));
-  return frameBytes(m.w, m.h, m.delay, Indices{idx.data()});
+  return frameBytes(m.w, m.h, m.delay, idx.data(), std::size_t(m.w),
+                    [](std::uint8_t i) { return unsigned(i); });
 }
 
 std::string GifWriter::encode(const Canvas& page) const {
@@ -306,9 +287,8 @@ std::string GifWriter::encode(const Canvas& page) const {
   const std::uint32_t* px = page.data();
   if (!px || page.width() != m.w || page.height() != m.h)
     throw std::invalid_argument("GifWriter::encode: not a page of its size");
-  return frameBytes(
-      m.w, m.h, m.delay,
-      PagePixels<Impl>{px, std::size_t(m.w), std::size_t(page.stride()), m});
+  return frameBytes(m.w, m.h, m.delay, px, std::size_t(page.stride()),
+                    [&m](std::uint32_t v) { return m.index(cell(v)); });
 }
 
 std::string GifWriter::file(const std::vector<std::string>& frames) const {

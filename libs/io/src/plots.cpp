@@ -1876,7 +1876,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     const fg::AxesStyle gs{gf, 1.0, 6, 5};
     const double m_px = area.w() / w_m;
     // The frames' fixed part (map, axes, key), drawn once by each worker.
-    std::vector<std::unique_ptr<fg::Canvas>> backs(4);
+    std::vector<std::unique_ptr<fg::Canvas>> backs(4), pages(4);
     std::vector<std::string> encoded(frames + 1);
     for (std::size_t f = 0; f <= frames; ++f)
       tasks.push_back(
@@ -1896,7 +1896,11 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
              const std::size_t k = (n - 1) * f / frames;
              std::size_t j = 0;
              while (j + 1 < m && at[j + 1] <= k) ++j;
-             fg::Canvas c(fg::Format::pixels, GW, GH);
+             // Each worker's page, painted over by the background every frame.
+             auto& page = pages[std::size_t(worker)];
+             if (!page)
+               page = std::make_unique<fg::Canvas>(fg::Format::pixels, GW, GH);
+             fg::Canvas& c = *page;
              c.paint(*back);
              fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
                         {vy0, vy0 + h_m, false, "y [m]"}, gs);
