@@ -217,8 +217,10 @@ class PlotsOutput final : public OutputWriter {
         rec_(*c.scenario, c.robot_names, 4000, true,
              c.output->animation && c.output->plot.animation_scans) {}
   sim::Observer* observer() override { return &rec_; }
-  /// gnuplot runs while the other outputs finish; its notes wait for
-  /// finish(), so stderr reads the same every run.
+  bool observesSimulationThread() const override { return true; }
+  /// The figures are drawn (or gnuplot runs) while the other outputs
+  /// finish; its notes wait for finish(), so stderr reads the same every
+  /// run.
   void start(const sim::Result& r) override {
     job_ = std::async(std::launch::async, [this, &r] {
       writePlots(c_.out_dir, *c_.output, rec_, c_.world,
@@ -246,6 +248,7 @@ class SceneOutput final : public OutputWriter {
   explicit SceneOutput(const OutputContext& c)
       : c_(c), rec_(*c.scenario, c.robot_names) {}
   sim::Observer* observer() override { return &rec_; }
+  bool observesSimulationThread() const override { return true; }
   void finish(const sim::Result&) override {
     const auto& b = c_.scenario->burger;
     write3DScene((fs::path(c_.out_dir) / "run.3Dscene").string(), rec_,

@@ -249,7 +249,7 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   }
   std::vector<std::unique_ptr<io::OutputWriter>> writers;
   std::vector<std::unique_ptr<TimedObserver>> timers;
-  std::vector<sim::Observer*> observers;
+  std::vector<sim::Observer*> observers;  // on the outputs' thread
   if (prof) {
     prof->outputs.clear();
     prof->outputs.reserve(io::outputWriters().size());
@@ -266,7 +266,11 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
         o = timers.back().get();
       }
     }
-    if (o) observers.push_back(o);
+    if (!o) continue;
+    if (writers.back()->observesSimulationThread())
+      simu.addObserver(o);
+    else
+      observers.push_back(o);
   }
   // The outputs observe the ticks on a thread of their own (declared after
   // the writers: it stops before they go).
@@ -295,8 +299,21 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   sim::Result r = simu.run();
   nav::streamEventsTo(nullptr);
   if (prof) prof->simulation_s = r.wall_time_s;
-  t0 = Clock::now();
-  if (feed) feed->drain();
+  // The writers that observed the simulation thread have all they need:
+  // those working in the background (the plots) start now, beside the
+  // outputs' thread catching up. On any failure from here on, the writers
+  // go (waiting for their background work) while the result they read is
+  // still there.
+  const auto dropWriters = [&writers] { writers.clear(); };
+  try {
+    for (auto& w : writers)
+      if (w->observesSimulationThread()) w->start(r);
+    t0 = Clock::now();
+    if (feed) feed->drain();
+  } catch (...) {
+    dropWriters();
+    throw;
+  }
   if (prof) prof->drain_s = since(t0);
   // A signal after the last tick still marks the run (its exit code says
   // interrupted).
@@ -311,16 +328,15 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   // processes) start first, then each finishes in the table's order.
   t0 = Clock::now();
   try {
-    for (auto& w : writers) w->start(r);
+    for (auto& w : writers)
+      if (!w->observesSimulationThread()) w->start(r);
     for (std::size_t i = 0; i < writers.size(); ++i) {
       const auto tw = Clock::now();
       writers[i]->finish(r);
       if (prof) prof->outputs[i].finish_s = since(tw);
     }
   } catch (...) {
-    // The writers go (waiting for their background work) while the result
-    // they read is still there.
-    writers.clear();
+    dropWriters();
     throw;
   }
   if (prof) prof->finish_s = since(t0);

@@ -82,6 +82,11 @@ class OutputWriter {
   virtual ~OutputWriter() = default;
   /// What observes the ticks (null: it needs only the result).
   virtual sim::Observer* observer() { return nullptr; }
+  /// True if that observer is cheap (it keeps a few samples of each tick)
+  /// and observes the simulation thread itself rather than the outputs'
+  /// thread, whose work is the loop's critical path; start() is then called
+  /// as soon as the loop ends, while the outputs' thread catches up.
+  virtual bool observesSimulationThread() const { return false; }
   /// Once the run has ended, before any finish(): starts what can run in
   /// the background while the other outputs finish (the plots' gnuplot).
   virtual void start(const sim::Result&) {}
