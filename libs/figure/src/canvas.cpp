@@ -6,6 +6,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -134,6 +135,8 @@ struct Canvas::Impl {
   bool finished = false;
   bool svg = false;
   int clips = 0, open_clips = 0;
+  /// Raster pages: the clips in force (x0, y0, x1, y1), innermost last.
+  std::vector<std::array<double, 4>> clip_rects;
   void num(double v) {
     char b[32];
     const auto r = std::to_chars(b, b + sizeof b, std::isfinite(v) ? v : 0.0,
@@ -413,9 +416,18 @@ void Canvas::polyline(const std::vector<Pt>& p, const Stroke& s) {
 
 void Canvas::curve(const std::vector<Pt>& p, const Stroke& s) {
   const bool raster = format_ == Format::png || format_ == Format::pixels;
-  if (raster) cairo_set_antialias(impl_->cr, CAIRO_ANTIALIAS_FAST);
+  // Bevel joins: a curve's thousands of vertices each took a round join's
+  // polygon (measured: a velocity page 30 -> 24 ms, an animation frame
+  // 3.3 -> 1.9 ms); at 1 to 3 px the joins look the same.
+  if (raster) {
+    cairo_set_antialias(impl_->cr, CAIRO_ANTIALIAS_FAST);
+    cairo_set_line_join(impl_->cr, CAIRO_LINE_JOIN_BEVEL);
+  }
   polyline(p, s);
-  if (raster) cairo_set_antialias(impl_->cr, CAIRO_ANTIALIAS_DEFAULT);
+  if (raster) {
+    cairo_set_antialias(impl_->cr, CAIRO_ANTIALIAS_DEFAULT);
+    cairo_set_line_join(impl_->cr, CAIRO_LINE_JOIN_ROUND);
+  }
 }
 
 void Canvas::circle(Pt c, double r, const Stroke& s) {
@@ -592,6 +604,53 @@ void Canvas::greyImage(const std::vector<std::uint8_t>& grey, int w, int h,
     impl_->pdf->greyImage(grey, w, h, x, y, dw, dh, multiply);
     return;
   }
+  if (format_ == Format::png || format_ == Format::pixels) {
+    // Written into the pixels (cairo's scaled multiply took 25 ms for an
+    // overview's map): each pixel whose centre is in the rectangle and the
+    // clips takes its nearest cell, multiplied as cairo's MULTIPLY.
+    double x0 = x, y0 = y, x1 = x + dw, y1 = y + dh;
+    for (const auto& r : impl_->clip_rects) {
+      x0 = std::max(x0, r[0]);
+      y0 = std::max(y0, r[1]);
+      x1 = std::min(x1, r[2]);
+      y1 = std::min(y1, r[3]);
+    }
+    const int c0 = std::max(0, int(std::ceil(x0 - 0.5))),
+              c1 = std::min(w_, int(std::ceil(x1 - 0.5)));
+    const int r0 = std::max(0, int(std::ceil(y0 - 0.5))),
+              r1 = std::min(h_, int(std::ceil(y1 - 0.5)));
+    if (c0 >= c1 || r0 >= r1) return;
+    cairo_surface_t* page = impl_->surface;
+    cairo_surface_flush(page);
+    unsigned char* data = cairo_image_surface_get_data(page);
+    const int stride = cairo_image_surface_get_stride(page);
+    std::vector<int> col(std::size_t(c1 - c0));
+    for (int c = c0; c < c1; ++c)
+      col[std::size_t(c - c0)] =
+          std::clamp(int(std::floor((c + 0.5 - x) * w / dw)), 0, w - 1);
+    const auto mul = [](std::uint32_t a, std::uint32_t b) {
+      const std::uint32_t t = a * b + 0x80;
+      return (t + (t >> 8)) >> 8;
+    };
+    for (int r = r0; r < r1; ++r) {
+      const int src =
+          std::clamp(int(std::floor((r + 0.5 - y) * h / dh)), 0, h - 1);
+      const std::uint8_t* g = grey.data() + std::size_t(src) * std::size_t(w);
+      auto* row = reinterpret_cast<std::uint32_t*>(data + r * stride);
+      for (int c = c0; c < c1; ++c) {
+        const std::uint32_t v = g[col[std::size_t(c - c0)]];
+        std::uint32_t& d = row[c];
+        if (!multiply)
+          d = v << 16 | v << 8 | v;
+        else if (v != 255)
+          d = mul((d >> 16) & 255, v) << 16 | mul((d >> 8) & 255, v) << 8 |
+              mul(d & 255, v);
+      }
+    }
+    cairo_surface_mark_dirty(page);
+    return;
+  }
+  // cairo's PDF pages (the fallback).
   cairo_surface_t* img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
   cairo_surface_flush(img);
   unsigned char* data = cairo_image_surface_get_data(img);
@@ -643,6 +702,8 @@ void Canvas::clip(double x, double y, double w, double h) {
     impl_->pdf->clipRect(x, y, w, h);
     return;
   }
+  if (format_ == Format::png || format_ == Format::pixels)
+    impl_->clip_rects.push_back({x, y, x + w, y + h});
   cairo_save(impl_->cr);
   cairo_rectangle(impl_->cr, x, y, w, h);
   cairo_clip(impl_->cr);
@@ -656,6 +717,7 @@ void Canvas::unclip() {
     }
     return;
   }
+  if (!impl_->clip_rects.empty()) impl_->clip_rects.pop_back();
   if (impl_->pdf)
     impl_->pdf->restore();
   else
