@@ -773,10 +773,11 @@ void Canvas::text(const std::string& t, double x, double y, double size,
                                     : 0;
     if (pdf) {
       // The run's origin (x0, y0 + dy) in the text's frame, on the page.
-      const double u = x0, v = y0 + dy;
-      const double m[6] = {vertical ? 0.0 : 1.0,     vertical ? -1.0 : 0.0,
-                           vertical ? 1.0 : 0.0,     vertical ? 0.0 : 1.0,
-                           vertical ? x + v : x + u, vertical ? y - u : y + v};
+      const double u = x0, up = y0 + dy;
+      const double m[6] = {
+          vertical ? 0.0 : 1.0,      vertical ? -1.0 : 0.0,
+          vertical ? 1.0 : 0.0,      vertical ? 0.0 : 1.0,
+          vertical ? x + up : x + u, vertical ? y - u : y + up};
       pdf->text(r.text, m, s);
     } else {
       cairo_move_to(cr, x0, y0 + dy);
