@@ -886,6 +886,20 @@ std::string Canvas::finish() {
   return std::move(impl_->bytes);
 }
 
+void warmUp(const std::vector<double>& sizes_px) {
+  pdfFont();
+  // The characters the figures use: ASCII, Greek (θ, ω), ±, degrees.
+  std::string all;
+  for (char ch = 32; ch < 127; ++ch) all += ch;
+  all += "θωαβγδεμπσφψ±°·–";
+  Canvas c(Format::pixels, 64, 32);
+  for (double size : sizes_px)
+    for (double s : {size, kScript * size}) {
+      c.text(all, 0, 16, s, {}, HAlign::left, VAlign::baseline);
+      c.text(all, 16, 16, s, {}, HAlign::left, VAlign::baseline, true);
+    }
+}
+
 // ---------------------------------------------------------------- PNG --
 
 namespace {

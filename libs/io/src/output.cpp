@@ -215,13 +215,25 @@ class PlotsOutput final : public OutputWriter {
   explicit PlotsOutput(const OutputContext& c)
       : c_(c),
         rec_(*c.scenario, c.robot_names, 4000, true,
-             c.output->animation && c.output->plot.animation_scans) {}
+             c.output->animation && c.output->plot.animation_scans) {
+    // The fonts made ready while the simulation runs (the loop leaves a
+    // core partly idle); the figures are drawn after it.
+    if (c.output->plot.renderer == "native")
+      warm_ = std::async(std::launch::async, [out = c.output] {
+        try {
+          warmUpPlots(*out);
+        } catch (const std::exception&) {
+          // Drawing the figures meets the same problem and reports it.
+        }
+      });
+  }
   sim::Observer* observer() override { return &rec_; }
   bool observesSimulationThread() const override { return true; }
   /// The figures are drawn (or gnuplot runs) while the other outputs
   /// finish; its notes wait for finish(), so stderr reads the same every
   /// run.
   void start(const sim::Result& r) override {
+    if (warm_.valid()) warm_.wait();
     job_ = std::async(std::launch::async, [this, &r] {
       writePlots(c_.out_dir, *c_.output, rec_, c_.world,
                  PlotContext{&r, c_.scenario, c_.quiet, &log_, c_.plot_cpu});
@@ -233,6 +245,7 @@ class PlotsOutput final : public OutputWriter {
     std::cerr << log_.str();
   }
   ~PlotsOutput() override {
+    if (warm_.valid()) warm_.wait();
     if (job_.valid()) job_.wait();
   }
 
@@ -240,7 +253,7 @@ class PlotsOutput final : public OutputWriter {
   OutputContext c_;
   PlotRecorder rec_;
   std::ostringstream log_;
-  std::future<void> job_;
+  std::future<void> warm_, job_;
 };
 
 class SceneOutput final : public OutputWriter {

@@ -1962,6 +1962,12 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
 
 }  // namespace
 
+void warmUpPlots(const OutputParams& out) {
+  const Look look = lookFor(out, 12);
+  // The figures' text size and the animation's (13 px).
+  formsim::figure::warmUp({look.font_pt * look.dpi / 72.0, 13.0});
+}
+
 bool writePlots(const std::string& out_dir, const OutputParams& out,
                 const PlotRecorder& rec, const world::OccupancyWorld* world,
                 const PlotContext& ctx) {

@@ -126,6 +126,13 @@ class Canvas {
   int w_, h_;
 };
 
+/// Does once what the first pages of a process would otherwise do on the
+/// way: fontconfig's set-up, the text font's metrics and glyph images at
+/// each of `sizes_px` (and its sub/superscript size), the PDF's font file.
+/// Thread-safe; a run calls it beside the simulation, so the figures drawn
+/// after it find all of that ready.
+void warmUp(const std::vector<double>& sizes_px);
+
 /// PNG bytes of an RGB image (w * h * 3 bytes, row 0 at the top).
 std::string encodePngRgb(int w, int h, const std::vector<std::uint8_t>& rgb);
 /// The same from 0x00RRGGBB pixels, row r at px + r * stride.

@@ -135,6 +135,10 @@ struct PlotContext {
   PlotCpu* cpu = nullptr;
 };
 
+/// Makes ready, beside the simulation, what the native renderer's first
+/// pages would load on the way (fontconfig, the font at the look's sizes).
+void warmUpPlots(const OutputParams& out);
+
 /// Makes the figures in out_dir/plots.part/ and moves each into out_dir
 /// once all are complete. [plots] renderer = native draws them in process;
 /// gnuplot writes plots.gp (self-contained: the data is inlined) and runs
