@@ -1875,8 +1875,21 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     const fg::GifWriter& g = *gif_writer;
     const fg::AxesStyle gs{gf, 1.0, 6, 5};
     const double m_px = area.w() / w_m;
-    // The frames' fixed part (map, axes, key), drawn once by each worker.
+    // The frames' fixed part (map, axes, key), drawn once by each worker,
+    // and the trails on it, drawn on as the worker's frames go on: each
+    // frame's stretch of trail (the samples since the frame before) is one
+    // stroke, the same strokes in the same order whichever worker draws
+    // them, so every frame's pixels are the same however the frames are
+    // shared out.
+    std::vector<std::size_t> frame_k(frames + 1), frame_j(frames + 1);
+    for (std::size_t f = 0; f <= frames; ++f) {
+      frame_k[f] = (n - 1) * f / frames;
+      std::size_t j = 0;
+      while (j + 1 < m && at[j + 1] <= frame_k[f]) ++j;
+      frame_j[f] = j;
+    }
     std::vector<std::unique_ptr<fg::Canvas>> backs(4), pages(4);
+    std::vector<std::size_t> trails_to(4, 0);  // frames drawn on each back
     std::vector<std::string> encoded(frames + 1);
     for (std::size_t f = 0; f <= frames; ++f)
       tasks.push_back(
@@ -1893,9 +1906,25 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
                a.border();
                fg::drawKey(*back, area.r + 0.8 * gf, area.t, key, ks);
              }
-             const std::size_t k = (n - 1) * f / frames;
-             std::size_t j = 0;
-             while (j + 1 < m && at[j + 1] <= k) ++j;
+             const std::size_t k = frame_k[f];
+             {
+               fg::Axes a(*back, area, {vx0, vx0 + w_m, false, "x [m]"},
+                          {vy0, vy0 + h_m, false, "y [m]"}, gs);
+               a.clip();
+               std::size_t& done = trails_to[std::size_t(worker)];
+               for (; done < f; ++done)
+                 for (std::size_t i = 0; i < series.size(); ++i) {
+                   std::vector<double> tx, ty;
+                   for (std::size_t q = frame_j[done]; q <= frame_j[done + 1];
+                        ++q) {
+                     tx.push_back(series[i].x[at[q]]);
+                     ty.push_back(series[i].y[at[q]]);
+                   }
+                   if (tx.size() > 1)
+                     a.curve(tx, ty, {rgbOf(i), 1, fg::Dash::solid});
+                 }
+               a.unclip();
+             }
              // Each worker's page, painted over by the background every frame.
              auto& page = pages[std::size_t(worker)];
              if (!page)
@@ -1913,14 +1942,6 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
                for (const Point2& q : rec.scans()[k])
                  c.marker(a.at(q.x, q.y), fg::Marker::circle, 3,
                           fg::Rgb::hex("#1f9e89"), 1);
-             for (std::size_t i = 0; i < series.size(); ++i) {
-               std::vector<double> tx, ty;
-               for (std::size_t q = 0; q <= j; ++q) {
-                 tx.push_back(series[i].x[at[q]]);
-                 ty.push_back(series[i].y[at[q]]);
-               }
-               a.curve(tx, ty, {rgbOf(i), 1, fg::Dash::solid});
-             }
              for (std::size_t i = 1; i < series.size(); ++i) {
                const auto& s = series[i];
                if (s.slot_x.size() <= k || s.leader < 0) continue;
