@@ -1798,20 +1798,6 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
          writeStaged(stage.dir, dir, "overview.png", c.finish());
        }});
   images.push_back("overview.png");
-  // The GIF's palette and colour table, made beside the figures.
-  std::unique_ptr<fg::GifWriter> gif_writer;
-  if (out.animation)
-    tasks.push_back(
-        {"formation.gif colour table", [&](int) {
-           std::vector<fg::Rgb> palette{{1, 1, 1}, black};
-           for (std::size_t i = 0; i < names.size() && i < 11; ++i)
-             palette.push_back(rgbOf(i));
-           for (const char* h : {"#909090", "#d9d9d9", "#cdcdcd", "#1f9e89"})
-             palette.push_back(fg::Rgb::hex(h));
-           gif_writer = std::make_unique<fg::GifWriter>(640, 480, 8, palette);
-         }});
-  runParallel(tasks, ctx.cpu);
-
   // 6. The formation moving: an animated GIF of full frames (640 x 480,
   // frame 0 at t = 0): footprints to scale with headings, slots (x), links
   // from each leader to its followers, trails.
@@ -1872,7 +1858,13 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     const fg::Area area = fitArea(
         {4.8 * gf, 2.2 * gf, GW - kz.x - 1.2 * gf, GH - 3.4 * gf}, w_m, h_m);
     const Grey map = mapImage(area.w());
-    const fg::GifWriter& g = *gif_writer;
+    // The palette: the figure's own colours, exact.
+    std::vector<fg::Rgb> palette{{1, 1, 1}, black};
+    for (std::size_t i = 0; i < names.size() && i < 11; ++i)
+      palette.push_back(rgbOf(i));
+    for (const char* h : {"#909090", "#d9d9d9", "#cdcdcd", "#1f9e89"})
+      palette.push_back(fg::Rgb::hex(h));
+    const fg::GifWriter g(GW, GH, 8, palette);
     const fg::AxesStyle gs{gf, 1.0, 6, 5};
     const double m_px = area.w() / w_m;
     // The frames' fixed part (map, axes, key), drawn once by each worker,
@@ -1969,10 +1961,13 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
              a.unclip();
              encoded[f] = g.encode(c);
            }});
+    // The figures' pages and the frames in one pool (the frames taken as
+    // the pages run out).
     runParallel(tasks, ctx.cpu);
     writeStaged(stage.dir, dir, "formation.gif", g.file(encoded));
     images.push_back("formation.gif");
   }
+  runParallel(tasks, ctx.cpu);  // the pages, if there is no animation
 
   std::ostream& err = ctx.log ? *ctx.log : std::cerr;
   if (gif) makeMp4(stage.dir, images, ctx, err);
