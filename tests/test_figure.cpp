@@ -18,6 +18,7 @@
 #include "formsim/figure/axes.h"
 #include "formsim/figure/canvas.h"
 #include "formsim/figure/gif.h"
+#include "rle_deflate.h"  // libs/figure/src: the PNGs' deflate
 #include "test_util.h"
 #include "truetype.h"  // libs/figure/src: the PDF's font reader
 
@@ -416,4 +417,43 @@ TEST(TrueType, ADamagedFontFileIsRefusedNotRead) {
     }
   }
   EXPECT_GE(refused, 40);  // every cut one at least
+}
+
+TEST(PngDeflate, ZlibInflatesEveryKindOfInputToItself) {
+  std::mt19937 rng(11);
+  std::vector<std::string> inputs{"", std::string(1, 'a'), std::string(2, '\0'),
+                                  std::string(1 << 20, '\0')};
+  std::string noise(200000, '\0');  // literals only: many blocks
+  for (char& c : noise) c = static_cast<char>(rng());
+  inputs.push_back(noise);
+  std::string pixels;  // a 3-byte pattern repeated, runs, noise, mixed
+  for (int k = 0; k < 100000; ++k) {
+    const int kind = (k / 997) % 4;
+    const char v = static_cast<char>(rng());
+    if (kind == 0) pixels += "\x10\x20\x30";
+    if (kind == 1) pixels += std::string(3, '\0');
+    if (kind == 2) pixels += std::string(3, v);
+    if (kind == 3) pixels += {v, static_cast<char>(rng()), '\x7f'};
+  }
+  inputs.push_back(pixels);
+  // Exactly a block's worth of literal tokens, then nothing.
+  std::string exact(1 << 16, '\0');
+  for (std::size_t k = 0; k < exact.size(); ++k)
+    exact[k] = static_cast<char>(k % 2 ? 0x55 : 0xaa);
+  inputs.push_back(exact);
+  for (const std::string& in : inputs)
+    for (unsigned bpp : {1u, 3u, 4u}) {
+      const std::string z = fg::detail::rleZlib(in, bpp);
+      std::string back(in.size() + 16, '\0');
+      uLongf n = static_cast<uLongf>(back.size());
+      ASSERT_EQ(uncompress(reinterpret_cast<Bytef*>(back.data()), &n,
+                           reinterpret_cast<const Bytef*>(z.data()),
+                           static_cast<uLong>(z.size())),
+                Z_OK)
+          << in.size() << " bytes, bpp " << bpp;
+      back.resize(n);
+      EXPECT_EQ(back, in) << in.size() << " bytes, bpp " << bpp;
+    }
+  // Runs cost little: a megabyte of zeros in a few kilobytes.
+  EXPECT_LT(fg::detail::rleZlib(std::string(1 << 20, '\0'), 3).size(), 4096u);
 }

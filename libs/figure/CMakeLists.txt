@@ -10,7 +10,7 @@ find_library(FORMSIM_FONTCONFIG_LIBRARY fontconfig REQUIRED)
 find_package(ZLIB REQUIRED)
 formsim_add_library(NAME figure
   SOURCES src/canvas.cpp src/axes.cpp src/gif.cpp src/pdf.cpp
-          src/truetype.cpp
+          src/rle_deflate.cpp src/truetype.cpp
   DEPS_PRIVATE ${FORMSIM_CAIRO_LIBRARY} ${FORMSIM_FONTCONFIG_LIBRARY}
                ZLIB::ZLIB)
 target_include_directories(formsim_figure SYSTEM PRIVATE

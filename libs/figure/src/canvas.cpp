@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "pdf.h"
+#include "rle_deflate.h"
 #include "truetype.h"
 
 namespace formsim::figure {
@@ -924,8 +925,10 @@ namespace {
 template <class FillRow>
 std::string pngOf(int w, int h, FillRow fill) {
   // Each row after its filter byte: 2 (up) but the first, which makes a
-  // figure's long runs (white, grid lines) zeros; deflate at level 1 with
-  // the filtered strategy: 3.5x faster than level 6 for a 10 % larger file.
+  // figure's long runs (white, grid lines) zeros; then rleZlib: runs and
+  // pixel repeats as matches, each block Huffman-coded (2.5-3x faster than
+  // zlib's level 1, files within 7 % of its size; measured on the default
+  // run's figures).
   const std::size_t row = std::size_t(w) * 3;
   std::string raw(std::size_t(h) * (row + 1), '\0');
   std::vector<std::uint8_t> prev(row), cur(row);
@@ -938,19 +941,7 @@ std::string pngOf(int w, int h, FillRow fill) {
           static_cast<std::uint8_t>(cur[k] - (r ? prev[k] : 0)));
     std::swap(prev, cur);
   }
-  z_stream z{};
-  if (deflateInit2(&z, 1, Z_DEFLATED, 15, 8, Z_FILTERED) != Z_OK)
-    throw std::runtime_error("PNG: zlib cannot start");
-  std::string packed(deflateBound(&z, static_cast<uLong>(raw.size())), '\0');
-  z.next_in = reinterpret_cast<Bytef*>(raw.data());
-  z.avail_in = static_cast<uInt>(raw.size());
-  z.next_out = reinterpret_cast<Bytef*>(packed.data());
-  z.avail_out = static_cast<uInt>(packed.size());
-  const int rc = deflate(&z, Z_FINISH);
-  packed.resize(z.total_out);
-  deflateEnd(&z);
-  if (rc != Z_STREAM_END)
-    throw std::runtime_error("PNG: zlib compression failed");
+  const std::string packed = detail::rleZlib(raw, 3);
   std::string out("\x89PNG\r\n\x1a\n", 8);
   std::string ihdr;
   for (int v : {w, h})
