@@ -7,6 +7,7 @@
 #include <zlib.h>
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -1288,6 +1289,17 @@ void runParallel(Tasks& tasks, PlotCpu* cpu) {
   std::mutex m;
   std::vector<double> spent(tasks.size(), 0.0);
   const auto work = [&](int id) {
+    // The pool's threads run below the run's other outputs (the outputs'
+    // thread catching up, the logs' and maps' last writes: the critical
+    // path after the loop), so the figures take the cores those leave idle
+    // first. Linux: a thread's own nice value (the caller's is left as it
+    // is: it could not be raised back).
+    if (id > 0) {
+      const auto tid = static_cast<id_t>(gettid());
+      errno = 0;
+      const int was = getpriority(PRIO_PROCESS, tid);
+      if (errno == 0 && was < 10) setpriority(PRIO_PROCESS, tid, 10);
+    }
     for (;;) {
       const std::size_t i = next++;
       if (i >= tasks.size()) return;
