@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <stdexcept>
 
@@ -681,8 +682,21 @@ void Canvas::greyImage(const std::vector<std::uint8_t>& grey, int w, int h,
 void Canvas::paint(const Canvas& other) {
   if (other.format_ != Format::png && other.format_ != Format::pixels) return;
   if (impl_->svg || format_ == Format::pdf) return;
-  cairo_surface_flush(other.impl_->surface);
-  cairo_set_source_surface(impl_->cr, other.impl_->surface, 0, 0);
+  cairo_surface_t* src = other.impl_->surface;
+  cairo_surface_t* dst = impl_->surface;
+  cairo_surface_flush(src);
+  if (other.w_ == w_ && other.h_ == h_ &&
+      cairo_image_surface_get_stride(src) ==
+          cairo_image_surface_get_stride(dst)) {
+    // Two opaque pages of one size: the pixels copied as they are.
+    cairo_surface_flush(dst);
+    std::memcpy(
+        cairo_image_surface_get_data(dst), cairo_image_surface_get_data(src),
+        std::size_t(cairo_image_surface_get_stride(src)) * std::size_t(h_));
+    cairo_surface_mark_dirty(dst);
+    return;
+  }
+  cairo_set_source_surface(impl_->cr, src, 0, 0);
   cairo_paint(impl_->cr);
 }
 
