@@ -1,12 +1,13 @@
-// formsim figure: pages drawn in process (cairo), for the run's plots and
+// formsim figure: pages drawn in process, for the run's plots and
 // animation: one drawing code for PNG, PDF, SVG and raw pixels (the GIF's
-// frames).
+// frames). Raster pages are cairo's (PNG bytes coded here); the PDF and
+// SVG are written here.
 //
 // Coordinates are pixels of the page at its resolution (dpi), y down. A
 // PNG has exactly that many pixels; a PDF or SVG page is the same size in
 // points (w * 72 / dpi), so one layout gives every format. Text is DejaVu
-// Sans (fonts-dejavu-core), embedded as a subset in the PDF and as glyph
-// outlines in the SVG, so the vector files look the same anywhere.
+// Sans (fonts-dejavu-core): embedded as a subset in the PDF (its text can
+// be searched and copied), kept as <text> in the SVG (editable).
 #pragma once
 
 #include <cstdint>
