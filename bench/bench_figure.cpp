@@ -111,7 +111,6 @@ BENCHMARK(BM_PlotPagePdf)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-
 namespace {
 void BM_MapOverPage(benchmark::State& st) {
   // A 256 x 256-cell map multiplied over a 1000 x 1047 overview's area.
