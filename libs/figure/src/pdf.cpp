@@ -128,22 +128,21 @@ void PdfPage::circle(double cx, double cy, double r) {
   closePath();
 }
 
-void PdfPage::strokeColour(double r, double g, double b) {
+void PdfPage::colour(double r, double g, double b, const char* op) {
   num(r);
   ops_ += ' ';
   num(g);
   ops_ += ' ';
   num(b);
-  ops_ += " RG\n";
+  ops_ += op;
+}
+
+void PdfPage::strokeColour(double r, double g, double b) {
+  colour(r, g, b, " RG\n");
 }
 
 void PdfPage::fillColour(double r, double g, double b) {
-  num(r);
-  ops_ += ' ';
-  num(g);
-  ops_ += ' ';
-  num(b);
-  ops_ += " rg\n";
+  colour(r, g, b, " rg\n");
 }
 
 void PdfPage::lineWidth(double w) {

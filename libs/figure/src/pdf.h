@@ -59,6 +59,7 @@ class PdfPage {
  private:
   void num(double v);
   void pair(double x, double y, const char* op);
+  void colour(double r, double g, double b, const char* op);
   std::string ops_;
   int w_px_, h_px_;
   double pt_;
