@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <set>
 #include <string>
@@ -146,6 +147,92 @@ TEST(Gif, APageCodesAsItsPixelsDo) {
   const std::string from_page = a.encode(c);
   EXPECT_EQ(b.encode(rgb), from_page);
   EXPECT_EQ(a.encode(rgb), b.encode(c));
+}
+
+namespace {
+/// A frame's LZW data as the plainest greedy LZW writes it (a map from
+/// (prefix, index) to code, a clear code first and whenever the 4096 codes
+/// are taken), in 255-byte sub-blocks: what GifWriter must write.
+std::string plainLzw(const std::vector<std::uint8_t>& idx) {
+  std::string out, block;
+  std::uint64_t acc = 0;
+  unsigned n = 0, size = 9, next = 258;
+  const auto put = [&](unsigned code) {
+    acc |= std::uint64_t(code) << n;
+    for (n += size; n >= 8; n -= 8, acc >>= 8) {
+      block += char(acc & 255);
+      if (block.size() == 255) out += char(255) + block, block.clear();
+    }
+  };
+  std::map<std::pair<unsigned, unsigned>, unsigned> table;
+  put(256);
+  unsigned prefix = idx[0];
+  for (std::size_t k = 1; k < idx.size(); ++k) {
+    const auto it = table.find({prefix, idx[k]});
+    if (it != table.end()) {
+      prefix = it->second;
+      continue;
+    }
+    put(prefix);
+    if (next < 4096) {
+      table[{prefix, idx[k]}] = next;
+      if (next == (1u << size) && size < 12) ++size;
+      ++next;
+    } else {
+      put(256);
+      table.clear();
+      size = 9;
+      next = 258;
+    }
+    prefix = idx[k];
+  }
+  put(prefix);
+  if (next < 4096 && next == (1u << size) && size < 12) ++size;
+  put(257);
+  if (n) block += char(acc & 255);
+  if (!block.empty()) out += char(block.size()) + block;
+  return out + '\0';
+}
+}  // namespace
+
+TEST(Gif, RunsCodeAsPlainLzwDoes) {
+  // Runs of every length (longer than any run code yet, through table
+  // resets, across rows), with noise between them, and runs of two pixel
+  // values that fall on one palette colour: the codes must be plain LZW's,
+  // bit for bit.
+  const std::vector<fg::Rgb> own{{1, 1, 1}, {0, 0, 0}, {0.84, 0.15, 0.16}};
+  const int W = 97, H = 211;
+  std::mt19937 rng(11);
+  std::vector<std::uint8_t> rgb;
+  const auto px = [&](std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+    rgb.insert(rgb.end(), {r, g, b});
+  };
+  while (rgb.size() < std::size_t(W) * H * 3) {
+    const unsigned kind = rng() % 4, len = rng() % 700;
+    for (unsigned k = 0; k < len; ++k) {
+      if (kind == 0) px(255, 255, 255);
+      if (kind == 1) k % 2 ? px(255, 255, 255) : px(250, 250, 250);
+      if (kind == 2) px(214, 38, 41);
+      if (kind == 3) px(rng() % 256, rng() % 256, rng() % 256);
+    }
+  }
+  rgb.resize(std::size_t(W) * H * 3);
+  const fg::GifWriter g(W, H, 8, own);
+  const std::string frame = g.encode(rgb);
+  int w = 0, h = 0;
+  const auto got = decode(g.file({frame}), w, h);
+  ASSERT_EQ(got.size(), 1u);
+  const std::string want(got[0].begin(), got[0].end());
+  // The frame: graphic control (8 bytes), image descriptor (10), the code
+  // size (1), then the LZW data.
+  ASSERT_GT(frame.size(), 19u);
+  EXPECT_TRUE(frame.substr(19) ==
+              plainLzw(std::vector<std::uint8_t>(want.begin(), want.end())));
+  // And a frame of one colour: one long run, table never full.
+  const std::vector<std::uint8_t> flat(std::size_t(W) * H * 3, 0);
+  const std::string f2 = g.encode(flat);
+  EXPECT_TRUE(f2.substr(19) ==
+              plainLzw(std::vector<std::uint8_t>(std::size_t(W) * H, 1)));
 }
 
 TEST(Png, RoundTripsThroughZlib) {

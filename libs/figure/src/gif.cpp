@@ -201,14 +201,42 @@ std::string frameBytes(int w, int h, int delay, const Pixel* px,
   const unsigned bg =
       static_cast<unsigned>(std::max_element(count, count + 256) - count);
   std::vector<std::uint16_t> with_bg(4096, 0);
-  const auto newTable = [&dict, &with_bg] {
+  // A run of one colour c is coded apart: c^2, c^3, ... enter the table
+  // in that order (c^(L+1) only after c^L was written), so c's runs have
+  // the codes of lengths 1 (c itself) to 1 + runs[c].size(). A string that
+  // is a run goes on through as many equal pixels as that allows at once,
+  // to the code LZW would have reached one pixel at a time.
+  std::vector<std::uint16_t> runs[256];
+  const auto newTable = [&dict, &with_bg, &runs] {
     std::fill(dict.begin(), dict.end(), 0);
     std::fill(with_bg.begin(), with_bg.end(), 0);
+    for (auto& r : runs) r.clear();
   };
   newTable();
   bw.put(kClear, size);
   Pixel last = px[0];
   unsigned last_index = index(last), prefix = last_index;
+  // The string so far, when it is a run: its colour and length (0: not).
+  unsigned run_c = last_index, run_len = 1;
+  // Writes the string's code and gives the next code to the string plus
+  // one pixel (`add`), or starts a new table when it is full; the new
+  // string is that pixel, c.
+  const auto emit = [&](unsigned c, auto add) {
+    bw.put(prefix, size);
+    if (next < 4096) {
+      add(next);
+      if (next == (1u << size) && size < 12) ++size;
+      ++next;
+    } else {
+      bw.put(kClear, size);
+      newTable();
+      size = 9;
+      next = 258;
+    }
+    prefix = c;
+    run_c = c;
+    run_len = 1;
+  };
   for (std::size_t r = 0; r < std::size_t(h); ++r) {
     const Pixel* row = px + r * stride;
     for (std::size_t x = r ? 0 : 1; x < std::size_t(w); ++x) {
@@ -217,43 +245,58 @@ std::string frameBytes(int w, int h, int delay, const Pixel* px,
         last_index = index(last);
       }
       const unsigned c = last_index;
+      if (run_len && c == run_c) {
+        // The run's longest code reaches `room` more pixels: take the
+        // pixels equal to this one up to that (and the row's end).
+        std::vector<std::uint16_t>& codes = runs[c];
+        const std::size_t room = 1 + codes.size() - run_len,
+                          end = std::min(std::size_t(w), x + room + 1);
+        std::size_t k = x + 1;
+        while (k < end && row[k] == last) ++k;
+        if (k - x <= room) {
+          run_len += unsigned(k - x);
+          prefix = codes[run_len - 2];
+          x = k - 1;
+          continue;
+        }
+        // One pixel past the longest run in the table: that run is
+        // written and one pixel longer is the next code.
+        x += room;
+        run_len += unsigned(room);
+        if (run_len > 1) prefix = codes[run_len - 2];
+        emit(c, [&codes](unsigned code) {
+          codes.push_back(static_cast<std::uint16_t>(code));
+        });
+        continue;
+      }
       // The string prefix + c: its code if known, else where it goes.
-      std::uint32_t key = 0, slot = 0;
       if (c == bg) {
         if (const unsigned code = with_bg[prefix]) {
           prefix = code;
+          run_len = 0;
           continue;
         }
-      } else {
-        key = (prefix << 8 | c) + 1;
-        slot = (key * 2654435761u) >> (32 - kSlotBits);
-        bool found = false;
-        while (dict[slot]) {
-          if ((dict[slot] >> 12) == key) {
-            prefix = dict[slot] & 4095;
-            found = true;
-            break;
-          }
-          slot = (slot + 1) & (kSlots - 1);
+        emit(c, [&](unsigned code) {
+          with_bg[prefix] = static_cast<std::uint16_t>(code);
+        });
+        continue;
+      }
+      const std::uint32_t key = (prefix << 8 | c) + 1;
+      std::uint32_t slot = (key * 2654435761u) >> (32 - kSlotBits);
+      bool found = false;
+      while (dict[slot]) {
+        if ((dict[slot] >> 12) == key) {
+          prefix = dict[slot] & 4095;
+          found = true;
+          break;
         }
-        if (found) continue;
+        slot = (slot + 1) & (kSlots - 1);
       }
-      bw.put(prefix, size);
-      if (next < 4096) {
-        if (c == bg)
-          with_bg[prefix] = static_cast<std::uint16_t>(next);
-        else
-          dict[slot] = key << 12 | next;
-        if (next == (1u << size) && size < 12) ++size;
-        ++next;
-      } else {
-        // The table is full: start again.
-        bw.put(kClear, size);
-        newTable();
-        size = 9;
-        next = 258;
+      if (found) {
+        run_len = 0;
+        continue;
       }
-      prefix = c;
+      emit(c, [&](unsigned code) { dict[slot] = key << 12 | code; });
     }
   }
   bw.put(prefix, size);
