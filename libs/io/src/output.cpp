@@ -401,10 +401,6 @@ const std::vector<OutputSpec>& outputWriters() {
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<MapsOutput>(c);
        }},
-      {"plots", [](const OutputParams& o, const S&) { return o.plots; },
-       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
-         return std::make_unique<PlotsOutput>(c);
-       }},
       {"scene3d", [](const OutputParams& o, const S&) { return o.scene3d; },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<SceneOutput>(c);
@@ -446,6 +442,12 @@ const std::vector<OutputSpec>& outputWriters() {
        },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<NavEventsOutput>(c);
+       }},
+      // Last: the figures are drawn in the background from the end of the
+      // loop on, while the outputs above finish.
+      {"plots", [](const OutputParams& o, const S&) { return o.plots; },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<PlotsOutput>(c);
        }},
   };
   return table;
