@@ -5,11 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include "formsim/core/angles.h"
 #include "formsim/core/error.h"
+#include "formsim/core/files.h"
 #include "formsim/core/params.h"
 #include "formsim/core/parse.h"
 #include "formsim/core/pose.h"
@@ -413,6 +416,36 @@ TEST(InputError, MessageNamesEveryPart) {
   EXPECT_EQ(e.section(), "svsf");
   EXPECT_EQ(e.key(), "gamma");
   EXPECT_EQ(e.value(), "1.5");
+}
+
+TEST(FileSyncer, SyncsWhatIsAddedAndNamesTheFirstFailureAsShown) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "formsim_test_syncer";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A staged file written without fsync, synced beside, then put in place.
+  writeFileAtomic((dir / "a.png").string(), "bytes", ".part",
+                  OutputFile::Sync::later);
+  FileSyncer s;
+  s.wait();  // nothing added yet
+  s.add((dir / "a.png").string(), "out/a.png");
+  EXPECT_NO_THROW(s.wait());
+  commitFile((dir / "a.png").string(), (dir / "b.png").string());
+  std::ifstream in(dir / "b.png");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "bytes");
+  EXPECT_FALSE(fs::exists(dir / "a.png.part"));
+  // A file that is not there: the failure names it as the caller shows it,
+  // and the files after it are still synced.
+  s.add((dir / "gone.png").string(), "out/gone.png");
+  s.add((dir / "b.png").string(), "out/b.png");
+  try {
+    s.wait();
+    ADD_FAILURE() << "no error";
+  } catch (const OutputError& e) {
+    EXPECT_EQ(e.path(), "out/gone.png");
+    EXPECT_NE(e.reason().find("No such file"), std::string::npos) << e.reason();
+  }
+  fs::remove_all(dir);
 }
 
 TEST(FormsimCheck, ThrowsLogicErrorWithCondition) {

@@ -82,10 +82,11 @@ void OutputFile::flushBuffer() {
   buf_.clear();
 }
 
-void OutputFile::commit() {
+void OutputFile::commit(Sync sync) {
   if (fd_ < 0) throw OutputError(path_, "committed twice");
   flushBuffer();
-  if (::fsync(fd_) != 0 && errno != EINVAL) throwOutputError(path_, errno);
+  if (sync == Sync::now && ::fsync(fd_) != 0 && errno != EINVAL)
+    throwOutputError(path_, errno);
   const int fd = fd_;
   fd_ = -1;
   if (::close(fd) != 0) {
@@ -101,10 +102,55 @@ void OutputFile::commit() {
 }
 
 void writeFileAtomic(const std::string& path, std::string_view text,
-                     const std::string& suffix) {
+                     const std::string& suffix, OutputFile::Sync sync) {
   OutputFile f(path, suffix);
   f.write(text);
-  f.commit();
+  f.commit(sync);
+}
+
+FileSyncer::FileSyncer() : thread_([this] { work(); }) {}
+
+FileSyncer::~FileSyncer() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void FileSyncer::add(const std::string& path, const std::string& shown_as) {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    queue_.emplace_back(path, shown_as);
+  }
+  cv_.notify_all();
+}
+
+void FileSyncer::wait() {
+  std::unique_lock<std::mutex> lock(m_);
+  cv_.wait(lock, [this] { return queue_.empty() && !busy_; });
+  if (!failed_.empty()) throw OutputError(failed_, why_);
+}
+
+void FileSyncer::work() {
+  std::unique_lock<std::mutex> lock(m_);
+  for (;;) {
+    cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // stopped, nothing left
+    const auto [path, shown_as] = std::move(queue_.front());
+    queue_.pop_front();
+    busy_ = true;
+    lock.unlock();
+    const int e = syncFile(path);
+    lock.lock();
+    busy_ = false;
+    if (e && failed_.empty()) {
+      failed_ = shown_as;
+      why_ = std::strerror(e);
+    }
+    cv_.notify_all();
+  }
 }
 
 void commitFile(const std::string& from, const std::string& to) {

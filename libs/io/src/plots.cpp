@@ -275,6 +275,9 @@ int probeWrite(const fs::path& dir) {
 /// every way out.
 struct Staging {
   fs::path dir;
+  /// Syncs the figures written with writeStaged as they come, beside the
+  /// threads drawing them; commitFile's fsync then finds them on disk.
+  std::unique_ptr<FileSyncer> sync = std::make_unique<FileSyncer>();
   explicit Staging(fs::path d) : dir(std::move(d)) {}
   Staging(const Staging&) = delete;
   Staging& operator=(const Staging&) = delete;
@@ -287,6 +290,7 @@ struct Staging {
     return Staging(d);
   }
   ~Staging() {
+    sync.reset();
     std::error_code ec;
     fs::remove_all(dir, ec);
   }
@@ -1332,19 +1336,22 @@ void runParallel(Tasks& tasks, PlotCpu* cpu) {
 
 /// Writes `bytes` to stage/name; a failure names out_dir/name, the file
 /// the user asked for.
-void writeStaged(const fs::path& stage, const fs::path& out_dir,
+void writeStaged(const Staging& stage, const fs::path& out_dir,
                  const std::string& name, const std::string& bytes) {
+  const std::string shown = (out_dir / name).string();
   try {
-    writeFileAtomic((stage / name).string(), bytes);
+    writeFileAtomic((stage.dir / name).string(), bytes, ".part",
+                    OutputFile::Sync::later);
   } catch (const OutputError& e) {
-    throw OutputError((out_dir / name).string(), e.reason());
+    throw OutputError(shown, e.reason());
   }
+  stage.sync->add((stage.dir / name).string(), shown);
 }
 
 /// Tasks drawing a figure's page in each format (base.png, .pdf, .svg).
 void addPages(Tasks& tasks, const std::vector<fg::Format>& formats, int w,
               int h, double dpi, std::function<void(fg::Canvas&)> draw,
-              const fs::path& stage, const fs::path& out_dir,
+              const Staging& stage, const fs::path& out_dir,
               const std::string& base, std::vector<std::string>& images) {
   for (fg::Format f : formats) {
     const char* ext = f == fg::Format::png   ? ".png"
@@ -1352,7 +1359,7 @@ void addPages(Tasks& tasks, const std::vector<fg::Format>& formats, int w,
                                              : ".svg";
     const std::string name = base + ext;
     images.push_back(name);
-    tasks.push_back({name, [f, w, h, dpi, draw, stage, out_dir, name](int) {
+    tasks.push_back({name, [f, w, h, dpi, draw, &stage, out_dir, name](int) {
                        fg::Canvas c(f, w, h, dpi);
                        draw(c);
                        writeStaged(stage, out_dir, name, c.finish());
@@ -1546,7 +1553,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
           }
           a.border();
         },
-        stage.dir, dir, "trajectories", images);
+        stage, dir, "trajectories", images);
   }
 
   // 2. Tracking errors: four panels sharing one plot area's left and right.
@@ -1626,7 +1633,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
             a.border();
           }
         },
-        stage.dir, dir, "tracking_errors", images);
+        stage, dir, "tracking_errors", images);
   }
 
   // 3-4. Velocities: measured (solid, points), commanded (dashed), limits.
@@ -1677,8 +1684,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
           a.hline(-lim, {grey70, lw, fg::Dash::dotted});
           a.border();
         },
-        stage.dir, dir, q == 0 ? "linear_velocity" : "angular_velocity",
-        images);
+        stage, dir, q == 0 ? "linear_velocity" : "angular_velocity", images);
   }
 
   // 5. Overview: the map (walls black, unknown grey) around the run (or
@@ -1807,7 +1813,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
          } else {
            fg::drawKey(c, area.l + 0.5 * font, area.t + 0.5 * font, key, ks);
          }
-         writeStaged(stage.dir, dir, "overview.png", c.finish());
+         writeStaged(stage, dir, "overview.png", c.finish());
        }});
   images.push_back("overview.png");
   // 6. The formation moving: an animated GIF of full frames (640 x 480,
@@ -1976,13 +1982,14 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     // The figures' pages and the frames in one pool (the frames taken as
     // the pages run out).
     runParallel(tasks, ctx.cpu);
-    writeStaged(stage.dir, dir, "formation.gif", g.file(encoded));
+    writeStaged(stage, dir, "formation.gif", g.file(encoded));
     images.push_back("formation.gif");
   }
   runParallel(tasks, ctx.cpu);  // the pages, if there is no animation
 
   std::ostream& err = ctx.log ? *ctx.log : std::cerr;
   if (gif) makeMp4(stage.dir, images, ctx, err);
+  stage.sync->wait();
   for (const auto& im : images)
     commitFile((stage.dir / im).string(), (dir / im).string());
   return true;

@@ -7,9 +7,13 @@
 // OutputError ("cannot write <path>: <the system's reason>").
 #pragma once
 
+#include <condition_variable>
 #include <cstddef>
+#include <deque>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 
 namespace formsim {
 
@@ -32,8 +36,15 @@ class OutputFile {
 
   void write(const void* data, std::size_t n);
   void write(std::string_view s) { write(s.data(), s.size()); }
-  /// Flushes, fsyncs, closes and renames the file to its final name.
-  void commit();
+  /// How commit() makes the file durable.
+  enum class Sync {
+    now,   ///< fsync before the rename
+    later  ///< no fsync: the file is staged, and commitFile() (after a
+           ///< FileSyncer, or on its own) fsyncs it before it is put in place
+  };
+  /// Flushes, fsyncs (Sync::now), closes and renames the file to its final
+  /// name.
+  void commit(Sync sync = Sync::now);
 
   const std::string& path() const { return path_; }
   const std::string& tempPath() const { return tmp_; }
@@ -47,7 +58,32 @@ class OutputFile {
 
 /// Writes `text` to `path` through an OutputFile (temporary + rename).
 void writeFileAtomic(const std::string& path, std::string_view text,
-                     const std::string& suffix = ".part");
+                     const std::string& suffix = ".part",
+                     OutputFile::Sync sync = OutputFile::Sync::now);
+
+/// fsyncs files on a thread of its own, in the order they are added, so
+/// that the threads writing them never wait on the disk. wait() returns
+/// once every file added is synced, and throws OutputError naming the
+/// first that could not be (by the name given with it).
+class FileSyncer {
+ public:
+  FileSyncer();
+  ~FileSyncer();  ///< waits for the files added; reports nothing
+  FileSyncer(const FileSyncer&) = delete;
+  FileSyncer& operator=(const FileSyncer&) = delete;
+  /// Syncs `path`; a failure is reported as `shown_as`'s.
+  void add(const std::string& path, const std::string& shown_as);
+  void wait();
+
+ private:
+  void work();
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<std::pair<std::string, std::string>> queue_;
+  bool busy_ = false, stop_ = false;
+  std::string failed_, why_;
+  std::thread thread_;
+};
 
 /// Puts a complete file `from` (one another program wrote) in place as
 /// `to`: fsync, then rename. Throws OutputError naming `to`.
