@@ -226,6 +226,27 @@ TEST(Decimation, KeepsEveryColumnsMinAndMax) {
   EXPECT_EQ(idx.back(), n - 1);
 }
 
+TEST(Decimation, EnvelopeKeepsEachBucketsFirstExtremesAndLastInOrder) {
+  // Buckets of 4: the first of equal extremes, NaN kept only as an end,
+  // a sample that is two picks kept once, the open bucket included.
+  const double nan = std::nan("");
+  const std::vector<double> y{3, 1, 5, 1,   nan, 2,   2,   nan, 7,
+                              7, 7, 7, nan, nan, nan, nan, 4,   9};
+  formsim::io::Envelope env(4);
+  for (std::size_t k = 0; k < y.size(); ++k) env.add(double(k), y[k]);
+  const std::vector<double> want_t{0, 1, 2, 3, 4, 5, 7, 8, 11, 12, 15, 16, 17};
+  EXPECT_EQ(env.times(), want_t);
+  const auto v = env.values();
+  ASSERT_EQ(v.size(), want_t.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const double want = y[std::size_t(want_t[k])];
+    if (std::isnan(want))
+      EXPECT_TRUE(std::isnan(v[k])) << k;
+    else
+      EXPECT_EQ(v[k], want) << k;
+  }
+}
+
 TEST(Decimation, EnvelopeKeepsEveryPeakWithinOneColumn) {
   const std::size_t n = 30011, cols = 401;
   std::vector<double> t(n), y(n);

@@ -119,22 +119,34 @@ std::vector<std::size_t> decimateMinMax(const std::vector<double>& t,
 }
 
 void Envelope::add(double t, double y) {
-  // The open bucket holds the bucket's samples; it is reduced to its
-  // first/min/max/last when full.
-  bt_.push_back(t);
-  by_.push_back(y);
+  // The open bucket keeps its first, smallest, largest (the first of
+  // equals, NaN left out) and last sample as they come, what keepExtremes
+  // picks from the bucket's samples.
+  const Sample s{t, y, open_};
+  if (open_ == 0) first_ = s;
+  last_ = s;
+  if (!std::isnan(y)) {
+    if (lo_.at == kNone || y < lo_.y) lo_ = s;
+    if (hi_.at == kNone || y > hi_.y) hi_ = s;
+  }
+  ++open_;
   if (++n_ % per_ == 0) flush();
 }
 
 void Envelope::flush() {
-  std::vector<std::size_t> keep;
-  if (!bt_.empty()) keepExtremes(by_, 0, by_.size(), true, keep);
-  for (std::size_t k : keep) {
-    t_.push_back(bt_[k]);
-    y_.push_back(by_[k]);
-  }
-  bt_.clear();
-  by_.clear();
+  if (open_ == 0) return;
+  Sample pick[4] = {first_, lo_, hi_, last_};
+  std::sort(pick, pick + 4,
+            [](const Sample& a, const Sample& b) { return a.at < b.at; });
+  std::size_t kept = kNone;
+  for (const Sample& p : pick)
+    if (p.at != kNone && p.at != kept) {
+      t_.push_back(p.t);
+      y_.push_back(p.y);
+      kept = p.at;
+    }
+  open_ = 0;
+  lo_.at = hi_.at = kNone;
 }
 
 std::vector<double> Envelope::times() const {

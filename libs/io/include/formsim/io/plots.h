@@ -74,9 +74,16 @@ class Envelope {
 
  private:
   void flush();
+  static constexpr std::size_t kNone = ~std::size_t{0};
+  /// A sample of the open bucket: its time, value and place in the bucket.
+  struct Sample {
+    double t = 0, y = 0;
+    std::size_t at = kNone;
+  };
   std::size_t per_, n_ = 0;
-  std::vector<double> t_, y_;    // the closed buckets' kept samples
-  std::vector<double> bt_, by_;  // the open bucket's samples
+  std::vector<double> t_, y_;  // the closed buckets' kept samples
+  std::size_t open_ = 0;       // samples in the open bucket
+  Sample first_, lo_, hi_, last_;
 };
 
 /// Decimated time series of every robot, kept for the plots and the 3-D
