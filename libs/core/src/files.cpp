@@ -113,6 +113,7 @@ FileSyncer::FileSyncer() : thread_([this] { work(); }) {}
 FileSyncer::~FileSyncer() {
   {
     std::lock_guard<std::mutex> lock(m_);
+    queue_.clear();
     stop_ = true;
   }
   cv_.notify_all();

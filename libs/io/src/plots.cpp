@@ -74,19 +74,17 @@ const std::vector<std::string>& plotBaseNames() {
 // ----------------------------------------------------------- decimation --
 
 namespace {
-/// Smallest and largest of y[a, b) (b > a) and, with `ends`, its first and
-/// last, in index order, each once, appended to `out`.
+/// Smallest and largest of y[a, b) (b > a; the first of equals, NaN left
+/// out), in index order, each once, appended to `out`.
 void keepExtremes(const std::vector<double>& y, std::size_t a, std::size_t b,
-                  bool ends, std::vector<std::size_t>& out) {
+                  std::vector<std::size_t>& out) {
   std::size_t lo = b, hi = b;
   for (std::size_t k = a; k < b; ++k) {
     if (std::isnan(y[k])) continue;
     if (lo == b || y[k] < y[lo]) lo = k;
     if (hi == b || y[k] > y[hi]) hi = k;
   }
-  std::size_t pick[4] = {ends ? a : b, lo, hi, ends ? b - 1 : b};
-  std::sort(pick, pick + 4);
-  for (std::size_t p : pick)
+  for (std::size_t p : {std::min(lo, hi), std::max(lo, hi)})
     if (p < b && (out.empty() || out.back() != p)) out.push_back(p);
 }
 }  // namespace
@@ -109,7 +107,7 @@ std::vector<std::size_t> decimateMinMax(const std::vector<double>& t,
     const std::size_t c = column(t[a]);
     std::size_t b = a + 1;
     while (b < n && column(t[b]) == c) ++b;
-    keepExtremes(y, a, b, false, out);
+    keepExtremes(y, a, b, out);
     a = b;
   }
   // The curve's own ends, so it spans its whole time range.
@@ -120,8 +118,7 @@ std::vector<std::size_t> decimateMinMax(const std::vector<double>& t,
 
 void Envelope::add(double t, double y) {
   // The open bucket keeps its first, smallest, largest (the first of
-  // equals, NaN left out) and last sample as they come, what keepExtremes
-  // picks from the bucket's samples.
+  // equals, NaN left out) and last sample as they come.
   const Sample s{t, y, open_};
   if (open_ == 0) first_ = s;
   last_ = s;

@@ -68,7 +68,9 @@ void writeFileAtomic(const std::string& path, std::string_view text,
 class FileSyncer {
  public:
   FileSyncer();
-  ~FileSyncer();  ///< waits for the files added; reports nothing
+  /// Stops after the file being synced; those not synced yet are left as
+  /// they are (an owner that puts them in place calls wait() first).
+  ~FileSyncer();
   FileSyncer(const FileSyncer&) = delete;
   FileSyncer& operator=(const FileSyncer&) = delete;
   /// Syncs `path`; a failure is reported as `shown_as`'s.
