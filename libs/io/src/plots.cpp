@@ -127,7 +127,7 @@ void Envelope::add(double t, double y) {
     if (hi_.at == kNone || y > hi_.y) hi_ = s;
   }
   ++open_;
-  if (++n_ % per_ == 0) flush();
+  if (open_ == per_) flush();
 }
 
 void Envelope::flush() {

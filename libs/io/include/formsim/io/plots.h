@@ -80,7 +80,7 @@ class Envelope {
     double t = 0, y = 0;
     std::size_t at = kNone;
   };
-  std::size_t per_, n_ = 0;
+  std::size_t per_;
   std::vector<double> t_, y_;  // the closed buckets' kept samples
   std::size_t open_ = 0;       // samples in the open bucket
   Sample first_, lo_, hi_, last_;
