@@ -478,6 +478,42 @@ TEST_F(FiguresRun, Mp4BesideTheGifOnlyWithFfmpeg) {
   }
 }
 
+TEST_F(FiguresRun, Mp4FromTheFfmpegOnPathIsPutInPlaceOrNamedAsFailed) {
+  // A stand-in ffmpeg first on PATH: it writes its last argument (the
+  // MP4), or fails; the MP4 is committed beside the GIF, or a note says
+  // how ffmpeg ended and nothing is left.
+  const fs::path bin = scratch("fig_fake_ffmpeg");
+  fs::create_directories(bin);
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  ::setenv("PATH", (bin.string() + ":" + saved).c_str(), 1);
+  for (const bool works : {true, false}) {
+    {
+      std::ofstream f(bin / "ffmpeg");
+      f << "#!/bin/sh\n";
+      f << (works ? "for a; do last=$a; done; printf mp4 > \"$last\"\n"
+                  : "exit 3\n");
+    }
+    fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
+    const fs::path d = scratch(works ? "fig_mp4_ok" : "fig_mp4_bad");
+    const auto r = run(onlyPlots({kApp, kSeed, "--out", d.string(), "--set",
+                                  "scenario.duration_s=5", "--set",
+                                  "output.animation_frames=4"}),
+                       "fig_mp4_fake");
+    ASSERT_EQ(r.code, 0) << r.err;
+    if (works) {
+      EXPECT_EQ(fs::file_size(d / "formation.mp4"), 3u) << r.err;
+    } else {
+      EXPECT_FALSE(fs::exists(d / "formation.mp4"));
+      EXPECT_NE(r.err.find("formation.mp4 not made (ffmpeg exit 3)"),
+                std::string::npos)
+          << r.err;
+    }
+    EXPECT_FALSE(fs::exists(d / "plots.part"));
+  }
+  ::setenv("PATH", saved.c_str(), 1);
+}
+
 TEST(Compare, OverlaysTwoRunsWithTablesAndPlots) {
   const fs::path a = scratch("cmp_a"), b = scratch("cmp_b"),
                  o = scratch("cmp_out");

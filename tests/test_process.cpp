@@ -2,6 +2,13 @@
 // string literals that no input can close.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
 #include "formsim/core/process.h"
 
 using formsim::gnuplotQuote;
@@ -35,6 +42,42 @@ TEST(Process, ReportsExitCodesSignalsAndMissingPrograms) {
       << r.describe();
   r = runProcess({"true"}, "/no/such/dir");
   EXPECT_FALSE(r.started);
+}
+
+TEST(Process, ProgramOnPathFindsWhatExecvpWouldRun) {
+  namespace fs = std::filesystem;
+  using formsim::programOnPath;
+  EXPECT_TRUE(programOnPath("sh"));
+  EXPECT_TRUE(programOnPath("/bin/sh"));
+  EXPECT_FALSE(programOnPath("formsim-no-such-program"));
+  EXPECT_FALSE(programOnPath(""));
+  EXPECT_FALSE(programOnPath("/tmp"));  // a directory
+  // A directory of our own as the whole PATH: an executable file is found,
+  // one without the execute bit is not, nor are the system's programs; an
+  // empty entry is the current directory.
+  const fs::path dir = fs::temp_directory_path() / "formsim_test_onpath";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* f : {"tool", "plain"})
+    std::ofstream(dir / f) << "#!/bin/sh\n";
+  ::chmod((dir / "tool").c_str(), 0755);
+  ::chmod((dir / "plain").c_str(), 0644);
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  ::setenv("PATH", dir.c_str(), 1);
+  EXPECT_TRUE(programOnPath("tool"));
+  EXPECT_FALSE(programOnPath("plain"));
+  EXPECT_FALSE(programOnPath("sh"));
+  // The same as runProcess, which finds "tool" and no "sh" there.
+  EXPECT_TRUE(runProcess({"tool"}).started);
+  EXPECT_FALSE(runProcess({"sh", "-c", "true"}).started);
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  ::setenv("PATH", ":/no/such/dir", 1);
+  EXPECT_TRUE(programOnPath("tool"));
+  fs::current_path(cwd);
+  ::setenv("PATH", saved.c_str(), 1);
+  fs::remove_all(dir);
 }
 
 TEST(Process, GnuplotQuoteCannotBeClosed) {

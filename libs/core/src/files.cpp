@@ -159,6 +159,10 @@ void commitFile(const std::string& from, const std::string& to) {
   if (::rename(from.c_str(), to.c_str()) != 0) throwOutputError(to, errno);
 }
 
+void commitSyncedFile(const std::string& from, const std::string& to) {
+  if (::rename(from.c_str(), to.c_str()) != 0) throwOutputError(to, errno);
+}
+
 void removeOutput(const std::string& path) {
   std::error_code ec;
   const auto st = fs::symlink_status(path, ec);

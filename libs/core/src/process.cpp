@@ -1,10 +1,13 @@
 #include "formsim/core/process.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 
 namespace formsim {
@@ -104,6 +107,26 @@ ProcessResult runProcess(const std::vector<std::string>& argv,
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
   return r;
+}
+
+bool programOnPath(const std::string& program) {
+  if (program.empty()) return false;
+  const auto runnable = [](const std::string& f) {
+    struct stat st;
+    return ::stat(f.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+           ::access(f.c_str(), X_OK) == 0;
+  };
+  if (program.find('/') != std::string::npos) return runnable(program);
+  const char* env = std::getenv("PATH");
+  const std::string path = env ? env : "/bin:/usr/bin";
+  for (std::size_t a = 0; a <= path.size();) {
+    const std::size_t b = std::min(path.find(':', a), path.size());
+    const std::string dir = path.substr(a, b - a);
+    if (runnable((dir.empty() ? std::string(".") : dir) + "/" + program))
+      return true;
+    a = b + 1;
+  }
+  return false;
 }
 
 std::string gnuplotQuote(const std::string& s) {

@@ -679,6 +679,13 @@ struct RunFacts {
 /// dependency): its name joins `images`, or a note says why not.
 void makeMp4(const fs::path& stage, std::vector<std::string>& images,
              const PlotContext& ctx, std::ostream& err) {
+  // Looked up first: a fork that finds no ffmpeg took 7-10 ms at the end
+  // of every run.
+  if (!programOnPath("ffmpeg")) {
+    if (!ctx.quiet)
+      err << "formsim: note: formation.mp4 not made (ffmpeg not on PATH)\n";
+    return;
+  }
   const ProcessResult mp4 = runProcess(
       {"ffmpeg",        "-nostdin",   "-y",
        "-loglevel",     "error",      "-i",
@@ -1998,9 +2005,14 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
 
   std::ostream& err = ctx.log ? *ctx.log : std::cerr;
   if (gif) makeMp4(stage.dir, images, ctx, err);
+  // Every figure but ffmpeg's MP4 went through the syncer: on disk once
+  // it is done, so the renames alone put them in place.
   stage.sync->wait();
   for (const auto& im : images)
-    commitFile((stage.dir / im).string(), (dir / im).string());
+    if (im == "formation.mp4")
+      commitFile((stage.dir / im).string(), (dir / im).string());
+    else
+      commitSyncedFile((stage.dir / im).string(), (dir / im).string());
   return true;
 }
 

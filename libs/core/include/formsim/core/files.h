@@ -91,6 +91,11 @@ class FileSyncer {
 /// `to`: fsync, then rename. Throws OutputError naming `to`.
 void commitFile(const std::string& from, const std::string& to);
 
+/// Puts a complete file `from` that is already on disk (a FileSyncer's
+/// wait() returned after it) in place as `to`: the rename alone. Throws
+/// OutputError naming `to`.
+void commitSyncedFile(const std::string& from, const std::string& to);
+
 /// Removes `path` if it exists (a file, or a directory and its contents).
 /// Throws OutputError ("cannot remove <path>: ...") if it exists and cannot
 /// be removed.

@@ -42,6 +42,12 @@ inline ProcessResult runProcess(const std::vector<std::string>& argv,
   return runProcess(argv, o);
 }
 
+/// True if runProcess would find `program` to execute: a name with a '/'
+/// as it is, else in a directory of PATH (an empty entry: the current
+/// directory; PATH unset: /bin:/usr/bin, as execvp). No process is
+/// started (a fork of a large process costs milliseconds).
+bool programOnPath(const std::string& program);
+
 /// `s` as a gnuplot single-quoted string literal: the quote doubled (the
 /// only escape gnuplot has there) and control characters replaced by '?',
 /// so no text can end the string or the command line.
