@@ -6,6 +6,7 @@
 #include <zlib.h>
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "formsim/figure/axes.h"
 #include "formsim/figure/canvas.h"
 #include "formsim/figure/gif.h"
+#include "numbers.h"      // libs/figure/src: the PDF's and SVG's numbers
 #include "rle_deflate.h"  // libs/figure/src: the PNGs' deflate
 #include "test_util.h"
 #include "truetype.h"  // libs/figure/src: the PDF's font reader
@@ -233,6 +235,33 @@ TEST(Gif, RunsCodeAsPlainLzwDoes) {
   const std::string f2 = g.encode(flat);
   EXPECT_TRUE(f2.substr(19) ==
               plainLzw(std::vector<std::uint8_t>(std::size_t(W) * H, 1)));
+}
+
+TEST(Numbers, TwoDecimalsAsToCharsWritesThem) {
+  // Random values of every size and sign, halfway points (exact ones such
+  // as 0.125 and those a product by 100 lands near), negative zero and
+  // small negatives ("-0.00"), integers, huge values.
+  std::vector<double> vs{0.0,   -0.0,          0.125,  -0.125, 0.375,
+                         2.675, 1.005,         -1.005, 0.004,  -0.004,
+                         0.005, -0.005,        99.995, 1e15,   -1e15,
+                         1e17,  123456789.125, 1e-300, 7.0,    -12.5};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 200000; ++k)
+    vs.push_back(u(rng) * std::pow(10.0, double(k % 17) - 3));
+  for (int k = 0; k < 20000; ++k)  // near halfway points
+    vs.push_back((double(k) + 0.5) / 100 * (k % 2 ? 1 : -1));
+  std::size_t bad = 0;
+  for (double v : vs) {
+    char a[64], b[64];
+    const auto r =
+        std::to_chars(a, a + sizeof a, v, std::chars_format::fixed, 2);
+    const std::string want(a, r.ptr);
+    const std::string got(b, formsim::figure::detail::fixed2(b, v));
+    if (got != want && bad++ < 5)
+      ADD_FAILURE() << v << ": " << got << " against " << want;
+  }
+  EXPECT_EQ(bad, 0u);
 }
 
 TEST(Png, RoundTripsThroughZlib) {

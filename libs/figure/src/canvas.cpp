@@ -15,6 +15,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "numbers.h"
 #include "pdf.h"
 #include "rle_deflate.h"
 #include "truetype.h"
@@ -141,9 +142,7 @@ struct Canvas::Impl {
   std::vector<std::array<double, 4>> clip_rects;
   void num(double v) {
     char b[32];
-    const auto r = std::to_chars(b, b + sizeof b, std::isfinite(v) ? v : 0.0,
-                                 std::chars_format::fixed, 2);
-    bytes.append(b, r.ptr);
+    bytes.append(b, detail::fixed2(b, std::isfinite(v) ? v : 0.0));
   }
   void attr(const char* name, double v) {
     bytes += ' ';

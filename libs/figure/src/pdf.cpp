@@ -1,5 +1,7 @@
 #include "pdf.h"
 
+#include "numbers.h"
+
 #include <zlib.h>
 
 #include <charconv>
@@ -74,9 +76,8 @@ PdfPage::PdfPage(int w_px, int h_px, double pt_per_px, const TrueTypeFont& f)
 void PdfPage::num(double v) {
   if (!std::isfinite(v)) v = 0;
   char b[40];
-  auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::fixed, 2);
   // Trailing zeros (and the point) off: 12.50 -> 12.5, 3.00 -> 3.
-  char* e = r.ptr;
+  char* e = fixed2(b, v);
   while (e > b && e[-1] == '0') --e;
   if (e > b && e[-1] == '.') --e;
   if (e == b + 2 && b[0] == '-' && b[1] == '0') e = b + 1, b[0] = '0';
