@@ -18,6 +18,7 @@
 #include "test_util.h"
 
 namespace fs = std::filesystem;
+using formsim::test::onPath;
 using formsim::test::run;
 using formsim::test::scratch;
 using formsim::test::slurp;
@@ -185,19 +186,6 @@ std::vector<std::string> onlyPlots(std::vector<std::string> a) {
     a.push_back(std::string("output.") + k + "=false");
   }
   return a;
-}
-
-bool onPath(const std::string& prog) {
-  const char* p = std::getenv("PATH");
-  std::string path = p ? p : "";
-  std::size_t a = 0;
-  while (a <= path.size()) {
-    const auto b = std::min(path.find(':', a), path.size());
-    if (::access((path.substr(a, b - a) + "/" + prog).c_str(), X_OK) == 0)
-      return true;
-    a = b + 1;
-  }
-  return false;
 }
 
 }  // namespace

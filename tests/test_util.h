@@ -144,14 +144,9 @@ class Child {
   pid_t pid_ = -1;
 };
 
-/// True if `program` is found on PATH.
+/// True if `program` is found on PATH (as formsim itself finds it).
 inline bool onPath(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "");
-  for (std::string dir; std::getline(ss, dir, ':');)
-    if (!dir.empty() && access((dir + "/" + program).c_str(), X_OK) == 0)
-      return true;
-  return false;
+  return formsim::programOnPath(program);
 }
 
 }  // namespace formsim::test

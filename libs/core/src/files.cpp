@@ -154,13 +154,13 @@ void FileSyncer::work() {
   }
 }
 
-void commitFile(const std::string& from, const std::string& to) {
-  if (const int e = syncFile(from)) throwOutputError(to, e);
+void commitSyncedFile(const std::string& from, const std::string& to) {
   if (::rename(from.c_str(), to.c_str()) != 0) throwOutputError(to, errno);
 }
 
-void commitSyncedFile(const std::string& from, const std::string& to) {
-  if (::rename(from.c_str(), to.c_str()) != 0) throwOutputError(to, errno);
+void commitFile(const std::string& from, const std::string& to) {
+  if (const int e = syncFile(from)) throwOutputError(to, e);
+  commitSyncedFile(from, to);
 }
 
 void removeOutput(const std::string& path) {

@@ -285,7 +285,7 @@ int probeWrite(const fs::path& dir) {
 struct Staging {
   fs::path dir;
   /// Syncs the figures written with writeStaged as they come, beside the
-  /// threads drawing them; commitFile's fsync then finds them on disk.
+  /// threads drawing them: once it is done, renames put them in place.
   std::unique_ptr<FileSyncer> sync = std::make_unique<FileSyncer>();
   explicit Staging(fs::path d) : dir(std::move(d)) {}
   Staging(const Staging&) = delete;
@@ -676,15 +676,15 @@ struct RunFacts {
 };
 
 /// formation.mp4 beside stage/formation.gif, if ffmpeg is there (not a
-/// dependency): its name joins `images`, or a note says why not.
-void makeMp4(const fs::path& stage, std::vector<std::string>& images,
+/// dependency): its name joins `images` (true), or a note says why not.
+bool makeMp4(const fs::path& stage, std::vector<std::string>& images,
              const PlotContext& ctx, std::ostream& err) {
   // Looked up first: a fork that finds no ffmpeg took 7-10 ms at the end
   // of every run.
   if (!programOnPath("ffmpeg")) {
     if (!ctx.quiet)
       err << "formsim: note: formation.mp4 not made (ffmpeg not on PATH)\n";
-    return;
+    return false;
   }
   const ProcessResult mp4 = runProcess(
       {"ffmpeg",        "-nostdin",   "-y",
@@ -696,13 +696,16 @@ void makeMp4(const fs::path& stage, std::vector<std::string>& images,
        "-movflags",     "+faststart", "formation.mp4"},
       stage.string());
   std::error_code ec;
-  if (mp4.ok() && fs::file_size(stage / "formation.mp4", ec) > 0 && !ec)
+  if (mp4.ok() && fs::file_size(stage / "formation.mp4", ec) > 0 && !ec) {
     images.push_back("formation.mp4");
-  else if (!ctx.quiet)
+    return true;
+  }
+  if (!ctx.quiet)
     err << "formsim: note: formation.mp4 not made ("
         << (mp4.started ? "ffmpeg " + mp4.describe()
                         : std::string("ffmpeg not on PATH"))
         << ")\n";
+  return false;
 }
 
 bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
@@ -1354,14 +1357,14 @@ void runParallel(Tasks& tasks, PlotCpu* cpu) {
 /// the user asked for.
 void writeStaged(const Staging& stage, const fs::path& out_dir,
                  const std::string& name, const std::string& bytes) {
-  const std::string shown = (out_dir / name).string();
+  const std::string staged = (stage.dir / name).string(),
+                    shown = (out_dir / name).string();
   try {
-    writeFileAtomic((stage.dir / name).string(), bytes, ".part",
-                    OutputFile::Sync::later);
+    writeFileAtomic(staged, bytes, ".part", OutputFile::Sync::later);
   } catch (const OutputError& e) {
     throw OutputError(shown, e.reason());
   }
-  stage.sync->add((stage.dir / name).string(), shown);
+  stage.sync->add(staged, shown);
 }
 
 /// Tasks drawing a figure's page in each format (base.png, .pdf, .svg).
@@ -2004,15 +2007,14 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
   runParallel(tasks, ctx.cpu);  // the pages, if there is no animation
 
   std::ostream& err = ctx.log ? *ctx.log : std::cerr;
-  if (gif) makeMp4(stage.dir, images, ctx, err);
-  // Every figure but ffmpeg's MP4 went through the syncer: on disk once
-  // it is done, so the renames alone put them in place.
+  if (gif && makeMp4(stage.dir, images, ctx, err))
+    stage.sync->add((stage.dir / "formation.mp4").string(),
+                    (dir / "formation.mp4").string());
+  // Every file went through the syncer: on disk once it is done, so the
+  // renames alone put them in place.
   stage.sync->wait();
   for (const auto& im : images)
-    if (im == "formation.mp4")
-      commitFile((stage.dir / im).string(), (dir / im).string());
-    else
-      commitSyncedFile((stage.dir / im).string(), (dir / im).string());
+    commitSyncedFile((stage.dir / im).string(), (dir / im).string());
   return true;
 }
 

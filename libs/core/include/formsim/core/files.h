@@ -39,8 +39,9 @@ class OutputFile {
   /// How commit() makes the file durable.
   enum class Sync {
     now,   ///< fsync before the rename
-    later  ///< no fsync: the file is staged, and commitFile() (after a
-           ///< FileSyncer, or on its own) fsyncs it before it is put in place
+    later  ///< no fsync: the file is staged, and made durable before it is
+           ///< put in place (a FileSyncer, then commitSyncedFile(); or
+           ///< commitFile())
   };
   /// Flushes, fsyncs (Sync::now), closes and renames the file to its final
   /// name.
