@@ -11,7 +11,10 @@
 
 #include "formsim/core/angles.h"
 #include "formsim/core/unicycle.h"
+#include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
+#include "formsim/physics/true_wheels.h"
+#include "formsim/sensors/gyro.h"
 #include "formsim/sensors/odometry.h"
 
 using namespace formsim;
@@ -210,37 +213,55 @@ TEST(Odometry, DriftSpreadGrowsLikeTheModelSays) {
 }
 
 // ------------------------------- the default: a Burger's wheel odometry --
+//
+// The drift comes from its source: the plant's true wheels
+// (TrueWheelsBackend with the robot's drawn errors), the gyro's errors; the
+// odometry integrates the true wheels' ticks with the nominal wheels and
+// takes its heading from the gyro (heading = imu) or the wheels.
 
 namespace {
 struct Drift {
   double rms_position_m = 0.0;   ///< RMS of the end position error
-  double mean_position_m = 0.0;  ///< mean of |end position error|
   double std_lateral_m = 0.0;    ///< std of the cross-track error
   double std_heading_rad = 0.0;  ///< std of the end heading error
   double mean_heading_rad = 0.0;
 };
 
-/// End-pose error statistics of the default odometry over `seeds` robots,
-/// each driving `v` m/s and `w` rad/s (exact wheel angles) for `t_s` s at
-/// 100 Hz, from the origin heading +x.
-Drift drift(double v, double w, double t_s, int seeds) {
-  const OdometryParams p;  // the defaults
-  const double r = p.wheel_radius_m, b = p.wheel_separation_m, dt = 0.01;
+/// End-pose error statistics of the default odometry (with `heading`) over
+/// `seeds` robots, each commanded `v` m/s and `w` rad/s for `t_s` s at
+/// 100 Hz on the kinematic plant with its true wheels, from the origin.
+Drift drift(double v, double w, double t_s, int seeds,
+            const std::string& heading = "imu") {
+  OdometryParams p;  // the defaults
+  p.heading = heading;
+  const GyroParams g;
+  const double dt = 0.01;
   const int steps = static_cast<int>(std::lround(t_s / dt));
-  // The true end pose (constant twist).
-  const Pose2 truth = integrateUnicycle({0.0, 0.0, 0.0}, {v, w}, t_s);
   Drift d;
   double sum_lat = 0.0, sum_lat2 = 0.0, sum_h = 0.0, sum_h2 = 0.0;
   for (int s = 0; s < seeds; ++s) {
-    WheelOdometry odo(p, {}, Rng::stream(2024, "burger" + std::to_string(s)));
+    const std::string id = "burger" + std::to_string(s);
+    auto plant =
+        std::make_unique<physics::KinematicBackend>(physics::BurgerParams{});
+    plant->addRobot({0.0, 0.0, 0.0});
+    Rng wheel_rng = Rng::stream(2024, "wheels/" + id);
+    physics::TrueWheelsBackend be(std::move(plant),
+                                  {drawWheelErrors(p, wheel_rng)},
+                                  p.wheel_separation_m);
+    WheelOdometry odo(p, {}, Rng::stream(2024, "odometry/" + id));
+    Gyro gyro(g, 0.0, false, Rng::stream(2024, "imu/" + id));
+    double prev = 0.0;
     for (int k = 1; k <= steps; ++k) {
-      const double t = k * dt;
-      odo.update({(v - 0.5 * b * w) * t / r, (v + 0.5 * b * w) * t / r}, dt);
+      be.setCommand(0, {v, w});
+      be.advance(dt);
+      const double th = be.pose(0).theta;
+      gyro.update(wrapToPi(th - prev), dt);
+      prev = th;
+      odo.update(be.wheelAngles(0), dt, gyro.yaw());
     }
+    const Pose2 truth = be.pose(0);
     const double ex = odo.pose().x - truth.x, ey = odo.pose().y - truth.y;
-    const double e2 = ex * ex + ey * ey;
-    d.rms_position_m += e2 / seeds;
-    d.mean_position_m += std::sqrt(e2) / seeds;
+    d.rms_position_m += (ex * ex + ey * ey) / seeds;
     // Cross-track: perpendicular to the true end heading.
     const double lat = -std::sin(truth.theta) * ex + std::cos(truth.theta) * ey;
     sum_lat += lat;
@@ -258,18 +279,87 @@ Drift drift(double v, double w, double t_s, int seeds) {
 }
 }  // namespace
 
-TEST(BurgerOdometry, IsTheDefaultAndDrawsItsErrorsPerRobot) {
+TEST(BurgerOdometry, IsTheDefaultAndItsWheelsAreDrawnPerRobot) {
   const OdometryParams p;
   EXPECT_EQ(p.noise_model, "burger");
-  WheelOdometry a(p, {}, Rng::stream(1, "a")), b(p, {}, Rng::stream(1, "b"));
-  WheelOdometry a2(p, {}, Rng::stream(1, "a"));
-  EXPECT_NE(a.radiusErrorLeft(), 0.0);
-  EXPECT_NE(a.radiusErrorLeft(), b.radiusErrorLeft());
-  EXPECT_EQ(a.separationError(), a2.separationError());
-  // At rest it does not drift.
-  for (int k = 0; k < 100; ++k) a.update({0.0, 0.0}, 0.01);
-  EXPECT_EQ(a.pose().x, 0.0);
-  EXPECT_EQ(a.pose().theta, 0.0);
+  EXPECT_EQ(p.heading, "imu");
+  Rng a = Rng::stream(1, "a"), b = Rng::stream(1, "b"),
+      a2 = Rng::stream(1, "a");
+  const physics::WheelErrors ea = drawWheelErrors(p, a),
+                             eb = drawWheelErrors(p, b),
+                             ea2 = drawWheelErrors(p, a2);
+  EXPECT_NE(ea.left_radius, 0.0);
+  EXPECT_NE(ea.left_radius, eb.left_radius);
+  EXPECT_EQ(ea.separation, ea2.separation);
+  OdometryParams none = p;
+  none.noise_model = "none";
+  EXPECT_FALSE(drawWheelErrors(none, a).any());
+}
+
+// The ticks count the true wheels' rotation: odometry recomputed from them
+// with the nominal wheels (heading from the wheels) is formsim's own, to
+// the bit, and drifts from ground truth by the wheel errors alone.
+TEST(BurgerOdometry, TicksRecomputedWithTheNominalWheelsGiveTheSameDrift) {
+  OdometryParams p;
+  p.heading = "wheels";
+  auto plant =
+      std::make_unique<physics::KinematicBackend>(physics::BurgerParams{});
+  plant->addRobot({0.0, 0.0, 0.0});
+  physics::TrueWheelsBackend be(std::move(plant), {{0.002, -0.002, 0.01}},
+                                p.wheel_separation_m);
+  WheelOdometry odo(p, {}, Rng(3));
+  Pose2 again;  // from the ticks alone
+  std::int64_t tl = 0, tr = 0;
+  const double k = p.wheel_radius_m * kTwoPi / p.ticks_per_rev;
+  for (int i = 1; i <= 5000; ++i) {
+    be.setCommand(0, {0.2, 0.3 * std::sin(0.01 * i)});
+    be.advance(0.01);
+    odo.update(be.wheelAngles(0), 0.01);
+    const double sl = static_cast<double>(odo.ticksLeft() - tl) * k;
+    const double sr = static_cast<double>(odo.ticksRight() - tr) * k;
+    tl = odo.ticksLeft();
+    tr = odo.ticksRight();
+    again = compose(
+        again, integrateUnicycle(
+                   {0.0, 0.0, 0.0},
+                   {0.5 * (sl + sr), (sr - sl) / p.wheel_separation_m}, 1.0));
+  }
+  EXPECT_EQ(again.x, odo.pose().x);
+  EXPECT_EQ(again.y, odo.pose().y);
+  const Pose2 truth = be.pose(0);
+  // 10 m with a 0.4 % radius difference and a 1 % track error: metres off.
+  EXPECT_GT(std::hypot(odo.pose().x - truth.x, odo.pose().y - truth.y), 0.5);
+}
+
+// The true wheels move the plant as the firmware's wheel speeds on them
+// do, and report the rotation those wheels make.
+TEST(TrueWheels, PlantMovesOnItsTrueWheelsAndTheEncodersCountThem) {
+  const physics::BurgerParams bp;
+  auto plant = std::make_unique<physics::KinematicBackend>(bp);
+  plant->addRobot({0.0, 0.0, 0.0});
+  const physics::WheelErrors e{0.01, -0.02, 0.05};
+  physics::TrueWheelsBackend be(std::move(plant), {e}, bp.wheel_separation_m);
+  const Twist2 u{0.2, 0.5};
+  const physics::WheelSpeeds ws =
+      physics::twistToWheels(u, bp.wheel_radius_m, bp.wheel_separation_m);
+  const double rl = bp.wheel_radius_m * (1 + e.left_radius);
+  const double rr = bp.wheel_radius_m * (1 + e.right_radius);
+  const double b = bp.wheel_separation_m * (1 + e.separation);
+  const Twist2 want{0.5 * (rl * ws.left_radps + rr * ws.right_radps),
+                    (rr * ws.right_radps - rl * ws.left_radps) / b};
+  be.setCommand(0, u);
+  be.advance(1.0);
+  EXPECT_NEAR(be.twist(0).v, want.v, 1e-12);
+  EXPECT_NEAR(be.twist(0).w, want.w, 1e-12);
+  EXPECT_NEAR(be.wheelAngles(0).left_rad, ws.left_radps, 1e-12);
+  EXPECT_NEAR(be.wheelAngles(0).right_rad, ws.right_radps, 1e-12);
+}
+
+TEST(Gyro, IsExactWithoutNoiseAndIntegratesTheTrueTurn) {
+  Gyro g(GyroParams{}, 0.3, true, Rng(1));
+  for (int k = 0; k < 100; ++k) g.update(0.01, 0.01);
+  EXPECT_NEAR(g.yaw(), 1.3, 1e-12);
+  EXPECT_DOUBLE_EQ(g.rate(), 1.0);
 }
 
 // The drift the defaults give, as documented in docs/odometry.md (the
@@ -278,27 +368,59 @@ TEST(BurgerOdometry, IsTheDefaultAndDrawsItsErrorsPerRobot) {
 TEST(BurgerOdometry, DriftOver10mStraightMatchesTheDocumentedFigure) {
   const Drift d = drift(0.2, 0.0, 50.0, 400);
   std::printf(
-      "10 m straight: end position error rms %.3f m, mean %.3f m; "
-      "cross-track std %.3f m; heading std %.4f rad (%.2f deg)\n",
-      d.rms_position_m, d.mean_position_m, d.std_lateral_m, d.std_heading_rad,
+      "10 m straight (imu): end position error rms %.4f m; cross-track std "
+      "%.4f m; heading std %.4f rad (%.2f deg)\n",
+      d.rms_position_m, d.std_lateral_m, d.std_heading_rad,
       d.std_heading_rad * 180.0 / kPi);
-  // Closed form: cross-track std = sqrt((D^2 sqrt(2) sr / (2 b))^2 +
-  // kht^2 D^3 / 3) = 0.239 m; heading std = sqrt((D sqrt(2) sr / b)^2 +
-  // kht^2 D) = 0.047 rad; position rms 0.240 m.
-  EXPECT_NEAR(d.std_lateral_m, 0.239, 0.14 * 0.239);
-  EXPECT_NEAR(d.rms_position_m, 0.240, 0.14 * 0.240);
-  EXPECT_NEAR(d.std_heading_rad, 0.047, 0.14 * 0.047);
-  EXPECT_NEAR(d.mean_heading_rad, 0.0, 4.0 * 0.047 / std::sqrt(400.0));
+  // Closed form (docs/odometry.md): the heading error is the calibration
+  // bias times t, the angle random walk and the wander's integral:
+  // sqrt((N t)^2 / Tc + N^2 t + 2 sb^2 tau (t - 2 tau (1 - e^-t/tau) +
+  // tau/2 (1 - e^-2t/tau))) = 9.06 mrad; cross-track, without the wander,
+  // v sqrt((N t^2 / 2)^2 / Tc + N^2 t^3 / 3) = 0.0442 m (the wander adds
+  // about 2 %: 0.045).
+  EXPECT_NEAR(d.std_heading_rad, 0.00906, 0.14 * 0.00906);
+  EXPECT_NEAR(d.std_lateral_m, 0.045, 0.14 * 0.045);
+  EXPECT_NEAR(d.mean_heading_rad, 0.0, 4.0 * 0.00906 / std::sqrt(400.0));
 }
 
 TEST(BurgerOdometry, DriftOverOneTurnInPlaceMatchesTheDocumentedFigure) {
   const Drift d = drift(0.0, 1.0, kTwoPi, 400);
   std::printf(
-      "one turn in place: heading std %.4f rad (%.2f deg), position rms "
-      "%.5f m\n",
+      "one turn in place (imu): heading std %.4f rad (%.2f deg), position "
+      "rms %.5f m\n",
       d.std_heading_rad, d.std_heading_rad * 180.0 / kPi, d.rms_position_m);
-  // Closed form: sqrt((2 pi)^2 (ssep^2 + sr^2 / 2) + khr^2 2 pi) = 0.0322
-  // rad (1.85 deg); the position barely moves.
-  EXPECT_NEAR(d.std_heading_rad, 0.0322, 0.14 * 0.0322);
+  // Closed form: the scale error times 2 pi, plus the bias and noise over
+  // 2 pi s: sqrt((2 pi ss)^2 + (2 pi N)^2 / Tc + N^2 2 pi) = 0.0314 rad.
+  EXPECT_NEAR(d.std_heading_rad, 0.0314, 0.14 * 0.0314);
   EXPECT_LT(d.rms_position_m, 0.002);
+}
+
+TEST(BurgerOdometry, DriftOverTenMinutesStandingStillMatchesTheFigure) {
+  const Drift d = drift(0.0, 0.0, 600.0, 200);
+  std::printf(
+      "10 min standing still (imu): heading std %.4f rad (%.2f deg), "
+      "position rms %.5f m\n",
+      d.std_heading_rad, d.std_heading_rad * 180.0 / kPi, d.rms_position_m);
+  // Closed form: the calibration bias over 600 s dominates, N t / sqrt(Tc)
+  // = 0.1047 rad; with the random walk and the wander (as above): 0.108
+  // rad (6.2 deg; tolerance for 200 draws: +-20 %). The wheels do not
+  // turn: no position error.
+  EXPECT_NEAR(d.std_heading_rad, 0.108, 0.20 * 0.108);
+  EXPECT_EQ(d.rms_position_m, 0.0);
+}
+
+TEST(BurgerOdometry, WheelHeadingDriftsAsTheWheelErrorsSay) {
+  const Drift d = drift(0.2, 0.0, 50.0, 400, "wheels");
+  std::printf(
+      "10 m straight (wheels): cross-track std %.4f m; heading std %.4f rad "
+      "(%.2f deg)\n",
+      d.std_lateral_m, d.std_heading_rad, d.std_heading_rad * 180.0 / kPi);
+  // The true robot curves on unequal wheels while the ticks say straight:
+  // heading std D sqrt(2) sr / b = 0.0442 rad, cross-track
+  // D^2 sqrt(2) sr / (2 b) = 0.221 m.
+  EXPECT_NEAR(d.std_heading_rad, 0.0442, 0.14 * 0.0442);
+  EXPECT_NEAR(d.std_lateral_m, 0.221, 0.14 * 0.221);
+  const Drift t = drift(0.0, 1.0, kTwoPi, 400, "wheels");
+  // A turn in place with a track error: 2 pi ssep (+ the radii) = 0.0252.
+  EXPECT_NEAR(t.std_heading_rad, 0.0252, 0.14 * 0.0252);
 }

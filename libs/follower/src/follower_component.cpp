@@ -81,7 +81,7 @@ FollowerStep FollowerComponent::step(double t_s, Inbox leader, Inbox second) {
   const mrpt::math::TPose2D& own =
       config_.pose_source == PoseSource::odometry ? odom : pose;
   in.pose = {own.x, own.y, own.phi};
-  if (config_.pose_source != PoseSource::ground_truth || !hint_ ||
+  if (config_.pose_source == PoseSource::odometry || !hint_ ||
       !hint_->localizationHeadingCosSin(in.cos_th, in.sin_th)) {
     in.cos_th = std::cos(own.phi);
     in.sin_th = std::sin(own.phi);

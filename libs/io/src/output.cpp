@@ -152,14 +152,23 @@ class MetricsWriter final : public sim::Observer {
 class TrajectoryWriter final : public sim::Observer {
  public:
   TrajectoryWriter(const fs::path& path, std::vector<std::string> names)
-      : file_(path, "t_s,robot,x_m,y_m,theta_rad,v_mps,w_radps\n"),
+      : file_(path,
+              "t_s,robot,x_m,y_m,theta_rad,v_mps,w_radps,est_x_m,est_y_m,"
+              "est_theta_rad\n"),
         names_(std::move(names)) {}
   void onTick(const sim::TickView& tick) override {
     for (std::size_t i = 0; i < names_.size(); ++i) {
       const Pose2& p = (*tick.poses)[i];
       const Twist2& u = (*tick.twists)[i];
       line_.time(tick.t_s).text(names_[i]).num(p.x).num(p.y).num(p.theta);
-      line_.num(u.v).num(u.w).write(file_.get());
+      line_.num(u.v).num(u.w);
+      if (tick.estimates) {
+        const Pose2& e = (*tick.estimates)[i];
+        line_.num(e.x).num(e.y).num(e.theta);
+      } else {
+        line_.text("").text("").text("");
+      }
+      line_.write(file_.get());
     }
   }
   void close() { file_.close(); }

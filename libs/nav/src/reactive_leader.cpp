@@ -77,6 +77,8 @@ std::string num(double v) {
 
 void streamEventsTo(std::FILE* stream) { g_event_stream = stream; }
 
+std::FILE* eventStream() { return g_event_stream; }
+
 std::string defaultNavConfigPath() {
   // formsim/core/share.h: $FORMSIM_SHARE_DIR, else next to the executable.
   const std::string share = formsim::shareDir();

@@ -78,8 +78,9 @@ bool SimulatedRobot::getCurrentPoseAndSpeeds(
   (void)frame_id;  // "map", the caller's default
   Pose2 p;
   Twist2 u;
-  if (source_ == PoseSource::odometry && odometry_) {
-    p = odometry_->pose();
+  if (source_ != PoseSource::ground_truth && odometry_) {
+    p = source_ == PoseSource::estimate && belief_ ? *belief_
+                                                   : odometry_->pose();
     u = odometry_->twist();
     c_ = std::cos(p.theta);
     s_ = std::sin(p.theta);

@@ -47,6 +47,9 @@ void ObserverThread::onTick(const sim::TickView& v) {
   t.has_followers = copyIf(v.followers, t.followers);
   t.has_scans = copyIf(v.scans, t.scans);
   t.has_odometry_state = copyIf(v.odometry_state, t.odometry_state);
+  t.has_estimates = copyIf(v.estimates, t.estimates);
+  t.has_gyro = copyIf(v.gyro_rate, t.gyro_rate);
+  copyIf(v.gyro_yaw, t.gyro_yaw);
   if (b.n < kBatchTicks) return;
   std::unique_ptr<Batch> next;
   {
@@ -102,6 +105,9 @@ void ObserverThread::work() {
         v.followers = t.has_followers ? &t.followers : nullptr;
         v.scans = t.has_scans ? &t.scans : nullptr;
         v.odometry_state = t.has_odometry_state ? &t.odometry_state : nullptr;
+        v.estimates = t.has_estimates ? &t.estimates : nullptr;
+        v.gyro_rate = t.has_gyro ? &t.gyro_rate : nullptr;
+        v.gyro_yaw = t.has_gyro ? &t.gyro_yaw : nullptr;
         for (sim::Observer* o : targets_) o->onTick(v);
       }
     } catch (...) {

@@ -49,13 +49,15 @@ class ObserverThread final : public sim::Observer {
   /// One tick, owned.
   struct Tick {
     double t_s = 0.0;
-    std::vector<Pose2> poses, odometry;
+    std::vector<Pose2> poses, odometry, estimates;
+    std::vector<double> gyro_rate, gyro_yaw;
     std::vector<Twist2> twists;
     std::vector<sim::FollowerSample> followers;
     std::vector<sensors::LaserScan> scans;
     std::vector<sensors::WheelOdometry> odometry_state;
     bool has_poses = false, has_twists = false, has_odometry = false,
-         has_followers = false, has_scans = false, has_odometry_state = false;
+         has_followers = false, has_scans = false, has_odometry_state = false,
+         has_estimates = false, has_gyro = false;
   };
   struct Batch {
     std::vector<Tick> ticks;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 
+#include "formsim/sensors/mrpt_scan.h"
 #include "formsim/world/world.h"
 
 namespace formsim::sensors {
@@ -227,6 +228,20 @@ void scanPointsB(const LaserScan& scan, const LaserParams& p,
     const double r = scan.ranges[k];
     out.push_back(
         {p.mount_x_m + r * std::cos(a), p.mount_y_m + r * std::sin(a)});
+  }
+}
+
+void fillMrptScan(const LaserScan& s, const LaserParams& p,
+                  mrpt::obs::CObservation2DRangeScan& o) {
+  o.aperture = static_cast<float>(p.fov_rad);
+  o.maxRange = static_cast<float>(p.range_max_m);
+  o.rightToLeft = true;
+  o.stdError = static_cast<float>(p.range_noise_m);
+  o.sensorPose = mrpt::poses::CPose3D(p.mount_x_m, p.mount_y_m, p.mount_z_m);
+  o.resizeScan(s.ranges.size());
+  for (std::size_t k = 0; k < s.ranges.size(); ++k) {
+    o.setScanRange(k, s.ranges[k]);
+    o.setScanRangeValidity(k, s.valid[k] != 0);
   }
 }
 

@@ -48,9 +48,12 @@ void LinkParams::visit(params::Visitor& v) {
   const auto nn = params::Range::nonNegative();
   v.real("rate_hz", rate_hz, "Hz", "leader-state broadcast rate",
          params::Range::positive());
-  v.choice("state_source", state_source, {"odometry", "ground_truth"},
-           "what a leader broadcasts: its own odometry estimate (the "
-           "thesis) or its ground truth");
+  v.choice("state_source", state_source,
+           {"estimate", "odometry", "ground_truth"},
+           "what a leader broadcasts: its estimate of its own pose (its "
+           "localization: [localization]), its raw wheel odometry (the "
+           "thesis), or its ground truth; the speeds are its wheels' in the "
+           "first two");
   v.real("position_noise_m", position_noise_m, "m",
          "std dev of the noise added to the broadcast x and y", nn);
   v.real("heading_noise_rad", heading_noise_rad, "rad",

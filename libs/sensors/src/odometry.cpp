@@ -48,25 +48,16 @@ void OdometryParams::visit(params::Visitor& v) {
   v.real("thrun_additional_std_phi_rad", thrun_additional_std_phi_rad, "rad",
          "thrun: heading std added to every increment", nn);
   v.real("burger_radius_std", burger_radius_std, "-",
-         "burger: std of each wheel's effective radius error, relative "
-         "(drawn once per robot: a straight drive curves)",
+         "burger: std of each true wheel's radius error, relative, drawn "
+         "once per robot (the plant's wheels; a straight drive curves)",
          nn);
   v.real("burger_separation_std", burger_separation_std, "-",
-         "burger: std of the effective wheel separation error, relative "
-         "(drawn once per robot: turns are over- or under-counted)",
+         "burger: std of the true track's error, relative, drawn once per "
+         "robot (turns are over- or under-counted by wheel heading)",
          nn);
-  v.real("burger_trans_std", burger_trans_std, "m/sqrt(m)",
-         "burger: random-walk std of the distance, per sqrt of the "
-         "distance driven",
-         nn);
-  v.real("burger_heading_trans_std", burger_heading_trans_std, "rad/sqrt(m)",
-         "burger: random-walk std of the heading, per sqrt of the distance "
-         "driven",
-         nn);
-  v.real("burger_heading_rot_std", burger_heading_rot_std, "rad/sqrt(rad)",
-         "burger: random-walk std of the heading, per sqrt of the angle "
-         "turned",
-         nn);
+  v.choice("heading", heading, {"imu", "wheels"},
+           "burger, none: the odometry's heading from the IMU's gyro ([imu]; "
+           "as a Burger's firmware) or from the wheels");
 }
 
 Pose2 sampleMotionModel(const OdometryParams& p, const Pose2& inc, Rng& rng) {
@@ -104,21 +95,26 @@ Pose2 sampleMotionModel(const OdometryParams& p, const Pose2& inc, Rng& rng) {
   return {s.x(), s.y(), s.phi()};
 }
 
+physics::WheelErrors drawWheelErrors(const OdometryParams& p, Rng& rng) {
+  physics::WheelErrors e;
+  if (p.noise_model != "burger") return e;
+  e.left_radius = rng.normal(0.0, p.burger_radius_std);
+  e.right_radius = rng.normal(0.0, p.burger_radius_std);
+  e.separation = rng.normal(0.0, p.burger_separation_std);
+  return e;
+}
+
 WheelOdometry::WheelOdometry(const OdometryParams& p, const Pose2& start,
                              Rng rng)
     : p_(p),
       pose_(start),
       rng_(rng),
-      noisy_(p.noise_model != "none"),
-      burger_(p.noise_model == "burger") {
-  if (burger_) {
-    eps_left_ = rng_.normal(0.0, p_.burger_radius_std);
-    eps_right_ = rng_.normal(0.0, p_.burger_radius_std);
-    eps_sep_ = rng_.normal(0.0, p_.burger_separation_std);
-  }
-}
+      noisy_(p.noise_model == "gaussian" || p.noise_model == "thrun"),
+      imu_heading_(!noisy_ && p.heading == "imu"),
+      imu_yaw_(start.theta) {}
 
-void WheelOdometry::update(const physics::WheelAngles& wheels, double dt_s) {
+void WheelOdometry::update(const physics::WheelAngles& wheels, double dt_s,
+                           double imu_yaw_rad) {
   const double ticks_per_rad = p_.ticks_per_rev / kTwoPi;
   const auto tl =
       static_cast<std::int64_t>(std::floor(wheels.left_rad * ticks_per_rad));
@@ -134,26 +130,18 @@ void WheelOdometry::update(const physics::WheelAngles& wheels, double dt_s) {
   // The increment of a unicycle moving along an arc (exact for constant
   // wheel speeds over the tick).
   inc_ = integrateUnicycle({0.0, 0.0, 0.0}, {ds, dth}, 1.0);
-  if (burger_) {
-    // The wheels the robot really has: its own radii and separation; then
-    // the slip of this increment.
-    const double bl = sl * (1.0 + eps_left_), br = sr * (1.0 + eps_right_);
-    double nds = 0.5 * (bl + br);
-    double ndth = (br - bl) / (p_.wheel_separation_m * (1.0 + eps_sep_));
-    const double a = std::abs(ds), r = std::abs(dth);
-    nds += rng_.normal(0.0, p_.burger_trans_std * std::sqrt(a));
-    ndth += rng_.normal(
-        0.0, std::sqrt(
-                 p_.burger_heading_trans_std * p_.burger_heading_trans_std * a +
-                 p_.burger_heading_rot_std * p_.burger_heading_rot_std * r));
-    noisy_inc_ = integrateUnicycle({0.0, 0.0, 0.0}, {nds, ndth}, 1.0);
+  if (imu_heading_ && !std::isnan(imu_yaw_rad)) {
+    // As the Burger's firmware: the distance from the ticks, the turn from
+    // the IMU's yaw since the last update.
+    const double turn = imu_yaw_rad - imu_yaw_;
+    imu_yaw_ = imu_yaw_rad;
+    noisy_inc_ = integrateUnicycle({0.0, 0.0, 0.0}, {ds, turn}, 1.0);
   } else {
     noisy_inc_ = noisy_ ? sampleMotionModel(p_, inc_, rng_) : inc_;
   }
   pose_ = compose(pose_, noisy_inc_);
   if (dt_s > 0.0) twist_ = {ds / dt_s, dth / dt_s};
 }
-
 Twist2 WheelOdometry::twistSince(const Counts& earlier, double dt_s) const {
   if (!(dt_s > 0.0)) return {0.0, 0.0};
   const double k = p_.wheel_radius_m * kTwoPi / p_.ticks_per_rev;

@@ -98,6 +98,9 @@ void LeaderParams::visit(params::Visitor& v) {
   v.real("x_m", start.x, "m", "start position x in W");
   v.real("y_m", start.y, "m", "start position y in W");
   v.real("theta_rad", start.theta, "rad", "start heading in W");
+  v.text("localization", localization,
+         "its localization: auto, pf, odometry or ground_truth; empty: "
+         "[localization] method");
   trajectory.visit(v);
   nav.visit(v);
 }
@@ -129,9 +132,14 @@ void FollowerParams::visit(params::Visitor& v) {
       "command filters after the law, in order (registered: " +
       join(formation::commandFilters().names(), ", ") + "); empty: none";
   v.textList("filters", filters, filters_doc.c_str());
-  v.choice("pose_source", pose_source, {"odometry", "ground_truth"},
-           "the follower's own pose for control: its wheel odometry (as on "
-           "the robots) or ground truth (metrics always use ground truth)");
+  v.choice("pose_source", pose_source, {"estimate", "odometry", "ground_truth"},
+           "the follower's own pose for control: its estimate (its "
+           "localization: pf, odometry or ground truth, see `localization`), "
+           "its raw wheel odometry, or ground truth (metrics always use "
+           "ground truth)");
+  v.text("localization", localization,
+         "its localization: auto, pf, odometry or ground_truth; empty: "
+         "[localization] method");
   v.choice("neighbours", neighbours, {"link", "scan"},
            "how its avoidance filters know the other robots: their "
            "broadcasts through a link to each ([link] noise, delay, loss) "
@@ -252,10 +260,20 @@ const FixedSection kFixedSections[] = {
      "integrates with, MRPT motion-model noise per increment (one\n"
      "increment per control tick).",
      [](Scenario& s, params::Visitor& v) { s.odometry.visit(v); }},
+    {"imu",
+     "The gyro of each robot's IMU (the OpenCR board's), sampled every\n"
+     "control tick: the odometry's heading with [odometry] heading = imu\n"
+     "(docs/odometry.md). Exact with [odometry] noise_model = none.",
+     [](Scenario& s, params::Visitor& v) { s.imu.visit(v); }},
     {"laser",
      "The LDS-01 2-D laser (MRPT grid ray casting; robots see each\n"
-     "other).",
+     "other unless see_robots = false).",
      [](Scenario& s, params::Visitor& v) { s.laser.visit(v); }},
+    {"localization",
+     "How each robot knows where it is: MRPT's particle filter on the\n"
+     "map with its laser (pf), its odometry, or ground truth; per robot\n"
+     "`localization = ...` in its section (docs/localization.md).",
+     [](Scenario& s, params::Visitor& v) { s.localization.visit(v); }},
 };
 constexpr const char* kFollowersAfter = "leader";
 constexpr const char* kComponentsAfter = "faults";
@@ -397,6 +415,10 @@ void loadLeaderDriver(const config::IniDocument& doc,
                            nav_config_path + ")");
   }
 }
+}  // namespace
+
+namespace {
+void checkLocalization(const Scenario& sc, config::IniDocument& doc);
 }  // namespace
 
 Scenario loadScenario(config::IniDocument& doc,
@@ -798,8 +820,72 @@ Scenario loadScenario(config::IniDocument& doc,
         world::OccupancyWorld::load(sc.world_path));
     checkScenarioWorld(sc, *sc.world, doc);
   }
+  checkLocalization(sc, doc);
   return sc;
 }
+
+namespace {
+/// Robot r's section and its `localization` value.
+std::pair<std::string, const std::string*> localizationKey(const Scenario& sc,
+                                                           std::size_t r) {
+  if (r == 0) return {kLeaderName, &sc.leader.localization};
+  if (r <= sc.followers.size())
+    return {sc.followers[r - 1].name, &sc.followers[r - 1].localization};
+  const ExtraLeader& e = sc.extra_leaders[r - 1 - sc.followers.size()];
+  return {e.name, &e.params.localization};
+}
+
+bool hasWalls(const world::OccupancyWorld* w) {
+  return w && w->occupiedCellCount() > 0;
+}
+}  // namespace
+
+localization::Method localizationOf(const Scenario& sc, std::size_t r,
+                                    const world::OccupancyWorld* world) {
+  const std::string& own = *localizationKey(sc, r).second;
+  const std::string m = lower(own.empty() ? sc.localization.method : own);
+  if (m == "pf") return localization::Method::pf;
+  if (m == "ground_truth") return localization::Method::ground_truth;
+  if (m == "odometry") return localization::Method::odometry;
+  const bool laser = namesRobot(sc.laser.carriers, lower(robotName(sc, r)));
+  return laser && hasWalls(world) ? localization::Method::pf
+                                  : localization::Method::odometry;
+}
+
+namespace {
+/// [localization] and every robot's `localization`: known methods; pf only
+/// for a robot with a laser in a world with walls; particle bounds ordered.
+void checkLocalization(const Scenario& sc, config::IniDocument& doc) {
+  const auto& p = sc.localization;
+  if (p.min_particles > p.max_particles)
+    throw InputError(
+        doc.originOf("localization", "min_particles"), "localization",
+        "min_particles", std::to_string(p.min_particles),
+        "at most max_particles = " + std::to_string(p.max_particles));
+  for (std::size_t r = 0; r < robotCount(sc); ++r) {
+    const auto [section, own] = localizationKey(sc, r);
+    const bool mine = !own->empty();
+    const std::string where = mine ? section : "localization";
+    const std::string key = mine ? "localization" : "method";
+    const std::string value = mine ? *own : p.method;
+    const std::string m = lower(value);
+    if (m != "auto" && m != "pf" && m != "odometry" && m != "ground_truth")
+      throw InputError(doc.originOf(where, key), where, key, value,
+                       "auto, pf, odometry or ground_truth");
+    if (m != "pf") continue;
+    const std::string robot = robotName(sc, r);
+    if (!namesRobot(sc.laser.carriers, lower(robot)))
+      throw InputError(doc.originOf(where, key), where, key, value,
+                       "not pf for robot '" + robot +
+                           "': it carries no laser ([laser] carriers)");
+    if (sc.world_path.empty() || (sc.world && !hasWalls(sc.world.get())))
+      throw InputError(doc.originOf(where, key), where, key, value,
+                       "not pf for robot '" + robot +
+                           "': the world has no map to localize on "
+                           "([scenario] world)");
+  }
+}
+}  // namespace
 
 void writeScenarioReference(config::IniWriter& w) {
   Scenario sc;

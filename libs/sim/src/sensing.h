@@ -10,6 +10,7 @@
 #include "formsim/core/rng.h"
 #include "formsim/core/schedule.h"
 #include "formsim/physics/backend.h"
+#include "formsim/sensors/gyro.h"
 #include "formsim/sensors/laser.h"
 #include "formsim/sensors/odometry.h"
 
@@ -25,15 +26,27 @@ namespace formsim::sim::detail {
 /// truth skips it.
 struct OdometrySensors {
   std::vector<sensors::WheelOdometry> odometry;  ///< one per robot
+  std::vector<sensors::Gyro> gyros;              ///< one per robot
   std::vector<char> needed;                      ///< per robot
   std::vector<Pose2> poses;                      ///< this tick's, per robot
+  std::vector<double> gyro_rate, gyro_yaw;       ///< this tick's, per robot
+  std::vector<double> prev_theta;  ///< true heading at the previous tick
 
-  /// Integrates the wheel rotation since the previous tick (none at k = 0).
-  void update(std::size_t k, const physics::Backend& backend, double dt_s) {
+  /// Integrates the gyro and the wheel rotation since the previous tick
+  /// (none at k = 0); `truth` is this tick's ground truth.
+  void update(std::size_t k, const physics::Backend& backend, double dt_s,
+              const physics::GroundTruth& truth) {
     for (std::size_t i = 0; i < odometry.size(); ++i) {
       if (!needed[i]) continue;
-      if (k > 0) odometry[i].update(backend.wheelAngles(i), dt_s);
+      const double th = truth.pose[i].theta;
+      if (k > 0) {
+        gyros[i].update(wrapToPi(th - prev_theta[i]), dt_s);
+        odometry[i].update(backend.wheelAngles(i), dt_s, gyros[i].yaw());
+      }
+      prev_theta[i] = th;
       poses[i] = odometry[i].pose();
+      gyro_rate[i] = gyros[i].rate();
+      gyro_yaw[i] = gyros[i].yaw();
     }
   }
   bool any() const {

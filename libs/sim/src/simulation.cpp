@@ -18,10 +18,12 @@
 #include "formsim/nav/simulated_robot.h"
 #include "formsim/physics/kinematic.h"
 #include "formsim/physics/ode_backend.h"
+#include "formsim/physics/true_wheels.h"
 #include "formsim/sim/clutter.h"
 #include "formsim/sim/faults.h"
 #include "formsim/sim/state_check.h"
 #include "formsim/world/world.h"
+#include "localization_stage.h"
 #include "metrics.h"
 #include "sensing.h"
 
@@ -40,6 +42,7 @@ struct Simulation::Impl {
   // Sensing and communication.
   detail::OdometrySensors odometry;
   std::unique_ptr<detail::Lasers> lasers;
+  std::unique_ptr<detail::Localizers> localizers;
   std::unique_ptr<detail::Broadcasts> broadcasts;
   // The robots' minds: the leaders' drivers ([leader] first, then the
   // extra leaders) and the followers, leaders before their followers.
@@ -50,6 +53,7 @@ struct Simulation::Impl {
     std::unique_ptr<nav::ReactiveLeader> nav;      ///< reactive_nav only
     int carrier = -1;                              ///< its laser
     double path_m = 0.0;                           ///< driven (truth)
+    std::vector<double> closest;  ///< reactive_nav: per waypoint (truth)
     Pose2 prev;
     std::optional<double> finished_at_s;
   };
@@ -326,6 +330,9 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
   };
   std::map<std::string, std::size_t> robot_of;  // lower-cased name -> index
   m.odometry.odometry.reserve(n_robots);
+  std::vector<physics::WheelErrors> wheels(n_robots);
+  bool any_wheel_error = false;
+  const bool exact_gyro = sc.odometry.noise_model == "none";
   for (std::size_t r = 0; r < n_robots; ++r) {
     const Pose2& start = robotStart(sc, r);
     m.backend->addRobot(start);
@@ -333,13 +340,39 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     robot_of[name] = r;
     m.odometry.odometry.emplace_back(odometryOf(name), start,
                                      Rng::stream(seed, "odometry/" + name));
+    m.odometry.gyros.emplace_back(sc.imu, start.theta, exact_gyro,
+                                  Rng::stream(seed, "imu/" + name));
+    Rng wheel_rng = Rng::stream(seed, "wheels/" + name);
+    wheels[r] = sensors::drawWheelErrors(sc.odometry, wheel_rng);
+    any_wheel_error = any_wheel_error || wheels[r].any();
   }
+  // The robots' true wheels (the burger odometry's systematic errors live
+  // in the plant: the encoders count what these wheels turn).
+  if (any_wheel_error)
+    m.backend = std::make_unique<physics::TrueWheelsBackend>(
+        std::move(m.backend), std::move(wheels), sc.burger.wheel_separation_m);
   m.odometry.needed.assign(n_robots, 0);
   m.odometry.poses.resize(n_robots);
+  m.odometry.gyro_rate.assign(n_robots, 0.0);
+  m.odometry.gyro_yaw.assign(n_robots, 0.0);
+  m.odometry.prev_theta.assign(n_robots, 0.0);
+  m.localizers =
+      std::make_unique<detail::Localizers>(sc, m.world.get(), seed, control_dt);
+  detail::Localizers& loc = *m.localizers;
 
   // Who broadcasts what.
   m.broadcasts = std::make_unique<detail::Broadcasts>(
-      n_robots, sc.link.rate_hz, sc.link.state_source == "odometry", tolerance);
+      n_robots, sc.link.rate_hz, sc.link.state_source != "ground_truth",
+      tolerance);
+  const bool broadcast_estimate = sc.link.state_source == "estimate";
+  // Robot r's own pose is used: its estimate, or its raw odometry.
+  const auto uses = [&m, &loc](std::size_t r, PoseSource source) {
+    if (source == PoseSource::ground_truth) return;
+    m.odometry.needed[r] = 1;
+    if (source == PoseSource::estimate) loc.track(r);
+  };
+  const PoseSource broadcast_source =
+      broadcast_estimate ? PoseSource::estimate : PoseSource::odometry;
 
   // Faults: the plant behind a wrapper, only if one is configured (the
   // common case keeps the direct calls).
@@ -398,16 +431,17 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     a.stats.stuck_after = sc.metrics.stuck_after_s;
     a.stats.dt = 1.0 / sc.scenario.control_rate_hz;
     const PoseSource source = poseSourceFrom(f.pose_source);
-    if (source == PoseSource::odometry) m.odometry.needed[tg.robot] = 1;
+    uses(tg.robot, source);
     m.broadcasts->add(tg.leader);
     if (two) m.broadcasts->add(tg.leader2);
     if (m.broadcasts->fromOdometry()) {
-      m.odometry.needed[tg.leader] = 1;
-      if (two) m.odometry.needed[tg.leader2] = 1;
+      uses(tg.leader, broadcast_source);
+      if (two) uses(tg.leader2, broadcast_source);
     }
     a.robot = std::make_unique<nav::SimulatedRobot>(
         *m.backend, tg.robot, &m.odometry.odometry[tg.robot], source, &m.t_s);
     a.robot->setGroundTruth(&m.truth);
+    a.robot->setBelief(&loc.estimates()[tg.robot]);
     follower::FollowerConfig cfg;
     cfg.slot = f.slot;
     cfg.pose_source = source;
@@ -445,7 +479,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
             Rng::stream(seed, tag + "/channel"), tolerance);
         a.neighbours.push_back(std::move(ch));
         m.broadcasts->add(r);
-        if (m.broadcasts->fromOdometry()) m.odometry.needed[r] = 1;
+        if (m.broadcasts->fromOdometry()) uses(r, broadcast_source);
       }
     if (cfg.record_path) m.truth_trails[tg.leader];
     m.follower_robots.push_back(tg.robot);
@@ -496,10 +530,13 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     h.params = lp;
     h.prev = robotStart(sc, r);
     if (lp->trajectory.driver == nav::kReactiveNavDriver) {
-      m.odometry.needed[r] = 1;
+      uses(r, PoseSource::estimate);
       h.adapter = std::make_unique<nav::SimulatedRobot>(
-          *m.backend, r, &m.odometry.odometry[r], PoseSource::odometry, &m.t_s);
+          *m.backend, r, &m.odometry.odometry[r], PoseSource::estimate, &m.t_s);
       h.adapter->setGroundTruth(&m.truth);
+      h.adapter->setBelief(&loc.estimates()[r]);
+      h.closest.assign(lp->nav.waypoints_m.size() / 2,
+                       std::numeric_limits<double>::infinity());
       h.carrier = m.lasers->carrierOf(r);
       nav::NavFootprint shape;
       shape.length_m = sc.burger.length_m;
@@ -562,14 +599,34 @@ Result Simulation::run() {
       std::max<long long>(1, std::llround(sc.scenario.control_rate_hz /
                                           sc.metrics.clearance_rate_hz)));
   const bool observed = !m.observers.empty();
-  if (observed) m.odometry.needed.assign(m.odometry.needed.size(), 1);
+  detail::Localizers& loc = *m.localizers;
+  if (observed) {
+    m.odometry.needed.assign(m.odometry.needed.size(), 1);
+    for (std::size_t r = 0; r < m.odometry.needed.size(); ++r) loc.track(r);
+  }
   const bool any_odometry = m.odometry.any();
   bool navigating = false;
   for (const Impl::Head& h : m.heads) navigating = navigating || h.nav;
   // Scans are taken only when something reads them.
   const bool need_scans =
-      !m.lasers->empty() &&
-      (observed || navigating || m.perceiving || sc.narrow_shape);
+      !m.lasers->empty() && (observed || navigating || m.perceiving ||
+                             sc.narrow_shape || loc.filtering());
+  // Each follower's own pose, as its law sees it: its estimate, its raw
+  // odometry or ground truth.
+  const auto ownPose = [&m](const FollowerAgent& a) -> const Pose2& {
+    const std::size_t r = a.target.robot;
+    switch (a.component->config().pose_source) {
+      case PoseSource::estimate:
+        return m.localizers->estimates()[r];
+      case PoseSource::odometry:
+        return m.odometry.poses[r];
+      case PoseSource::ground_truth:
+        break;
+    }
+    return m.truth.pose[r];
+  };
+  const std::vector<Pose2>& broadcast_poses =
+      sc.link.state_source == "estimate" ? loc.estimates() : m.odometry.poses;
   std::vector<sensors::LaserScan> scans;
   std::vector<FollowerSample> samples(m.followers.size());
   physics::GroundTruth& gt = m.truth;
@@ -592,11 +649,22 @@ Result Simulation::run() {
                 " at t = " + config::formatReal(t) + " s";
       break;
     }
-    // Sensors first: odometry integrates the wheel rotation since t_k-1.
-    if (any_odometry) m.odometry.update(k, backend, control_dt);
-    m.broadcasts->tick(t, m.odometry.odometry, m.odometry.poses);
+    // Sensors first: odometry integrates the wheel rotation since t_k-1;
+    // the scans due; then every robot's localization.
+    if (any_odometry) m.odometry.update(k, backend, control_dt, gt);
     scans.clear();
-    if (need_scans && m.lasers->scanIfDue(t, gt.pose, observed, scans)) {
+    const bool scanned =
+        need_scans && m.lasers->scanIfDue(t, gt.pose, observed, scans);
+    loc.update(t, m.odometry.poses, *m.lasers, scanned, gt);
+    for (Impl::Head& h : m.heads)
+      for (std::size_t w = 0; w < h.closest.size(); ++w) {
+        const auto& wp = h.params->nav.waypoints_m;
+        const Pose2& p = gt.pose[h.robot];
+        h.closest[w] = std::min(
+            h.closest[w], std::hypot(p.x - wp[2 * w], p.y - wp[2 * w + 1]));
+      }
+    m.broadcasts->tick(t, m.odometry.odometry, broadcast_poses);
+    if (scanned) {
       for (const Impl::Head& h : m.heads)
         if (h.nav && h.carrier >= 0)
           h.adapter->setScan(
@@ -610,10 +678,7 @@ Result Simulation::run() {
         sensors::scanPointsB(
             m.lasers->last(static_cast<std::size_t>(a.carrier)),
             m.lasers->params(), a.scan_B);
-        const std::size_t r = a.target.robot;
-        const bool odo =
-            a.component->config().pose_source == PoseSource::odometry;
-        a.component->setScan(a.scan_B, odo ? m.odometry.poses[r] : gt.pose[r]);
+        a.component->setScan(a.scan_B, ownPose(a));
       }
     }
 
@@ -681,6 +746,9 @@ Result Simulation::run() {
       TickView view{t, &gt.pose, &gt.twist, &m.odometry.poses, &samples};
       view.scans = &scans;
       view.odometry_state = &m.odometry.odometry;
+      view.estimates = &loc.estimates();
+      view.gyro_rate = &m.odometry.gyro_rate;
+      view.gyro_yaw = &m.odometry.gyro_yaw;
       for (Observer* o : m.observers) o->onTick(view);
     }
     if (m.progress && k >= next_progress) {
@@ -713,6 +781,8 @@ Result Simulation::run() {
   r.solver_share = backend.solverShare();
   r.collision_log = backend.collisionLog();
   r.shape_events = m.shape_events;
+  r.localization = loc.results();
+  r.localization_events = loc.events();
   r.deadlocks = m.deadlock_events;
   const auto involved = [&r](std::size_t robot) {
     std::size_t n = 0;
@@ -730,6 +800,9 @@ Result Simulation::run() {
       h.nav->flushEvents();
       lr.waypoints_total = h.nav->waypointsTotal();
       lr.waypoints_reached = h.nav->waypointsReached();
+      lr.waypoint_closest_m = h.closest;
+      for (double d : h.closest)
+        lr.waypoints_reached_truth += d <= h.params->nav.tolerance_m;
       lr.navigation_finished = h.nav->finished();
       lr.navigation_failed = h.nav->failed();
       lr.navigation_failure = h.nav->failure();

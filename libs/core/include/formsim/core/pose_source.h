@@ -13,15 +13,29 @@ enum class PoseSource {
   ground_truth,
   /// Its wheel odometry: curOdometry (drifts, locally smooth).
   odometry,
+  /// Its estimate of its pose, its localization (a particle filter, its
+  /// odometry or ground truth): curPose, which the simulated robot sets
+  /// from the robot's localization.
+  estimate,
 };
 
-/// The .ini spelling: "ground_truth" or "odometry".
+/// The .ini spelling: "ground_truth", "odometry" or "estimate".
 inline const char* toString(PoseSource s) {
-  return s == PoseSource::odometry ? "odometry" : "ground_truth";
+  switch (s) {
+    case PoseSource::odometry:
+      return "odometry";
+    case PoseSource::estimate:
+      return "estimate";
+    case PoseSource::ground_truth:
+      break;
+  }
+  return "ground_truth";
 }
 /// From the .ini spelling (validated by the loader's choice list).
 inline PoseSource poseSourceFrom(const std::string& s) {
-  return s == "odometry" ? PoseSource::odometry : PoseSource::ground_truth;
+  if (s == "odometry") return PoseSource::odometry;
+  if (s == "estimate") return PoseSource::estimate;
+  return PoseSource::ground_truth;
 }
 
 }  // namespace formsim

@@ -74,6 +74,9 @@ struct ReactiveNavParams {
 /// Where ReactiveLeaders print their events as they happen (null: nowhere,
 /// the default). Process-wide, like MRPT's clock (sim_clock.h).
 void streamEventsTo(std::FILE* stream);
+/// The stream streamEventsTo() named (null: none): other events of a run
+/// (localization) are printed there too.
+std::FILE* eventStream();
 
 /// The robot's footprint for the navigator: a rectangle of `length_m` x
 /// `width_m` centred `centre_x_m` ahead of the robot frame, grown by

@@ -3,9 +3,11 @@
 // The adapter between a robot of a physics::Backend and everything in MRPT
 // that drives robots through CRobot2NavInterface (the reactive navigators)
 // and formsim's own follower::FollowerComponent. What it reports:
-//  - curPose: the robot's localisation, either ground truth (a perfect
-//    localiser) or its wheel odometry (no localiser: the leader navigating
-//    on its noisy odometry, as in the thesis), by its PoseSource;
+//  - curPose: the robot's localisation, by its PoseSource: ground truth (a
+//    perfect localiser), its estimate (setBelief(): what the robot's
+//    localization, a particle filter on the map, makes of its pose) or its
+//    wheel odometry (no localiser: the leader navigating on its noisy
+//    odometry, as in the thesis);
 //  - curOdometry: its wheel odometry (ground truth if none is kept);
 //  - curVelGlobal: the speeds of the same source, in W;
 //  - timestamps and getNavigationTime(): sim time (see sim_clock.h);
@@ -74,6 +76,9 @@ class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface,
   /// Ground truth is read from this snapshot (taken once per tick by the
   /// simulation) instead of the backend; null: from the backend.
   void setGroundTruth(const physics::GroundTruth* truth) { truth_ = truth; }
+  /// With PoseSource::estimate, curPose is read here (the caller keeps it
+  /// current); null: the odometry.
+  void setBelief(const Pose2* belief) { belief_ = belief; }
   ~SimulatedRobot() override;
 
   /// The latest scan of this robot's laser (kept by pointer: the caller
@@ -122,6 +127,7 @@ class SimulatedRobot final : public mrpt::nav::CRobot2NavInterface,
   const sensors::WheelOdometry* odometry_;
   PoseSource source_;
   const physics::GroundTruth* truth_ = nullptr;
+  const Pose2* belief_ = nullptr;
   const double* t_s_;
   const sensors::LaserScan* scan_ = nullptr;
   const sensors::LaserParams* laser_ = nullptr;

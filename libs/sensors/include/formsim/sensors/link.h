@@ -72,7 +72,7 @@ struct LinkParams {
   std::string blackouts;
   /// What a leader broadcasts: its odometry estimate (as on the robots)
   /// or its ground truth.
-  std::string state_source = "odometry";
+  std::string state_source = "estimate";
   void visit(params::Visitor& v);
 };
 

@@ -1,25 +1,26 @@
 // formsim sensors: wheel encoders and odometry with MRPT's motion models.
 //
-// Each control tick the robot's wheel rotations (from the physics backend)
-// are quantised to encoder ticks (Dynamixel XL430: 4096 ticks/rev), the
-// tick increments turned into a pose increment with the odometry's own
-// wheel model (radius, separation: they may differ from the plant's), and
-// that increment perturbed by one of MRPT's probabilistic motion models
-// (mrpt::obs::CActionRobotMovement2D): "gaussian" (closed-form linear
-// Gaussian) or "thrun" (Thrun, Burgard, Fox, Probabilistic Robotics, 5.4).
-// The noisy increments are composed into the odometry pose.
+// Each control tick the robot's wheel rotations (from the physics backend:
+// what the robot's true wheels turned) are quantised to encoder ticks
+// (Dynamixel XL430: 4096 ticks/rev) and the tick increments turned into a
+// pose increment with the odometry's own wheel model, the nominal radius
+// and separation. The heading comes from the wheels or, as on a Burger,
+// from the IMU's gyro (heading = imu: formsim/sensors/gyro.h).
 //
-// The default, "burger", is formsim's own model of a TurtleBot3 Burger's
-// wheel odometry, in the two parts Borenstein and Feng's UMBmark separates
-// (IEEE Trans. Robotics and Automation 12(6), 1996): systematic errors,
-// drawn once per robot (each wheel's effective radius and the effective
-// wheel separation off the nominal 0.033 m / 0.160 m by a relative error of
-// std burger_radius_std / burger_separation_std), and non-systematic ones
-// (slip, floor), a random walk whose variance grows with the distance
-// driven and the angle turned (burger_*_std per sqrt(m) or sqrt(rad): the
-// drift does not depend on the control rate, unlike MRPT's per-increment
-// models). Defaults and the drift they give (10 m straight, one turn in
-// place; measured by tests/test_odometry.cpp): docs/odometry.md.
+// The default, "burger", is a TurtleBot3 Burger's odometry, whose drift
+// comes from its source: the plant's wheels are not the nominal ones
+// (per-robot radius and track errors, drawn by drawWheelErrors() and given
+// to the plant, formsim/physics/true_wheels.h), the wheels slip where the
+// physics makes them (ODE), and the gyro has its noise, bias and scale
+// error. The ticks count what the true wheels turned, so odometry
+// recomputed from a rawlog's ticks with the nominal wheels drifts exactly
+// as formsim's own (heading = wheels; with the IMU, from the ticks and the
+// rawlog's IMU records). Figures: docs/odometry.md.
+//
+// "gaussian" and "thrun" perturb each increment with one of MRPT's
+// probabilistic motion models (mrpt::obs::CActionRobotMovement2D, on the
+// exact plant): the drift is then added after the ticks, heading included
+// (heading = imu does not apply). "none": exact wheels, an exact gyro.
 //
 // MRPT samples from its global generator; formsim reseeds that generator
 // from the robot's own stream right before each draw, so every robot's
@@ -27,12 +28,14 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "formsim/core/params.h"
 #include "formsim/core/pose.h"
 #include "formsim/core/rng.h"
 #include "formsim/physics/backend.h"
+#include "formsim/physics/true_wheels.h"
 
 namespace formsim::sensors {
 
@@ -57,12 +60,11 @@ struct OdometryParams {
   double thrun_alpha4_trans_rot = 0.001;
   double thrun_additional_std_xy_m = 0.0;
   double thrun_additional_std_phi_rad = 0.0;
-  // burger (docs/odometry.md).
-  double burger_radius_std = 0.0005;        ///< per wheel, relative [-]
-  double burger_separation_std = 0.004;     ///< relative [-]
-  double burger_trans_std = 0.005;          ///< along-track [m/sqrt(m)]
-  double burger_heading_trans_std = 0.005;  ///< heading [rad/sqrt(m)]
-  double burger_heading_rot_std = 0.008;    ///< heading [rad/sqrt(rad)]
+  // burger (docs/odometry.md): the plant's true wheels.
+  double burger_radius_std = 0.0005;     ///< per wheel, relative [-]
+  double burger_separation_std = 0.004;  ///< relative [-]
+  /// imu | wheels: where the odometry's heading comes from (burger, none).
+  std::string heading = "imu";
   void visit(params::Visitor& v);
 };
 
@@ -72,8 +74,15 @@ class WheelOdometry {
   WheelOdometry(const OdometryParams& p, const Pose2& start, Rng rng);
 
   /// Reads the wheels (true rotation since start) and integrates one
-  /// increment over dt_s (for the speed estimate).
-  void update(const physics::WheelAngles& wheels, double dt_s);
+  /// increment over dt_s (for the speed estimate). `imu_yaw_rad`: the
+  /// gyro's integrated yaw now, the heading with heading = imu (ignored
+  /// otherwise; NaN: the wheels' heading).
+  void update(const physics::WheelAngles& wheels, double dt_s,
+              double imu_yaw_rad = kNoImu);
+  static constexpr double kNoImu = std::numeric_limits<double>::quiet_NaN();
+  /// Whether the heading comes from the IMU (heading = imu with the burger
+  /// or none model).
+  bool headingFromImu() const { return imu_heading_; }
 
   /// Odometry pose in W (starts at the robot's true start pose).
   const Pose2& pose() const { return pose_; }
@@ -104,18 +113,17 @@ class WheelOdometry {
   Pose2 inc_, noisy_inc_;
   std::int64_t ticks_l_ = 0, ticks_r_ = 0;
   Rng rng_;
-  bool noisy_ = false;
-  bool burger_ = false;
-  /// burger: this robot's systematic errors (relative).
-  double eps_left_ = 0.0, eps_right_ = 0.0, eps_sep_ = 0.0;
-
- public:
-  /// burger: this robot's relative errors of the left and right wheel
-  /// radius and of the wheel separation (0 for the other models).
-  double radiusErrorLeft() const { return eps_left_; }
-  double radiusErrorRight() const { return eps_right_; }
-  double separationError() const { return eps_sep_; }
+  bool noisy_ = false;  ///< gaussian or thrun: noise on each increment
+  bool imu_heading_ = false;
+  double imu_yaw_ = 0.0;  ///< the gyro's yaw at the last update (start: the
+                          ///< start heading, where the gyro starts)
 };
+
+/// The plant's true wheels for one robot with odometry `p`: with the burger
+/// model each wheel's radius and the track off by relative errors of std
+/// burger_radius_std and burger_separation_std, drawn from `rng`; exact
+/// wheels for the other models.
+physics::WheelErrors drawWheelErrors(const OdometryParams& p, Rng& rng);
 
 /// One draw of MRPT's motion model `p` (gaussian, thrun; the others return
 /// `inc`) for the noise-free increment `inc` (robot frame), seeded from

@@ -27,10 +27,12 @@
 #include "formsim/core/pose.h"
 #include "formsim/formation/registry.h"
 #include "formsim/formation/slot.h"
+#include "formsim/localization/params.h"
 #include "formsim/nav/reactive_leader.h"
 #include "formsim/nav/trajectory.h"
 #include "formsim/physics/burger.h"
 #include "formsim/physics/ode_backend.h"
+#include "formsim/sensors/gyro.h"
 #include "formsim/sensors/laser.h"
 #include "formsim/sensors/link.h"
 #include "formsim/sensors/odometry.h"
@@ -74,6 +76,8 @@ struct ScenarioParams {
 
 struct LeaderParams {
   Pose2 start{0.0, 0.0, 0.0};
+  /// Its localization (empty: [localization] method).
+  std::string localization;
   nav::TrajectoryParams trajectory;
   nav::ReactiveNavParams nav;  ///< driver = reactive_nav
   void visit(params::Visitor& v);
@@ -98,9 +102,12 @@ struct FollowerParams {
   std::string estimator = "svsf";
   /// The command filters after the law, in order.
   std::vector<std::string> filters{"saturation"};
-  /// Where the follower's own pose for control comes from: odometry (its
-  /// wheel odometry, as on the robots) | ground_truth.
-  std::string pose_source = "odometry";
+  /// Where the follower's own pose for control comes from: estimate (its
+  /// localization: [localization], or `localization` here) | odometry (its
+  /// raw wheel odometry, whatever its localization) | ground_truth.
+  std::string pose_source = "estimate";
+  /// Its localization (empty: [localization] method).
+  std::string localization;
   /// How an avoidance filter learns of the other robots: link (their
   /// broadcasts, through a link of its own to each, with [link]'s noise,
   /// delay and loss) | scan (only as points of its own scan).
@@ -199,7 +206,9 @@ struct Scenario {
   physics::BurgerParams burger;
   physics::OdeParams ode;  ///< step_s is taken from scenario.physics_dt_s
   sensors::OdometryParams odometry;
+  sensors::GyroParams imu;
   sensors::LaserParams laser;
+  localization::LocalizationParams localization;
 };
 
 /// The robots of a scenario, indexed as in the simulation: the leader,
@@ -221,6 +230,12 @@ void forEachLeader(const Scenario& sc, Fn&& fn) {
   fn(std::string(kLeaderName), sc.leader);
   for (const ExtraLeader& e : sc.extra_leaders) fn(e.name, e.params);
 }
+
+/// Robot r's localization, resolved: its section's `localization` or
+/// [localization] method; auto is pf for a robot carrying a laser in a
+/// world with walls (`world`, may be null), odometry otherwise.
+localization::Method localizationOf(const Scenario& sc, std::size_t r,
+                                    const world::OccupancyWorld* world);
 
 /// Robot names (follower sections): 1-32 characters, a letter then
 /// letters, digits, '_' or '-'. They reach file names, CSV fields and plot

@@ -90,6 +90,37 @@ struct TickView {
   const std::vector<sensors::LaserScan>* scans = nullptr;
   /// Per robot: its odometry (encoder ticks, speeds) for logging.
   const std::vector<sensors::WheelOdometry>* odometry_state = nullptr;
+  /// Per robot: what it believes its pose is (its localization: pf,
+  /// odometry or ground truth), same indexing.
+  const std::vector<Pose2>* estimates = nullptr;
+  /// Per robot: its gyro's last sample [rad/s] and integrated yaw [rad].
+  const std::vector<double>* gyro_rate = nullptr;
+  const std::vector<double>* gyro_yaw = nullptr;
+};
+
+/// A robot's localization becoming lost or found again.
+struct LocalizationEvent {
+  double t_s = 0.0;
+  std::string robot;
+  bool lost = true;       ///< lost; false: recovered
+  double error_m = 0.0;   ///< its estimate's true position error then [m]
+  double spread_m = 0.0;  ///< pf: its particles' xy std then [m]
+};
+
+/// How well one robot knew where it was (ground truth against its
+/// estimate, every control tick).
+struct LocalizationResult {
+  std::string robot;
+  std::string method;  ///< pf | odometry | ground_truth
+  double rms_m = 0.0, max_m = 0.0, final_m = 0.0;  ///< position error
+  double rms_heading_rad = 0.0, max_heading_rad = 0.0;
+  std::size_t lost = 0;      ///< times it became lost
+  double lost_time_s = 0.0;  ///< time spent lost [s]
+  bool lost_at_end = false;
+  std::size_t updates = 0;        ///< pf: filter updates
+  double mean_particles = 0.0;    ///< pf: over its updates
+  std::size_t max_particles = 0;  ///< pf: the most it used
+  double final_spread_m = 0.0;    ///< pf: particles' xy std at the end
 };
 
 /// One follower's figures over a run: what summary.json and formsim-sweep
@@ -144,13 +175,20 @@ struct ShapeEvent {
 
 /// What a leader did.
 struct LeaderResult {
-  std::string name;                   ///< "leader" or an extra leader's
-  std::string driver;                 ///< [leader] driver
-  double path_length_m = 0.0;         ///< ground-truth distance driven [m]
-  std::size_t waypoints_total = 0;    ///< reactive_nav: waypoints given
-  std::size_t waypoints_reached = 0;  ///< reactive_nav: physically reached
-  bool navigation_finished = false;   ///< reactive_nav: sequence done
-  bool navigation_failed = false;     ///< reactive_nav: ended in error
+  std::string name;                 ///< "leader" or an extra leader's
+  std::string driver;               ///< [leader] driver
+  double path_length_m = 0.0;       ///< ground-truth distance driven [m]
+  std::size_t waypoints_total = 0;  ///< reactive_nav: waypoints given
+  /// reactive_nav: reached as the navigator believes (its estimate came
+  /// within nav_tolerance_m)
+  std::size_t waypoints_reached = 0;
+  /// reactive_nav: reached as ground truth shows (the robot truly came
+  /// within nav_tolerance_m at some time), and each waypoint's closest
+  /// true approach [m]
+  std::size_t waypoints_reached_truth = 0;
+  std::vector<double> waypoint_closest_m;
+  bool navigation_finished = false;  ///< reactive_nav: sequence done
+  bool navigation_failed = false;    ///< reactive_nav: ended in error
   /// reactive_nav: why navigation failed (empty if it did not).
   std::string navigation_failure;
   std::size_t waypoints_skipped = 0;  ///< reactive_nav: given up on, skipped
@@ -177,6 +215,9 @@ struct Result {
   /// Every collision: onset, who, what (a wall or a robot), how long.
   std::vector<physics::Collision> collision_log;
   std::vector<FollowerResult> followers;
+  /// Every robot whose estimate was used (or observed), robot order.
+  std::vector<LocalizationResult> localization;
+  std::vector<LocalizationEvent> localization_events;  ///< in time order
   LeaderResult leader;
   /// [scenario] extra_leaders, in that order.
   std::vector<LeaderResult> extra_leaders;
