@@ -287,6 +287,8 @@ sim::Scenario columnScenario(bool skip) {
   // odometry the leader can end up inside the column, where MRPT sees only
   // "apparent collisions". What is tested here is the reporting.
   sc.odometry.noise_model = "none";
+  sc.odometry.heading = "wheels";
+  sc.localization.method = "odometry";
   return sc;
 }
 
@@ -565,6 +567,7 @@ TEST(PathDriver, StraightThenQuarterTurnEndsAtTheClosedFormPose) {
   sc.leader.trajectory.path = "line 2.0; turn 1.5707963267948966";
   sc.leader.trajectory.path_v_mps = 0.2;
   sc.leader.trajectory.path_w_radps = kPi / 4.0;
+  sc.odometry.noise_model = "none";  // the nominal wheels
   sim::Simulation s(sc);
   LeaderTrack track;
   s.addObserver(&track);

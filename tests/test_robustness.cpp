@@ -64,6 +64,7 @@ enabled = true
 // drift (docs/odometry.md), which would swamp a 5 cm broadcast noise.
 [odometry]
 noise_model = none
+heading     = wheels
 )";
 
 sim::Scenario load(const std::vector<std::string>& sets,

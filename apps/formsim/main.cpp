@@ -324,8 +324,10 @@ int main(int argc, char** argv) {
       for (const auto* lp : r.leaders())
         if (lp->driver == formsim::nav::kReactiveNavDriver)
           std::printf(
-              "  %-12s %zu of %zu waypoints reached%s%s, %.2f m driven\n",
+              "  %-12s %zu of %zu waypoints reached (%zu by ground truth)%s%s, "
+              "%.2f m driven\n",
               lp->name.c_str(), lp->waypoints_reached, lp->waypoints_total,
+              lp->waypoints_reached_truth,
               lp->waypoints_skipped
                   ? (", " + std::to_string(lp->waypoints_skipped) + " skipped")
                         .c_str()
@@ -342,6 +344,12 @@ int main(int argc, char** argv) {
       } else
         std::printf("  collisions   not modelled (backend = %s)\n",
                     cfg.scenario.scenario.backend.c_str());
+      for (const auto& l : r.localization)
+        if (l.method != "ground_truth")
+          std::printf(
+              "  %-12s localization %s: rms %.4f m, max %.4f m, lost %zu "
+              "times\n",
+              l.robot.c_str(), l.method.c_str(), l.rms_m, l.max_m, l.lost);
       for (const auto& f : r.followers) {
         if (f.settle_time_s)
           std::printf(

@@ -67,7 +67,8 @@ void MapBuilder::onTick(const sim::TickView& tick) {
     const Pose2& p = (*tick.poses)[s.robot];
     const mrpt::poses::CPose3D pose(p.x, p.y, 0.0, p.theta, 0.0, 0.0);
     const auto obs =
-        detail::toMrptScan(s, m.sc.laser, m.names[s.robot] + "_laser");
+        detail::toMrptScan(m.what.walls_only ? sensors::wallsOnly(s) : s,
+                           m.sc.laser, m.names[s.robot] + "_laser");
     if (m.what.gridmap) m.grid.insertObservation(*obs, pose);
     if (m.what.octomap) {
       // The scan's hits as 3-D points at the sensor's height, inserted with
@@ -79,7 +80,7 @@ void MapBuilder::onTick(const sim::TickView& tick) {
       const double z = m.sc.laser.mount_z_m;
       octomap::Pointcloud cloud;
       for (std::size_t k = 0; k < s.ranges.size(); ++k) {
-        if (!s.valid[k]) continue;
+        if (!s.valid[k] || (m.what.walls_only && s.robot_hit[k])) continue;
         const double a = S.theta + sensors::beamAngle(m.sc.laser, k);
         cloud.push_back(static_cast<float>(S.x + s.ranges[k] * std::cos(a)),
                         static_cast<float>(S.y + s.ranges[k] * std::sin(a)),

@@ -36,6 +36,10 @@ void OutputParams::visit(params::Visitor& v) {
   v.real("rawlog_rate_hz", rawlog_rate_hz, "Hz",
          "rate of the odometry and ground-truth entries in run.rawlog",
          params::Range::positive());
+  v.flag("scans_walls_only", maps.walls_only,
+         "the scans in run.rawlog, <robot>.rawlog, run.simplemap and the "
+         "maps built from them without the other robots' hits (those beams "
+         "invalid): icp-slam and observations2map then map the walls");
   v.flag("simplemap", maps.simplemap,
          "write run.simplemap (ground-truth poses + scans)");
   v.flag("gridmap", maps.gridmap,
@@ -328,6 +332,26 @@ class ShapeEventsOutput final : public OutputWriter {
   OutputContext c_;
 };
 
+/// localization_events.csv: every robot's localization lost and found
+/// again (streamed on stderr as they happened).
+class LocalizationEventsOutput final : public OutputWriter {
+ public:
+  explicit LocalizationEventsOutput(const OutputContext& c) : c_(c) {}
+  void finish(const sim::Result& r) override {
+    CsvFile f(fs::path(c_.out_dir) / "localization_events.csv",
+              "t_s,robot,event,error_m,spread_m\n");
+    Line line;
+    for (const auto& e : r.localization_events) {
+      line.time(e.t_s).text(e.robot).text(e.lost ? "lost" : "recovered");
+      line.num(e.error_m).num(e.spread_m).write(f.get());
+    }
+    f.close();
+  }
+
+ private:
+  OutputContext c_;
+};
+
 /// deadlocks.csv: every deadlock an avoidance filter declared (and on
 /// stderr).
 class DeadlocksOutput final : public OutputWriter {
@@ -401,7 +425,8 @@ const std::vector<OutputSpec>& outputWriters() {
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<Observing<RawlogWriter>>(
              (fs::path(c.out_dir) / "run.rawlog").string(), *c.scenario,
-             c.robot_names, c.output->rawlog_rate_hz);
+             c.robot_names, c.output->rawlog_rate_hz,
+             c.output->maps.walls_only);
        }},
       {"simplemap gridmap octomap",
        [](const OutputParams& o, const S&) {
@@ -452,6 +477,10 @@ const std::vector<OutputSpec>& outputWriters() {
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<NavEventsOutput>(c);
        }},
+      {"localization", [](const OutputParams&, const S&) { return true; },
+       [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
+         return std::make_unique<LocalizationEventsOutput>(c);
+       }},
       // Last: the figures are drawn in the background from the end of the
       // loop on, while the outputs above finish.
       {"plots", [](const OutputParams& o, const S&) { return o.plots; },
@@ -463,23 +492,38 @@ const std::vector<OutputSpec>& outputWriters() {
 }
 
 const std::vector<std::string>& outputFileNames() {
-  static const std::vector<std::string> names{
-      "metrics.csv",          "trajectories.csv",
-      "summary.json",         "plots.gp",
-      "trajectories.png",     "tracking_errors.png",
-      "linear_velocity.png",  "angular_velocity.png",
-      "trajectories.pdf",     "tracking_errors.pdf",
-      "linear_velocity.pdf",  "angular_velocity.pdf",
-      "trajectories.svg",     "tracking_errors.svg",
-      "linear_velocity.svg",  "angular_velocity.svg",
-      "overview.png",         "world_map.png",
-      "formation.gif",        "formation.mp4",
-      "run.rawlog",           "run.simplemap",
-      "run.3Dscene",          "map.png",
-      "map.gridmap.gz",       "map.bt",
-      "nav_events.csv",       "collisions.csv",
-      "formation_events.csv", "deadlocks.csv",
-      kPlotsStagingDir};
+  static const std::vector<std::string> names{"metrics.csv",
+                                              "trajectories.csv",
+                                              "summary.json",
+                                              "plots.gp",
+                                              "trajectories.png",
+                                              "tracking_errors.png",
+                                              "linear_velocity.png",
+                                              "angular_velocity.png",
+                                              "trajectories.pdf",
+                                              "tracking_errors.pdf",
+                                              "linear_velocity.pdf",
+                                              "angular_velocity.pdf",
+                                              "trajectories.svg",
+                                              "tracking_errors.svg",
+                                              "linear_velocity.svg",
+                                              "angular_velocity.svg",
+                                              "overview.png",
+                                              "world_map.png",
+                                              "formation.gif",
+                                              "formation.mp4",
+                                              "run.rawlog",
+                                              "run.simplemap",
+                                              "run.3Dscene",
+                                              "map.png",
+                                              "map.gridmap.gz",
+                                              "map.bt",
+                                              "nav_events.csv",
+                                              "collisions.csv",
+                                              "formation_events.csv",
+                                              "deadlocks.csv",
+                                              "localization_events.csv",
+                                              kPlotsStagingDir};
   return names;
 }
 

@@ -1,6 +1,7 @@
 #include "formsim/io/rawlog.h"
 
 #include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/poses/CPose3D.h>
@@ -37,13 +38,16 @@ struct RawlogWriter::Impl {
   std::vector<std::string> names;
   PeriodicSchedule log_due{1.0, 0.0};  // set in the constructor
   std::vector<std::int64_t> last_ticks_l, last_ticks_r;
+  bool walls_only = false;
   Impl(const std::string& path, const sim::Scenario& s) : f(path), sc(s) {}
 };
 
 RawlogWriter::RawlogWriter(const std::string& path, const sim::Scenario& sc,
-                           std::vector<std::string> robot_names, double rate_hz)
+                           std::vector<std::string> robot_names, double rate_hz,
+                           bool walls_only)
     : impl_(std::make_unique<Impl>(path, sc)) {
   Impl& m = *impl_;
+  m.walls_only = walls_only;
   m.names = std::move(robot_names);
   m.log_due = PeriodicSchedule(1.0 / rate_hz, 1e-9 / rate_hz);
   m.last_ticks_l.assign(m.names.size(), 0);
@@ -100,12 +104,25 @@ void RawlogWriter::onTick(const sim::TickView& tick) {
       }
       put(i, o);
       count_ += 2;
+      if (tick.gyro_rate) {
+        // The gyro as the OpenCR reports it: the yaw rate and the yaw it
+        // integrated (the odometry's heading with heading = imu).
+        mrpt::obs::CObservationIMU imu;
+        imu.sensorLabel = m.names[i] + "_imu";
+        imu.timestamp = stamp;
+        imu.set(mrpt::obs::IMU_WZ, (*tick.gyro_rate)[i]);
+        imu.set(mrpt::obs::IMU_YAW, wrapToPi((*tick.gyro_yaw)[i]));
+        put(i, imu);
+        ++count_;
+      }
     }
   }
   if (tick.scans) {
     const auto& lp = m.sc.laser;
     for (const auto& s : *tick.scans) {
-      const auto o = detail::toMrptScan(s, lp, m.names[s.robot] + "_laser");
+      const auto o =
+          detail::toMrptScan(m.walls_only ? sensors::wallsOnly(s) : s, lp,
+                             m.names[s.robot] + "_laser");
       put(s.robot, *o);
       ++count_;
     }

@@ -28,6 +28,12 @@ nlohmann::ordered_json leaderJson(const sim::LeaderResult& l) {
   lead["path_length_m"] = l.path_length_m;
   lead["waypoints_reached"] = l.waypoints_reached;
   lead["waypoints_total"] = l.waypoints_total;
+  if (l.driver == nav::kReactiveNavDriver) {
+    lead["waypoints_reached_truth"] = l.waypoints_reached_truth;
+    ordered_json closest = ordered_json::array();
+    for (double d : l.waypoint_closest_m) closest.push_back(finiteOrNull(d));
+    lead["waypoint_closest_m"] = closest;
+  }
   lead["collisions"] = l.collisions;
   if (l.driver == nav::kReactiveNavDriver) {
     lead["navigation_finished"] = l.navigation_finished;
@@ -174,6 +180,39 @@ void writeSummary(const std::string& path, const sim::Scenario& sc,
   }
   j["deadlocks"] = dl;
   j["leader"] = leaderJson(r.leader);
+  ordered_json loc = ordered_json::array();
+  for (const auto& l : r.localization) {
+    ordered_json o;
+    o["robot"] = l.robot;
+    o["method"] = l.method;
+    o["localization_rms_m"] = l.rms_m;
+    o["localization_max_m"] = l.max_m;
+    o["localization_final_m"] = l.final_m;
+    o["heading_rms_rad"] = l.rms_heading_rad;
+    o["heading_max_rad"] = l.max_heading_rad;
+    o["lost"] = l.lost;
+    o["lost_time_s"] = l.lost_time_s;
+    o["lost_at_end"] = l.lost_at_end;
+    if (l.method == "pf") {
+      o["updates"] = l.updates;
+      o["mean_particles"] = l.mean_particles;
+      o["max_particles"] = l.max_particles;
+      o["final_spread_m"] = l.final_spread_m;
+    }
+    loc.push_back(o);
+  }
+  j["localization"] = loc;
+  ordered_json lev = ordered_json::array();
+  for (const auto& e : r.localization_events) {
+    ordered_json o;
+    o["t_s"] = e.t_s;
+    o["robot"] = e.robot;
+    o["event"] = e.lost ? "lost" : "recovered";
+    o["error_m"] = e.error_m;
+    o["spread_m"] = e.spread_m;
+    lev.push_back(o);
+  }
+  j["localization_events"] = lev;
   if (!r.extra_leaders.empty()) {
     ordered_json extra = ordered_json::array();
     for (const auto& l : r.extra_leaders) {

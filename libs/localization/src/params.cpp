@@ -67,6 +67,23 @@ void LocalizationParams::visit(params::Visitor& v) {
   v.real("motion_std_theta_per_rad", motion_std_theta_per_rad, "rad/rad",
          "pf: motion noise in heading per radian turned (MRPT a4)",
          params::Range::closed(0.0, 10.0));
+  v.real("update_min_travel_m", update_min_travel_m, "m",
+         "pf: a scan updates the filter once the odometry moved this far "
+         "since the last update (or turned update_min_turn_rad); standing "
+         "still it holds, as AMCL's update_min_d",
+         params::Range::closed(0.0, 10.0));
+  v.real("update_min_turn_rad", update_min_turn_rad, "rad",
+         "pf: or once it turned this much (AMCL's update_min_a)",
+         params::Range::closed(0.0, 6.3));
+  v.flag("mask_robots", mask_robots,
+         "pf: leave out of the update the beams whose hit lies on another "
+         "robot, where that robot's own estimate puts it (what its "
+         "broadcasts say, taken without the link's delay and loss): the "
+         "robots are not in the map");
+  v.real("mask_margin_m", mask_margin_m, "m",
+         "pf: a hit within the footprint's circumscribed radius plus this of "
+         "another robot's estimated footprint centre is masked",
+         params::Range::closed(0.0, 2.0));
   v.real("lost_error_m", lost_error_m, "m",
          "lost when the estimate is farther than this from ground truth "
          "(any method); recovered below half of it",

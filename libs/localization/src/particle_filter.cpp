@@ -135,10 +135,13 @@ Pose2 ParticleFilter::poseNow(const Pose2& odometry) const {
   return compose(mean_, relative(odometry_at_mean_, odometry));
 }
 
-void ParticleFilter::update(const sensors::LaserScan& scan,
+bool ParticleFilter::update(const sensors::LaserScan& scan,
                             const Pose2& odometry) {
   Impl& m = *impl_;
   const Pose2 inc = relative(odometry_at_mean_, odometry);
+  if (updates_ > 0 && std::hypot(inc.x, inc.y) < m.p.update_min_travel_m &&
+      std::abs(inc.theta) < m.p.update_min_turn_rad)
+    return false;
   mrpt::obs::CActionRobotMovement2D move;
   move.computeFromOdometry(mrpt::poses::CPose2D(inc.x, inc.y, inc.theta),
                            m.motion);
@@ -156,6 +159,7 @@ void ParticleFilter::update(const sensors::LaserScan& scan,
   odometry_at_mean_ = odometry;
   ++updates_;
   summarise();
+  return true;
 }
 
 void ParticleFilter::summarise() {

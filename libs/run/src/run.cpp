@@ -30,7 +30,9 @@ std::vector<std::string> runSections() {
 void ChecksParams::visit(params::Visitor& v) {
   v.flag("navigation", navigation,
          "driver = reactive_nav: fail the run (exit code 4) if the "
-         "navigation failed or did not finish within duration_s");
+         "navigation failed, did not finish within duration_s, or ground "
+         "truth shows a waypoint not reached (the robot never truly came "
+         "within nav_tolerance_m of it, whatever the navigator believed)");
   v.integer("max_collisions", max_collisions, "-",
             "fail the run (exit code 4) with more collisions than this "
             "(backend = ode); -1: no limit",
@@ -42,7 +44,27 @@ void ChecksParams::visit(params::Visitor& v) {
             "driver = reactive_nav: fail the run (exit code 4) if more "
             "waypoints than this were skipped; -1: no limit",
             params::Range::atLeast(-1));
+  v.flag("localization", localization,
+         "fail the run (exit code 4) if a robot's localization was lost "
+         "([localization] lost_error_m, lost_spread_m)");
 }
+
+namespace {
+/// "; ground truth: waypoint 2 never within 0.3 m (closest 1.33 m), ..."
+/// for the waypoints the robot never truly reached, or "".
+std::string notTrulyReached(const sim::LeaderResult& l, double tolerance_m) {
+  std::string s;
+  for (std::size_t w = 0; w < l.waypoint_closest_m.size(); ++w) {
+    const double d = l.waypoint_closest_m[w];
+    if (d <= tolerance_m) continue;
+    s += (s.empty() ? "" : ", ") + std::string("waypoint ") +
+         std::to_string(w) + " never within " +
+         config::formatReal(tolerance_m) + " m (closest " +
+         config::formatReal(std::round(d * 1000) / 1000) + " m)";
+  }
+  return s;
+}
+}  // namespace
 
 std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
                                              const sim::Scenario& sc,
@@ -57,9 +79,17 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
   for (const sim::LeaderResult* lp : leaders) {
     const sim::LeaderResult& l = *lp;
     if (!c.navigation || l.driver != nav::kReactiveNavDriver) continue;
-    const std::string reached = std::to_string(l.waypoints_reached) + " of " +
-                                std::to_string(l.waypoints_total) +
-                                " waypoints reached";
+    const std::string reached =
+        std::to_string(l.waypoints_reached) + " of " +
+        std::to_string(l.waypoints_total) + " waypoints reached (" +
+        std::to_string(l.waypoints_reached_truth) + " by ground truth)";
+    const sim::LeaderParams* lp_params = nullptr;
+    sim::forEachLeader(
+        sc, [&](const std::string& name, const sim::LeaderParams& p) {
+          if (config::lower(name) == config::lower(l.name)) lp_params = &p;
+        });
+    const std::string missed =
+        lp_params ? notTrulyReached(l, lp_params->nav.tolerance_m) : "";
     io::CheckOutcome o{"navigation", true,
                        who(l) + "navigation finished, " + reached};
     if (l.navigation_failed) {
@@ -70,6 +100,10 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
       o.passed = false;
       o.reason = who(l) + "navigation not finished at t = " +
                  config::formatReal(r.sim_time_s) + " s (" + reached + ")";
+    } else if (!missed.empty()) {
+      o.passed = false;
+      o.reason = who(l) + "navigation finished, " + reached +
+                 "; ground truth: " + missed;
     }
     out.push_back(o);
   }
@@ -106,6 +140,18 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
                        " waypoints skipped (" +
                        (ok ? "at most " : "more than ") +
                        std::to_string(c.max_waypoints_skipped) + ")"});
+  }
+  if (c.localization) {
+    std::string lost;
+    for (const auto& lr : r.localization)
+      if (lr.lost > 0)
+        lost += (lost.empty() ? "" : ", ") + lr.robot + " (" +
+                std::to_string(lr.lost) + "x, " +
+                config::formatReal(std::round(lr.lost_time_s * 100) / 100) +
+                " s)";
+    out.push_back({"localization", lost.empty(),
+                   lost.empty() ? "no robot's localization was lost"
+                                : "localization lost: " + lost});
   }
   return out;
 }

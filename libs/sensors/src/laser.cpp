@@ -37,6 +37,10 @@ void LaserParams::visit(params::Visitor& v) {
   v.real("mount_y_m", mount_y_m, "m", "sensor left of the robot's centre line");
   v.real("mount_z_m", mount_z_m, "m", "sensor height above ground",
          params::Range::nonNegative());
+  v.flag("see_robots", see_robots,
+         "the scans see the other robots' footprints (false: only the "
+         "walls; the avoidance filters then know the others only by their "
+         "broadcasts)");
 }
 
 LaserSimulator::LaserSimulator(const LaserParams& p,
@@ -114,6 +118,7 @@ void LaserSimulator::scan(const Pose2& X_WB,
   out.sensor_W = S;
   out.ranges.assign(n, static_cast<float>(p_.range_max_m));
   out.valid.assign(n, 0);
+  out.robot_hit.assign(n, 0);
   Scratch& sc = scratch();
   std::vector<double>& r = sc.r;
   r.assign(n, std::numeric_limits<double>::infinity());
@@ -208,14 +213,26 @@ void LaserSimulator::scan(const Pose2& X_WB,
   const float* mrpt_range = m > 0 ? &o.getScanRange(0) : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
     // The nearer of the wall (MRPT's hit) and the robots.
+    const double robot = r[i];
     if (i < m && o.getScanRangeValidity(i))
       r[i] = std::min(r[i], static_cast<double>(mrpt_range[i]));
     if (r[i] > p_.range_max_m || r[i] < p_.range_min_m) continue;
+    out.robot_hit[i] = robot == r[i];
     const double noisy =
         std::clamp(rng.normal(r[i], p_.range_noise_m), 0.0, p_.range_max_m);
     out.ranges[i] = static_cast<float>(noisy);
     out.valid[i] = 1;
   }
+}
+
+LaserScan wallsOnly(const LaserScan& scan) {
+  LaserScan w = scan;
+  for (std::size_t i = 0; i < w.ranges.size(); ++i)
+    if (i < w.robot_hit.size() && w.robot_hit[i]) {
+      w.valid[i] = 0;
+      w.robot_hit[i] = 0;
+    }
+  return w;
 }
 
 void scanPointsB(const LaserScan& scan, const LaserParams& p,

@@ -69,9 +69,11 @@ void Localizers::update(double t_s, const std::vector<Pose2>& odometry,
         break;
       case localization::Method::pf:
         if (rb.carrier < 0) rb.carrier = lasers.carrierOf(r);
-        if (scanned) {
-          rb.pf->update(lasers.last(static_cast<std::size_t>(rb.carrier)),
-                        odometry[r]);
+        if (scanned &&
+            rb.pf->update(
+                maskRobots(r, lasers.last(static_cast<std::size_t>(rb.carrier)),
+                           rb.pf->poseNow(odometry[r])),
+                odometry[r])) {
           rb.particles_sum += static_cast<double>(rb.pf->particles());
           rb.particles_max = std::max(rb.particles_max, rb.pf->particles());
         }
@@ -80,6 +82,40 @@ void Localizers::update(double t_s, const std::vector<Pose2>& odometry,
     }
     judge(r, t_s, truth.pose[r]);
   }
+}
+
+const sensors::LaserScan& Localizers::maskRobots(std::size_t r,
+                                                 const sensors::LaserScan& scan,
+                                                 const Pose2& believed) {
+  if (!sc_.localization.mask_robots || robots_.size() < 2) return scan;
+  const auto& L = sc_.laser;
+  const auto& B = sc_.burger;
+  const double radius = std::hypot(0.5 * B.length_m, 0.5 * B.width_m) +
+                        sc_.localization.mask_margin_m;
+  const Pose2 S = compose(believed, {L.mount_x_m, L.mount_y_m, 0.0});
+  // The others' footprint centres within the laser's reach.
+  std::vector<Point2>& near = near_;
+  near.clear();
+  for (std::size_t j = 0; j < belief_.size(); ++j) {
+    if (j == r || !tracked(j)) continue;
+    const Pose2 c = compose(belief_[j], {B.chassis_x_m, 0.0, 0.0});
+    if (std::hypot(c.x - S.x, c.y - S.y) < L.range_max_m + radius)
+      near.push_back({c.x, c.y});
+  }
+  if (near.empty()) return scan;
+  masked_ = scan;
+  for (std::size_t k = 0; k < scan.ranges.size(); ++k) {
+    if (!scan.valid[k]) continue;
+    const double a = S.theta + sensors::beamAngle(L, k);
+    const double x = S.x + scan.ranges[k] * std::cos(a);
+    const double y = S.y + scan.ranges[k] * std::sin(a);
+    for (const Point2& c : near)
+      if (std::hypot(x - c.x, y - c.y) < radius) {
+        masked_.valid[k] = 0;
+        break;
+      }
+  }
+  return masked_;
 }
 
 /// The error statistics, and lost / recovered with hysteresis: lost beyond

@@ -58,7 +58,14 @@ class Localizers {
   std::vector<Robot> robots_;
   std::vector<LocalizationEvent> events_;
   double dt_;
+  sensors::LaserScan masked_;  ///< scratch
+  std::vector<Point2> near_;   ///< scratch
   void judge(std::size_t r, double t_s, const Pose2& truth);
+  /// Robot r's scan without the beams that hit where the others say they
+  /// are (LocalizationParams::mask_robots).
+  const sensors::LaserScan& maskRobots(std::size_t r,
+                                       const sensors::LaserScan& scan,
+                                       const Pose2& believed);
 };
 
 }  // namespace formsim::sim::detail

@@ -26,7 +26,7 @@ bool Lasers::scanIfDue(double t_s, const std::vector<Pose2>& poses, bool keep,
   for (std::size_t c = 0; c < carriers_.size(); ++c) {
     const std::size_t r = carriers_[c];
     footprints_.clear();
-    for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t j = 0; j < n && p_.see_robots; ++j) {
       if (j == r) continue;
       footprints_.push_back({compose(poses[j], {chassis_x_, 0.0, 0.0}),
                              half_length_, half_width_});

@@ -24,6 +24,9 @@ struct MapOutputs {
   /// Scans per second per carrier that go into the maps (at most the laser
   /// rate; the rawlog keeps every scan) [Hz].
   double scan_rate_hz = 1.0;
+  /// The scans without their robot hits (sensors::wallsOnly), in the maps
+  /// and in the rawlogs: what a mapper keeps of the walls.
+  bool walls_only = false;
 };
 
 class MapBuilder final : public sim::Observer {

@@ -29,8 +29,10 @@ namespace formsim::io {
 
 class RawlogWriter final : public sim::Observer {
  public:
+  /// `walls_only`: the scans without their robot hits.
   RawlogWriter(const std::string& path, const sim::Scenario& sc,
-               std::vector<std::string> robot_names, double rate_hz);
+               std::vector<std::string> robot_names, double rate_hz,
+               bool walls_only = false);
   ~RawlogWriter() override;
   void onTick(const sim::TickView& tick) override;
   /// Ends the gzip streams, fsyncs and renames them into place (throws

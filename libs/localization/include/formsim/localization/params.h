@@ -40,15 +40,26 @@ struct LocalizationParams {
   double initial_error_theta_rad = 0.0;
   // The observation model: MRPT's likelihood field (Thrun).
   double sigma_hit_m = 0.10;
-  std::int64_t beam_decimation = 5;
+  std::int64_t beam_decimation = 3;
   double max_corr_distance_m = 0.3;
   double z_hit = 0.95;
   // The motion model between updates (MRPT's Gaussian model on the
   // odometry increment).
-  double motion_std_xy_m = 0.01;           ///< per update, whatever the motion
-  double motion_std_theta_rad = 0.0087;    ///< per update (0.5 deg)
+  double motion_std_xy_m = 0.005;          ///< per update, whatever the motion
+  double motion_std_theta_rad = 0.005;     ///< per update (0.3 deg)
   double motion_std_xy_per_m = 0.05;       ///< per metre travelled
   double motion_std_theta_per_rad = 0.05;  ///< per radian turned
+  // As AMCL (update_min_d, update_min_a): a scan updates the filter only
+  // once the robot moved this far or turned this much since the last
+  // update; standing still, the filter holds (its particles would only
+  // diffuse by the motion noise).
+  double update_min_travel_m = 0.02;
+  double update_min_turn_rad = 0.02;
+  // The other robots are not in the map: a beam whose hit lies within
+  // mask_margin_m of another robot's footprint, where that robot says it
+  // is, is left out of the update.
+  bool mask_robots = true;
+  double mask_margin_m = 0.10;
   // When a localization counts as lost (an event) and recovered.
   double lost_error_m = 0.30;   ///< true position error beyond this
   double lost_spread_m = 0.25;  ///< or the particles' xy std beyond this

@@ -52,8 +52,10 @@ class ParticleFilter {
   ParticleFilter(ParticleFilter&&) noexcept;
   ParticleFilter& operator=(ParticleFilter&&) noexcept;
 
-  /// One update with `scan`, taken when the odometry read `odometry`.
-  void update(const sensors::LaserScan& scan, const Pose2& odometry);
+  /// One update with `scan`, taken when the odometry read `odometry`, if
+  /// the robot moved at least update_min_travel_m or turned
+  /// update_min_turn_rad since the last one; returns whether it updated.
+  bool update(const sensors::LaserScan& scan, const Pose2& odometry);
 
   /// The filter's mean at the last update (or the guess).
   const Pose2& mean() const { return mean_; }

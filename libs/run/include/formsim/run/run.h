@@ -33,6 +33,8 @@ struct ChecksParams {
   bool followers_settle = false;
   /// driver = reactive_nav: at most this many waypoints skipped; -1: any.
   std::int64_t max_waypoints_skipped = -1;
+  /// No robot's localization was lost (LocalizationEvent).
+  bool localization = false;
   void visit(params::Visitor& v);
 };
 

@@ -40,6 +40,8 @@ struct LaserParams {
   double mount_x_m = -0.032;    ///< sensor ahead of frame B (URDF)
   double mount_y_m = 0.0;
   double mount_z_m = 0.172;  ///< sensor height above ground
+  /// Whether the scans see the other robots (false: walls only).
+  bool see_robots = true;
   void visit(params::Visitor& v);
 };
 
@@ -61,7 +63,13 @@ struct LaserScan {
   Pose2 sensor_W;             ///< sensor pose in W at the scan
   std::vector<float> ranges;  ///< [m]; range_max_m where invalid
   std::vector<char> valid;
+  /// Per beam: its (valid) hit is another robot, not a wall.
+  std::vector<char> robot_hit;
 };
+
+/// `scan` without its robot hits: those beams invalid (what a mapper keeps
+/// once the moving robots are filtered out), the walls' hits as they were.
+LaserScan wallsOnly(const LaserScan& scan);
 
 /// The hits of `scan` (valid beams) as points in the carrier's frame B
 /// (the sensor's mount offset applied) [m], replacing `out`'s contents.
