@@ -28,3 +28,10 @@ formsim_warnings(bench_plots)
 add_executable(bench_figure bench_figure.cpp)
 target_link_libraries(bench_figure PRIVATE formsim::figure benchmark::benchmark)
 formsim_warnings(bench_figure)
+add_executable(bench_localization bench_localization.cpp)
+target_link_libraries(bench_localization PRIVATE formsim::localization formsim::world
+                      formsim::core benchmark::benchmark)
+target_compile_definitions(bench_localization PRIVATE
+  FORMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FORMSIM_APP="$<TARGET_FILE:formsim>")
+add_dependencies(bench_localization formsim)
+formsim_warnings(bench_localization)

@@ -250,3 +250,9 @@ formsim_test(test_viz SOURCES test_viz.cpp
 get_property(unit_fuzz_tests GLOBAL PROPERTY FORMSIM_UNIT_FUZZ_TESTS)
 add_custom_target(formsim_unit_fuzz_tests)
 add_dependencies(formsim_unit_fuzz_tests ${unit_fuzz_tests})
+formsim_test(test_localization SOURCES test_localization.cpp
+             LIBS formsim::localization formsim::sim formsim::run
+                  formsim::world mrpt::maps
+             LABELS e2e)
+formsim_test(test_particle_filter SOURCES test_particle_filter.cpp
+             LIBS formsim::localization formsim::world mrpt::maps LABELS unit)

@@ -101,7 +101,8 @@ TEST(ExitCodes, TheNavigationCheckCanBeOffAndWaypointsSkipped) {
   EXPECT_EQ(skip.run.code, 0) << skip.run.err;
   EXPECT_EQ(skip.summary.at("leader").at("waypoints_reached"), 1);
   EXPECT_EQ(skip.summary.at("leader").at("waypoints_skipped"), 1);
-  EXPECT_NE(skip.run.out.find("1 of 2 waypoints reached, 1 skipped"),
+  EXPECT_NE(skip.run.out.find(
+                "1 of 2 waypoints reached (1 by ground truth), 1 skipped"),
             std::string::npos)
       << skip.run.out;
   EXPECT_NE(skip.run.err.find("leader: waypoint_skipped (waypoint 0 of 2"),

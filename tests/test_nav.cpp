@@ -257,6 +257,7 @@ TEST(ReactiveLeader, ReportsAnUnreachableWaypoint) {
   sc.followers[0].start = {-7.7, 0.0, 0.0};
   sc.leader.nav.waypoints_m = {-9.3, -2.3};
   sc.scenario.duration_s = 80.0;
+  sc.localization.method = "odometry";  // what is tested is the reporting
   sim::Simulation s(sc);
   const sim::Result r = s.run();
   EXPECT_EQ(r.leader.waypoints_total, 1u);

@@ -421,6 +421,8 @@ TEST(BurgerOdometry, WheelHeadingDriftsAsTheWheelErrorsSay) {
   EXPECT_NEAR(d.std_heading_rad, 0.0442, 0.14 * 0.0442);
   EXPECT_NEAR(d.std_lateral_m, 0.221, 0.14 * 0.221);
   const Drift t = drift(0.0, 1.0, kTwoPi, 400, "wheels");
+  std::printf("one turn in place (wheels): heading std %.4f rad\n",
+              t.std_heading_rad);
   // A turn in place with a track error: 2 pi ssep (+ the radii) = 0.0252.
   EXPECT_NEAR(t.std_heading_rad, 0.0252, 0.14 * 0.0252);
 }

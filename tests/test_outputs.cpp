@@ -292,8 +292,9 @@ TEST(Outputs, StaleFilesOfAnEarlierRunGoUserFilesStay) {
     std::ofstream(out / "run.rawlog.part") << "stale";
   }
   std::vector<std::string> reduced;
-  for (const char* k : {"trajectories_csv", "collisions_csv", "plots", "rawlog",
-                        "simplemap", "gridmap", "octomap", "scene3d"}) {
+  for (const char* k :
+       {"trajectories_csv", "collisions_csv", "localization_csv", "plots",
+        "rawlog", "simplemap", "gridmap", "octomap", "scene3d"}) {
     reduced.push_back("--set");
     reduced.push_back(std::string("output.") + k + "=false");
   }

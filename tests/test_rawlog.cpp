@@ -2,6 +2,7 @@
 // timestamps) and, when installed, MRPT's own rawlog-edit --info.
 #include <gtest/gtest.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationRobotPose.h>
 #include <mrpt/obs/CRawlog.h>
@@ -66,6 +67,8 @@ TEST(Rawlog, ReadsBackWithCRawlog) {
     } else if (obs->sensorLabel.find("_odom") != std::string::npos) {
       EXPECT_TRUE(
           std::dynamic_pointer_cast<mrpt::obs::CObservationOdometry>(obs));
+    } else if (obs->sensorLabel.find("_imu") != std::string::npos) {
+      EXPECT_TRUE(std::dynamic_pointer_cast<mrpt::obs::CObservationIMU>(obs));
     } else {
       EXPECT_TRUE(
           std::dynamic_pointer_cast<mrpt::obs::CObservationRobotPose>(obs));
@@ -77,7 +80,9 @@ TEST(Rawlog, ReadsBackWithCRawlog) {
     EXPECT_EQ(count[std::string(r) + "_gt"], 101) << r;
   }
   EXPECT_EQ(count["leader_laser"], 51);
-  EXPECT_EQ(count.size(), 9u);
+  for (const char* r : {"leader", "fol1", "fol2", "fol3"})
+    EXPECT_EQ(count[std::string(r) + "_imu"], 101) << r;
+  EXPECT_EQ(count.size(), 13u);
   EXPECT_GT(scans_with_hits, 10u);
   const auto first = log.getAsObservation(0);
   EXPECT_DOUBLE_EQ(mrpt::Clock::toDouble(first->timestamp), 946684800.0);
@@ -147,8 +152,9 @@ TEST(Rawlog, EachRobotHasItsOwnRawlogWhoseOdometryAddsUpToItsPath) {
     // carries the laser (the leader).
     EXPECT_EQ(labels[std::string(r) + "_odom"], 101) << r;
     EXPECT_EQ(labels[std::string(r) + "_gt"], 101) << r;
+    EXPECT_EQ(labels[std::string(r) + "_imu"], 101) << r;
     const bool laser = std::string(r) == "leader";
-    EXPECT_EQ(labels.size(), laser ? 3u : 2u) << r;
+    EXPECT_EQ(labels.size(), laser ? 4u : 3u) << r;
     if (laser) {
       EXPECT_EQ(labels["leader_laser"], 51);
       // The distance its odometry implies is the distance it drove (the

@@ -24,6 +24,9 @@ namespace formsim::io {
 void OutputParams::visit(params::Visitor& v) {
   v.flag("metrics_csv", metrics_csv, "write metrics.csv");
   v.flag("trajectories_csv", trajectories_csv, "write trajectories.csv");
+  v.flag("localization_csv", localization_csv,
+         "write localization_events.csv (every robot's localization lost "
+         "and recovered) in a world with a map");
   v.flag("collisions_csv", collisions_csv,
          "write collisions.csv: every collision, who hit what, how long "
          "(backend = ode)");
@@ -477,7 +480,10 @@ const std::vector<OutputSpec>& outputWriters() {
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<NavEventsOutput>(c);
        }},
-      {"localization", [](const OutputParams&, const S&) { return true; },
+      {"localization_csv",
+       [](const OutputParams& o, const S& sc) {
+         return o.localization_csv && !sc.world_path.empty();
+       },
        [](const OutputContext& c) -> std::unique_ptr<OutputWriter> {
          return std::make_unique<LocalizationEventsOutput>(c);
        }},

@@ -32,7 +32,8 @@ void ChecksParams::visit(params::Visitor& v) {
          "driver = reactive_nav: fail the run (exit code 4) if the "
          "navigation failed, did not finish within duration_s, or ground "
          "truth shows a waypoint not reached (the robot never truly came "
-         "within nav_tolerance_m of it, whatever the navigator believed)");
+         "within nav_tolerance_m + [metrics] waypoint_margin_m of it, "
+         "whatever the navigator believed)");
   v.integer("max_collisions", max_collisions, "-",
             "fail the run (exit code 4) with more collisions than this "
             "(backend = ode); -1: no limit",
@@ -50,13 +51,18 @@ void ChecksParams::visit(params::Visitor& v) {
 }
 
 namespace {
-/// "; ground truth: waypoint 2 never within 0.3 m (closest 1.33 m), ..."
-/// for the waypoints the robot never truly reached, or "".
+/// "waypoint 2 never within 0.35 m (closest 1.33 m), ..." for the waypoints
+/// the navigator reported reached but the robot never truly came near, or
+/// "" (skipped ones are [checks] max_waypoints_skipped's).
 std::string notTrulyReached(const sim::LeaderResult& l, double tolerance_m) {
   std::string s;
   for (std::size_t w = 0; w < l.waypoint_closest_m.size(); ++w) {
     const double d = l.waypoint_closest_m[w];
-    if (d <= tolerance_m) continue;
+    bool believed = false;  // the navigator said it reached it
+    for (const auto& e : l.events)
+      believed = believed || (e.type == nav::NavEvent::Type::waypoint_reached &&
+                              e.waypoint == static_cast<int>(w));
+    if (d <= tolerance_m || !believed) continue;
     s += (s.empty() ? "" : ", ") + std::string("waypoint ") +
          std::to_string(w) + " never within " +
          config::formatReal(tolerance_m) + " m (closest " +
@@ -89,7 +95,9 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
           if (config::lower(name) == config::lower(l.name)) lp_params = &p;
         });
     const std::string missed =
-        lp_params ? notTrulyReached(l, lp_params->nav.tolerance_m) : "";
+        lp_params ? notTrulyReached(l, lp_params->nav.tolerance_m +
+                                           sc.metrics.waypoint_margin_m)
+                  : "";
     io::CheckOutcome o{"navigation", true,
                        who(l) + "navigation finished, " + reached};
     if (l.navigation_failed) {

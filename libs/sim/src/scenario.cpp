@@ -197,6 +197,12 @@ void MetricsParams::visit(params::Visitor& v) {
          "a follower counts as stuck while its error stays above this for "
          "longer than stuck_after_s (stuck_time_s in summary.json)",
          params::Range::positive());
+  v.real("waypoint_margin_m", waypoint_margin_m, "m",
+         "reactive_nav: a waypoint counts as reached by ground truth when the "
+         "robot truly came within nav_tolerance_m plus this (the navigator "
+         "stops at nav_tolerance_m of its estimate, which is off by its "
+         "localization error)",
+         params::Range::closed(0.0, 10.0));
   v.real("stuck_after_s", stuck_after_s, "s",
          "how long the error must stay above stuck_error_m to count",
          params::Range::positive());

@@ -802,7 +802,8 @@ Result Simulation::run() {
       lr.waypoints_reached = h.nav->waypointsReached();
       lr.waypoint_closest_m = h.closest;
       for (double d : h.closest)
-        lr.waypoints_reached_truth += d <= h.params->nav.tolerance_m;
+        lr.waypoints_reached_truth +=
+            d <= h.params->nav.tolerance_m + sc.metrics.waypoint_margin_m;
       lr.navigation_finished = h.nav->finished();
       lr.navigation_failed = h.nav->failed();
       lr.navigation_failure = h.nav->failure();

@@ -51,6 +51,7 @@ struct OutputParams {
   bool metrics_csv = true;
   bool trajectories_csv = true;
   bool collisions_csv = true;
+  bool localization_csv = true;
   bool plots = true;
   bool rawlog = true;
   double rawlog_rate_hz = 10.0;

@@ -171,6 +171,8 @@ struct MetricsParams {
   /// stuck_after_s (whatever held the follower back).
   double stuck_error_m = 1.0;
   double stuck_after_s = 10.0;
+  /// Waypoints reached by ground truth: within nav_tolerance_m + this [m].
+  double waypoint_margin_m = 0.05;
   void visit(params::Visitor& v);
 };
 

@@ -183,8 +183,8 @@ struct LeaderResult {
   /// within nav_tolerance_m)
   std::size_t waypoints_reached = 0;
   /// reactive_nav: reached as ground truth shows (the robot truly came
-  /// within nav_tolerance_m at some time), and each waypoint's closest
-  /// true approach [m]
+  /// within nav_tolerance_m + [metrics] waypoint_margin_m at some time),
+  /// and each waypoint's closest true approach [m]
   std::size_t waypoints_reached_truth = 0;
   std::vector<double> waypoint_closest_m;
   bool navigation_finished = false;  ///< reactive_nav: sequence done
