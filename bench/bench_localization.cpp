@@ -2,9 +2,10 @@
 // (KLD-sampling has brought the particles down), and office_nav with the
 // filter on every robot as a whole process.
 //   ./build/bench/bench_localization
-// BM_UpdateConverged: the office corridor and a room, the robot driving at
-// 0.2 m/s, a scan every 0.2 s (the LDS-01's 5 Hz); the filter has run 50
-// updates before the timing starts. Counters: particles, ms per update.
+// BM_UpdateConverged: the office corridor, the robot driving up and down
+// it at 0.2 m/s, a scan every 0.2 s (the LDS-01's 5 Hz), exact odometry;
+// the filter has run 50 updates before the timing starts. Counters: the
+// mean particle count, ms per update, the error at the end.
 // BM_OfficeNavEveryRobotOnPf: formsim config/office_nav.ini with every robot
 // carrying its laser and running the filter on a Burger's default odometry,
 // all outputs on; the counter rt_factor is sim time over wall time of the
@@ -30,11 +31,12 @@ const world::OccupancyWorld& office() {
   return w;
 }
 
-/// The robot's pose after k scans: along the corridor, then into a room.
+/// The robot's pose after k scans: up and down the corridor, 0.04 m a scan
+/// (0.2 m/s at 5 Hz), turning round at each end.
 Pose2 along(int k) {
-  const double s = 0.04 * (k % 300);  // 12 m, then again
-  if (s < 4.6) return {-7.0 + s, 0.0, 0.0};
-  return {-2.4, -(s - 4.6) * 0.35, -1.5707963};
+  const int phase = k % 700;
+  if (phase < 350) return {-7.0 + 0.04 * phase, 0.0, 0.0};
+  return {7.0 - 0.04 * (phase - 350), 0.0, 3.141592653589793};
 }
 
 void BM_UpdateConverged(benchmark::State& state) {
@@ -70,7 +72,7 @@ void BM_UpdateConverged(benchmark::State& state) {
   state.counters["particles"] = particles / static_cast<double>(n);
   state.counters["ms_per_update"] = 1e3 * seconds / static_cast<double>(n);
   const Pose2 e = pf.poseNow(truth);
-  state.counters["error_m"] = std::hypot(e.x - truth.x, e.y - truth.y);
+  state.counters["error_mm"] = 1e3 * std::hypot(e.x - truth.x, e.y - truth.y);
 }
 BENCHMARK(BM_UpdateConverged)->Unit(benchmark::kMicrosecond);
 

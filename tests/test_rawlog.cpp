@@ -8,6 +8,8 @@
 #include <mrpt/obs/CRawlog.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -205,4 +207,146 @@ TEST(Rawlog, IcpSlamRunsOnTheLeadersRawlog) {
       fs::file_size(dir / "icp-slam_out" /
                     "_finalmaps_.txt_mrpt__maps__CSimplePointsMap_00.txt"),
       1000u);
+}
+
+namespace {
+/// The campus leader's route (tests/data/campus_*.ini) for `duration_s`,
+/// its outputs into a scratch dir, with `sets` on top.
+fs::path runCampus(const std::string& config, const std::string& tag,
+                   double duration_s, const std::vector<std::string>& sets) {
+  const fs::path out = formsim::test::scratch("rawlog_" + tag);
+  std::vector<std::string> argv{
+      FORMSIM_APP,
+      std::string(FORMSIM_SOURCE_DIR) + "/tests/data/" + config,
+      "--quiet",
+      "--out",
+      out.string(),
+      "--set",
+      "scenario.duration_s=" + std::to_string(duration_s),
+      "--set",
+      "output.plots=false",
+      "--set",
+      "checks.navigation=false"};
+  for (const auto& s : sets) argv.insert(argv.end(), {"--set", s});
+  const auto r = formsim::test::run(argv, "campus_" + tag);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return out;
+}
+
+/// The last row of a rawlog-edit --export-odometry-txt file: x, y, phi.
+std::vector<double> lastOdometryRow(const fs::path& txt) {
+  std::istringstream in(formsim::test::slurp(txt));
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '%') last = line;
+  std::istringstream row(last);
+  double t = 0, x = 0, y = 0, phi = 0;
+  row >> t >> x >> y >> phi;
+  return {x, y, phi};
+}
+
+/// rawlog-edit writes its TXT exports beside the rawlog, named
+/// <dir><rawlog stem>_<label>.txt (MRPT 2.5 joins them without a '/'), or
+/// with one in other versions: whichever exists.
+fs::path exported(const fs::path& rawlog, const std::string& label) {
+  const std::string stem = rawlog.stem().string() + "_" + label + ".txt";
+  const fs::path with = rawlog.parent_path() / stem;
+  if (fs::exists(with)) return with;
+  return fs::path(rawlog.parent_path().string() + stem);
+}
+
+/// The leader's ground truth at the end of trajectories.csv.
+std::vector<double> lastTruth(const fs::path& out, const std::string& robot) {
+  std::istringstream in(formsim::test::slurp(out / "trajectories.csv"));
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.find("," + robot + ",") != std::string::npos) last = line;
+  std::vector<double> v;
+  std::istringstream row(last);
+  std::string cell;
+  while (std::getline(row, cell, ',')) v.push_back(std::atof(cell.c_str()));
+  return {v.at(2), v.at(3), v.at(4)};
+}
+}  // namespace
+
+// The drift comes from the plant's wheels: the rawlog's ticks are what
+// the true wheels turned, so MRPT's rawlog-edit recomputing the odometry
+// from them with the nominal wheels (KL = KR = 2 pi 0.033 / 4096, D =
+// 0.16) lands where formsim's own odometry (heading = wheels) did, metres
+// from the truth.
+TEST(Rawlog, OdometryRecomputedFromTheTicksDriftsAsFormsimsOwn) {
+  if (!formsim::test::onPath("rawlog-edit"))
+    GTEST_SKIP() << "rawlog-edit (mrpt-apps) not installed";
+  const fs::path out =
+      runCampus("campus_leader.ini", "recalc", 200.0,
+                {"odometry.heading=wheels", "leader.localization=odometry"});
+  const fs::path raw = out / "leader.rawlog", re = out / "recalc.rawlog";
+  char k[32];
+  std::snprintf(k, sizeof k, "%.17g", 2.0 * M_PI * 0.033 / 4096.0);
+  auto r = formsim::test::run(
+      {"rawlog-edit", "--recalc-odometry", "-i", raw.string(), "-o",
+       re.string(), "--odo-KL", k, "--odo-KR", k, "--odo-D", "0.16"},
+      "recalc");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const fs::path& f : {raw, re}) {
+    r = formsim::test::run(
+        {"rawlog-edit", "--export-odometry-txt", "-i", f.string()}, "export");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const auto stored = lastOdometryRow(exported(raw, "leader_odom"));
+  const auto again = lastOdometryRow(exported(re, "leader_odom"));
+  const auto truth = lastTruth(out, "leader");
+  const double same = std::hypot(stored[0] - again[0], stored[1] - again[1]);
+  const double drift = std::hypot(stored[0] - truth[0], stored[1] - truth[1]);
+  std::printf(
+      "recomputed vs formsim's odometry %.4f m; odometry vs truth "
+      "%.3f m\n",
+      same, drift);
+  // 40 m of 10 Hz records: the chords of the arcs, not the drift.
+  EXPECT_LT(same, 0.005);
+  EXPECT_GT(drift, 0.3);
+}
+
+// icp-slam maps from the leader's scans and odometry. With the followers
+// in view it locks onto them and ends metres off; with the scans written
+// without robot hits ([output] scans_walls_only) it maps the walls.
+TEST(Rawlog, IcpSlamMapsTheWallsFromScansWithoutRobotHits) {
+  if (!formsim::test::onPath("icp-slam"))
+    GTEST_SKIP() << "icp-slam (mrpt-apps) not installed";
+  std::map<std::string, double> error;
+  for (const std::string mode : {"walls", "robots"}) {
+    const fs::path out =
+        runCampus("campus_cbf.ini", "icp_" + mode, 150.0,
+                  {"output.scans_walls_only=" +
+                       std::string(mode == "walls" ? "true" : "false"),
+                   "localization.method=odometry"});
+    const fs::path dir = formsim::test::scratch("icp_campus_" + mode);
+    fs::create_directories(dir);
+    std::ofstream(dir / "icp.ini") << formsim::test::slurp(
+        std::string(FORMSIM_SOURCE_DIR) + "/share/formsim/icp_slam_burger.ini");
+    formsim::ProcessOptions opt;
+    opt.cwd = dir.string();
+    opt.stdout_file = (dir / "icp.stdout").string();
+    opt.stderr_file = (dir / "icp.stderr").string();
+    const auto r = formsim::runProcess({"icp-slam", (dir / "icp.ini").string(),
+                                        (out / "leader.rawlog").string()},
+                                       opt);
+    ASSERT_TRUE(r.started);
+    ASSERT_EQ(r.exit_code, 0) << formsim::test::slurp(dir / "icp.stderr");
+    // log_estimated_path.txt: "index x y phi" per pose.
+    std::istringstream in(
+        formsim::test::slurp(dir / "icp-slam_out" / "log_estimated_path.txt"));
+    std::string line, last;
+    while (std::getline(in, line))
+      if (!line.empty()) last = line;
+    std::istringstream row(last);
+    double i = 0, x = 0, y = 0;
+    row >> i >> x >> y;
+    const auto truth = lastTruth(out, "leader");
+    error[mode] = std::hypot(x - truth[0], y - truth[1]);
+  }
+  std::printf("icp-slam end error: walls only %.3f m, with robot hits %.3f m\n",
+              error["walls"], error["robots"]);
+  EXPECT_LT(error["walls"], 0.5);
+  EXPECT_LT(error["walls"], error["robots"]);
 }
