@@ -37,7 +37,9 @@ std::string keysHelp(bool replay) {
 std::vector<std::string> symbolsHelp(const SceneInfo& info, bool link_known) {
   std::vector<std::string> out{
       "x slot (line to it: error)  outline: follower's estimate of its "
-      "leader  dots: laser hits"};
+      "leader  dots: laser hits",
+      "dark outline: a robot's estimate of its own pose, its localization "
+      "(line to it: its error)"};
   char buf[160];
   if (link_known)
     std::snprintf(buf, sizeof buf,
@@ -178,6 +180,10 @@ void LiveView::onTick(const sim::TickView& tick) {
   Frame& f = m.frame;
   f.t_s = tick.t_s;
   f.poses = *tick.poses;
+  if (tick.estimates)
+    f.estimates = *tick.estimates;
+  else
+    f.estimates.clear();
   const auto& samples = *tick.followers;
   f.followers.resize(samples.size());
   m.lost_at.resize(samples.size(), -1e9);

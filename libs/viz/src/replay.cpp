@@ -27,7 +27,9 @@ namespace {
 /// A CSV file read as rows of fields, its header checked.
 class Csv {
  public:
-  Csv(const std::string& path, const std::vector<std::string>& needed)
+  /// `optional` columns are read when the header has them (has()).
+  Csv(const std::string& path, const std::vector<std::string>& needed,
+      const std::vector<std::string>& optional = {})
       : path_(path), in_(path, std::ios::binary) {
     if (!in_)
       throw InputError(path, "", "", "",
@@ -42,7 +44,13 @@ class Csv {
         throw InputError(path, "", "", header, "a header with the column " + n);
       index_[n] = static_cast<std::size_t>(it - cols.begin());
     }
+    for (const std::string& n : optional) {
+      const auto it = std::find(cols.begin(), cols.end(), n);
+      if (it != cols.end())
+        index_[n] = static_cast<std::size_t>(it - cols.begin());
+    }
   }
+  bool has(const std::string& col) const { return index_.count(col) > 0; }
   bool next() {
     std::string line;
     while (std::getline(in_, line)) {
@@ -106,7 +114,10 @@ Recording loadRecording(const std::string& dir, const sim::Scenario& sc,
   std::map<std::string, std::size_t> frame_of;
   {
     Csv c((fs::path(dir) / "trajectories.csv").string(),
-          {"t_s", "robot", "x_m", "y_m", "theta_rad"});
+          {"t_s", "robot", "x_m", "y_m", "theta_rad"},
+          {"est_x_m", "est_y_m", "est_theta_rad"});
+    const bool estimates =
+        c.has("est_x_m") && c.has("est_y_m") && c.has("est_theta_rad");
     while (c.next()) {
       const std::string& t = c.text("t_s");
       auto it = frame_of.find(t);
@@ -115,10 +126,15 @@ Recording loadRecording(const std::string& dir, const sim::Scenario& sc,
         Frame f;
         f.t_s = c.num("t_s");
         f.poses.assign(names.size(), Pose2{});
+        if (estimates) f.estimates.assign(names.size(), Pose2{});
         rec.frames.push_back(std::move(f));
       }
-      rec.frames[it->second].poses[robot(c, "robot")] = {
-          c.num("x_m"), c.num("y_m"), c.num("theta_rad")};
+      Frame& f = rec.frames[it->second];
+      const std::size_t r = robot(c, "robot");
+      f.poses[r] = {c.num("x_m"), c.num("y_m"), c.num("theta_rad")};
+      if (estimates && !c.text("est_x_m").empty())
+        f.estimates[r] = {c.num("est_x_m"), c.num("est_y_m"),
+                          c.num("est_theta_rad")};
     }
   }
   if (rec.frames.empty())

@@ -107,6 +107,8 @@ struct FormationScene::Impl {
   std::vector<Robot> robots;
   /// Per follower: slot cross, error segment, estimate outline.
   std::vector<gl::CSetOfLines::Ptr> marks;
+  /// Every robot's estimate of its own pose: outline and error segment.
+  gl::CSetOfLines::Ptr beliefs;
   gl::CSetOfLines::Ptr links_ok, links_late, links_lost;
   std::vector<gl::CPointCloud::Ptr> scans;  ///< per robot (carriers only)
   gl::COpenGLScene* scene = nullptr;
@@ -260,6 +262,19 @@ void FormationScene::update(const Frame& f,
     }
     const Pose2 &L = f.poses[fv.leader], &F = f.poses[fv.robot];
     link->appendLine(L.x, L.y, 2 * kLineZ, F.x, F.y, 2 * kLineZ);
+  }
+  // Each robot's estimate of its own pose beside the truth.
+  if (!m.beliefs) {
+    m.beliefs = gl::CSetOfLines::Create();
+    m.beliefs->setColor_u8(40, 40, 40);
+    m.beliefs->setLineWidth(1.5f);
+    m.scene->insert(m.beliefs);
+  }
+  m.beliefs->clear();
+  for (std::size_t i = 0; i < f.estimates.size() && i < f.poses.size(); ++i) {
+    const Pose2 &E = f.estimates[i], &X = f.poses[i];
+    outline(*m.beliefs, E, info_);
+    m.beliefs->appendLine(X.x, X.y, kLineZ, E.x, E.y, kLineZ);
   }
   // Scans: the newest of each carrier.
   for (auto& pc : m.scans)

@@ -50,6 +50,9 @@ struct ScanView {
 struct Frame {
   double t_s = 0.0;
   std::vector<Pose2> poses;  ///< every robot, ground truth
+  /// Every robot's estimate of its own pose (its localization); empty when
+  /// not known.
+  std::vector<Pose2> estimates;
   std::vector<FollowerView> followers;
   std::vector<ScanView> scans;  ///< newest per carrier
 };
