@@ -3,7 +3,7 @@
 // runs are on the campus floor (worlds/campus.ini, 64 x 64 m, corridors,
 // rooms, 2-4 m passages) and on the shipped office world, with a Burger's
 // default odometry (true wheels off the nominal ones, heading from the
-// gyro): tests/data/campus_leader.ini and campus_cbf.ini.
+// gyro): tests/data/campus_leader.ini and config/campus_column.ini.
 #include <gtest/gtest.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 
@@ -98,7 +98,7 @@ TEST(CampusLocalization, OdometryAloneDoesNotMakeIt) {
 }
 
 TEST(CampusLocalization, ThreeCbfFollowersKeepTheColumnThroughEveryDoor) {
-  const sim::Result r = runConfig(data("campus_cbf.ini"), {});
+  const sim::Result r = runConfig(shipped("campus_column.ini"), {});
   EXPECT_EQ(r.collisions, 0u);
   EXPECT_EQ(r.leader.waypoints_reached_truth, r.leader.waypoints_total);
   ASSERT_EQ(r.followers.size(), 3u);

@@ -169,6 +169,19 @@ TEST(Rawlog, EachRobotHasItsOwnRawlogWhoseOdometryAddsUpToItsPath) {
   }
 }
 
+namespace {
+/// icp-slam with dir/icp.ini on `rawlog`, in `dir` (its icp-slam_out/),
+/// its streams into dir/icp.stdout and icp.stderr.
+formsim::ProcessResult runIcpSlam(const fs::path& dir, const fs::path& rawlog) {
+  formsim::ProcessOptions opt;
+  opt.cwd = dir.string();
+  opt.stdout_file = (dir / "icp.stdout").string();
+  opt.stderr_file = (dir / "icp.stderr").string();
+  return formsim::runProcess(
+      {"icp-slam", (dir / "icp.ini").string(), rawlog.string()}, opt);
+}
+}  // namespace
+
 TEST(Rawlog, IcpSlamRunsOnTheLeadersRawlog) {
   if (!formsim::test::onPath("icp-slam"))
     GTEST_SKIP() << "icp-slam (mrpt-apps) not installed";
@@ -188,13 +201,7 @@ TEST(Rawlog, IcpSlamRunsOnTheLeadersRawlog) {
                                          "/share/formsim/icp_slam_burger.ini");
   ASSERT_FALSE(ini.empty());
   std::ofstream(dir / "icp.ini") << ini;
-  formsim::ProcessOptions opt;
-  opt.cwd = dir.string();
-  opt.stdout_file = (dir / "icp.stdout").string();
-  opt.stderr_file = (dir / "icp.stderr").string();
-  const auto r = formsim::runProcess({"icp-slam", (dir / "icp.ini").string(),
-                                      (out / "leader.rawlog").string()},
-                                     opt);
+  const auto r = runIcpSlam(dir, out / "leader.rawlog");
   ASSERT_TRUE(r.started);
   EXPECT_EQ(r.signal, 0);
   ASSERT_EQ(r.exit_code, 0) << formsim::test::slurp(dir / "icp.stderr");
@@ -210,14 +217,15 @@ TEST(Rawlog, IcpSlamRunsOnTheLeadersRawlog) {
 }
 
 namespace {
-/// The campus leader's route (tests/data/campus_*.ini) for `duration_s`,
-/// its outputs into a scratch dir, with `sets` on top.
+/// The campus route (`config`: relative to the source tree:
+/// tests/data/campus_leader.ini, config/campus_column.ini) for
+/// `duration_s`, its outputs into a scratch dir, with `sets` on top.
 fs::path runCampus(const std::string& config, const std::string& tag,
                    double duration_s, const std::vector<std::string>& sets) {
   const fs::path out = formsim::test::scratch("rawlog_" + tag);
   std::vector<std::string> argv{
       FORMSIM_APP,
-      std::string(FORMSIM_SOURCE_DIR) + "/tests/data/" + config,
+      std::string(FORMSIM_SOURCE_DIR) + "/" + config,
       "--quiet",
       "--out",
       out.string(),
@@ -278,7 +286,7 @@ TEST(Rawlog, OdometryRecomputedFromTheTicksDriftsAsFormsimsOwn) {
   if (!formsim::test::onPath("rawlog-edit"))
     GTEST_SKIP() << "rawlog-edit (mrpt-apps) not installed";
   const fs::path out =
-      runCampus("campus_leader.ini", "recalc", 200.0,
+      runCampus("tests/data/campus_leader.ini", "recalc", 200.0,
                 {"odometry.heading=wheels", "leader.localization=odometry"});
   const fs::path raw = out / "leader.rawlog", re = out / "recalc.rawlog";
   char k[32];
@@ -316,7 +324,7 @@ TEST(Rawlog, IcpSlamMapsTheWallsFromScansWithoutRobotHits) {
   std::map<std::string, double> error;
   for (const std::string mode : {"walls", "robots"}) {
     const fs::path out =
-        runCampus("campus_cbf.ini", "icp_" + mode, 150.0,
+        runCampus("config/campus_column.ini", "icp_" + mode, 150.0,
                   {"output.scans_walls_only=" +
                        std::string(mode == "walls" ? "true" : "false"),
                    "localization.method=odometry"});
@@ -324,13 +332,7 @@ TEST(Rawlog, IcpSlamMapsTheWallsFromScansWithoutRobotHits) {
     fs::create_directories(dir);
     std::ofstream(dir / "icp.ini") << formsim::test::slurp(
         std::string(FORMSIM_SOURCE_DIR) + "/share/formsim/icp_slam_burger.ini");
-    formsim::ProcessOptions opt;
-    opt.cwd = dir.string();
-    opt.stdout_file = (dir / "icp.stdout").string();
-    opt.stderr_file = (dir / "icp.stderr").string();
-    const auto r = formsim::runProcess({"icp-slam", (dir / "icp.ini").string(),
-                                        (out / "leader.rawlog").string()},
-                                       opt);
+    const auto r = runIcpSlam(dir, out / "leader.rawlog");
     ASSERT_TRUE(r.started);
     ASSERT_EQ(r.exit_code, 0) << formsim::test::slurp(dir / "icp.stderr");
     // log_estimated_path.txt: "index x y phi" per pose.

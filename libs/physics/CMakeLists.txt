@@ -5,7 +5,7 @@ find_path(ODE_INCLUDE_DIR ode/ode.h REQUIRED)
 find_library(ODE_LIBRARY ode REQUIRED)
 formsim_add_library(NAME physics
   SOURCES src/kinematic.cpp src/burger.cpp src/ode_backend.cpp
-    src/true_wheels.cpp
+    src/true_wheels.cpp src/backend_decorator.cpp
   DEPS_PUBLIC formsim::core
   DEPS_PRIVATE ${ODE_LIBRARY})
 target_include_directories(formsim_physics SYSTEM PRIVATE ${ODE_INCLUDE_DIR})

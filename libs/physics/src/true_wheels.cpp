@@ -7,15 +7,11 @@ namespace formsim::physics {
 TrueWheelsBackend::TrueWheelsBackend(std::unique_ptr<Backend> plant,
                                      std::vector<WheelErrors> errors,
                                      double separation_m)
-    : plant_(std::move(plant)), errors_(std::move(errors)), b_(separation_m) {
-  FORMSIM_CHECK(errors_.size() == plant_->robotCount(),
-                "one WheelErrors per robot");
+    : BackendDecorator(std::move(plant)),
+      errors_(std::move(errors)),
+      b_(separation_m) {
+  FORMSIM_CHECK(errors_.size() == robotCount(), "one WheelErrors per robot");
   FORMSIM_CHECK(b_ > 0.0, "wheel separation must be > 0");
-}
-
-std::size_t TrueWheelsBackend::addRobot(const Pose2&) {
-  FORMSIM_CHECK(false, "add robots to the plant before wrapping it");
-  return 0;
 }
 
 Twist2 TrueWheelsBackend::plantCommand(std::size_t i, const Twist2& u) const {
@@ -28,7 +24,7 @@ Twist2 TrueWheelsBackend::plantCommand(std::size_t i, const Twist2& u) const {
 }
 
 WheelAngles TrueWheelsBackend::wheelAngles(std::size_t i) const {
-  const WheelAngles a = plant_->wheelAngles(i);
+  const WheelAngles a = plant().wheelAngles(i);
   const WheelErrors& e = errors_[i];
   if (!e.any()) return a;
   // Over the nominal radius: advance (a_l + a_r)/2, turn times b/2

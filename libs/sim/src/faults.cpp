@@ -37,23 +37,18 @@ void FaultParams::visit(params::Visitor& v) {
 FaultyBackend::FaultyBackend(std::unique_ptr<physics::Backend> plant,
                              const FaultParams& p,
                              std::vector<RobotFaults> robots, double nominal_mu)
-    : plant_(std::move(plant)),
+    : physics::BackendDecorator(std::move(plant)),
       p_(p),
       robots_(std::move(robots)),
       cmd_(robots_.size()),
       nominal_mu_(nominal_mu) {
-  FORMSIM_CHECK(robots_.size() == plant_->robotCount(),
+  FORMSIM_CHECK(robots_.size() == robotCount(),
                 "one RobotFaults per robot");
   // Drive with radius r' = r (1 + e_r), separation b' = b (1 + e_b): wheel
   // speeds (v -+ w b'/2) / r' on wheels of radius r, separation b, give
   // v r / r' and w (r / r') (b' / b).
   v_scale_ = 1.0 / (1.0 + p.wheel_radius_error);
   w_scale_ = (1.0 + p.wheel_separation_error) / (1.0 + p.wheel_radius_error);
-}
-
-std::size_t FaultyBackend::addRobot(const Pose2&) {
-  FORMSIM_CHECK(false, "add robots to the plant before wrapping it");
-  return 0;
 }
 
 namespace {
@@ -71,14 +66,14 @@ void FaultyBackend::setTime(double t_s) {
     for (std::size_t i = 0; i < robots_.size(); ++i)
       if (robots_[i].slip)
         FORMSIM_CHECK(
-            plant_->setWheelFriction(i, slip ? p_.slip_mu : nominal_mu_),
+            plant().setWheelFriction(i, slip ? p_.slip_mu : nominal_mu_),
             "slip on a backend without friction");
     slip_on_ = slip;
   }
   if (stall != stall_on_) {
     stall_on_ = stall;
     for (std::size_t i = 0; i < robots_.size(); ++i)
-      if (robots_[i].stall) plant_->setCommand(i, plantCommand(i, cmd_[i]));
+      if (robots_[i].stall) plant().setCommand(i, plantCommand(i, cmd_[i]));
   }
 }
 
@@ -99,7 +94,7 @@ Twist2 FaultyBackend::plantCommand(std::size_t i, const Twist2& u) const {
 void FaultyBackend::setCommand(std::size_t i, const Twist2& u) {
   FORMSIM_CHECK(i < cmd_.size(), "robot index out of range");
   cmd_[i] = u;
-  plant_->setCommand(i, plantCommand(i, u));
+  plant().setCommand(i, plantCommand(i, u));
 }
 
 }  // namespace formsim::sim

@@ -31,7 +31,7 @@
 #include <memory>
 #include <vector>
 
-#include "formsim/physics/backend.h"
+#include "formsim/physics/backend_decorator.h"
 
 namespace formsim::physics {
 
@@ -45,11 +45,11 @@ struct WheelErrors {
   }
 };
 
-class TrueWheelsBackend final : public Backend {
+class TrueWheelsBackend final : public BackendDecorator {
  public:
-  /// `errors[i]` are robot i's (one per robot already in `plant`; add none
-  /// through the wrapper); `separation_m` is the nominal track b (the
-  /// nominal radius cancels out of both maps).
+  /// `errors[i]` are robot i's (one per robot already in `plant`);
+  /// `separation_m` is the nominal track b (the nominal radius cancels out
+  /// of both maps).
   TrueWheelsBackend(std::unique_ptr<Backend> plant,
                     std::vector<WheelErrors> errors, double separation_m);
 
@@ -57,37 +57,12 @@ class TrueWheelsBackend final : public Backend {
   Twist2 plantCommand(std::size_t i, const Twist2& u) const;
   const WheelErrors& errors(std::size_t i) const { return errors_[i]; }
 
-  const char* name() const override { return plant_->name(); }
-  std::size_t addRobot(const Pose2& X_W0) override;
-  std::size_t robotCount() const override { return plant_->robotCount(); }
-  void addStaticBox(double x0, double y0, double x1, double y1,
-                    double h) override {
-    plant_->addStaticBox(x0, y0, x1, y1, h);
-  }
   void setCommand(std::size_t i, const Twist2& u) override {
-    plant_->setCommand(i, plantCommand(i, u));
-  }
-  void advance(double dt_s) override { plant_->advance(dt_s); }
-  Pose2 pose(std::size_t i) const override { return plant_->pose(i); }
-  Twist2 twist(std::size_t i) const override { return plant_->twist(i); }
-  void headingCosSin(std::size_t i, double& c, double& s) const override {
-    plant_->headingCosSin(i, c, s);
+    plant().setCommand(i, plantCommand(i, u));
   }
   WheelAngles wheelAngles(std::size_t i) const override;
-  bool setWheelFriction(std::size_t i, double mu) override {
-    return plant_->setWheelFriction(i, mu);
-  }
-  bool modelsContacts() const override { return plant_->modelsContacts(); }
-  std::size_t collisions() const override { return plant_->collisions(); }
-  const std::vector<Collision>& collisionLog() const override {
-    return plant_->collisionLog();
-  }
-  bool inContact(std::size_t i) const override { return plant_->inContact(i); }
-  double maxPenetration() const override { return plant_->maxPenetration(); }
-  double solverShare() const override { return plant_->solverShare(); }
 
  private:
-  std::unique_ptr<Backend> plant_;
   std::vector<WheelErrors> errors_;
   double b_;
 };

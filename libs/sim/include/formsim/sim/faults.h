@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "formsim/core/params.h"
-#include "formsim/physics/backend.h"
+#include "formsim/physics/backend_decorator.h"
 
 namespace formsim::sim {
 
@@ -70,7 +70,7 @@ struct RobotFaults {
 /// The plant as the controllers meet it: forwards to `plant`, scaling
 /// commands of mismatched robots, ignoring those of stalled ones, and
 /// changing friction at the slip window's edges.
-class FaultyBackend final : public physics::Backend {
+class FaultyBackend final : public physics::BackendDecorator {
  public:
   /// `robots[i]` says which faults hit robot i; `nominal_mu` is the
   /// friction restored after a slip. Robots are those already in `plant`
@@ -86,35 +86,9 @@ class FaultyBackend final : public physics::Backend {
   /// The twist the plant is asked for when the robot's drive gets u.
   Twist2 plantCommand(std::size_t i, const Twist2& u) const;
 
-  const char* name() const override { return plant_->name(); }
-  std::size_t addRobot(const Pose2& X_W0) override;
-  std::size_t robotCount() const override { return plant_->robotCount(); }
-  void addStaticBox(double x0, double y0, double x1, double y1,
-                    double h) override {
-    plant_->addStaticBox(x0, y0, x1, y1, h);
-  }
   void setCommand(std::size_t i, const Twist2& u) override;
-  void advance(double dt_s) override { plant_->advance(dt_s); }
-  Pose2 pose(std::size_t i) const override { return plant_->pose(i); }
-  Twist2 twist(std::size_t i) const override { return plant_->twist(i); }
-  void headingCosSin(std::size_t i, double& c, double& s) const override {
-    plant_->headingCosSin(i, c, s);
-  }
-  physics::WheelAngles wheelAngles(std::size_t i) const override {
-    return plant_->wheelAngles(i);
-  }
-  bool setWheelFriction(std::size_t i, double mu) override {
-    return plant_->setWheelFriction(i, mu);
-  }
-  bool modelsContacts() const override { return plant_->modelsContacts(); }
-  std::size_t collisions() const override { return plant_->collisions(); }
-  const std::vector<physics::Collision>& collisionLog() const override {
-    return plant_->collisionLog();
-  }
-  bool inContact(std::size_t i) const override { return plant_->inContact(i); }
 
  private:
-  std::unique_ptr<physics::Backend> plant_;
   FaultParams p_;
   std::vector<RobotFaults> robots_;
   std::vector<Twist2> cmd_;  ///< last command each robot's drive got
