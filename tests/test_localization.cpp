@@ -209,9 +209,11 @@ TEST(LocalizationInput, PfNeedsALaserAndAMapAndOrderedBounds) {
           << e.what();
     }
   };
-  // f1 of campus_leader carries no laser.
-  fails(data("campus_leader.ini"), {"f1.localization=pf"},
-        "robot 'f1': it carries no laser");
+  // Only the leader and f1 carry a laser here (f2 and f3 on saturation).
+  fails(shipped("campus_column.ini"),
+        {"laser.carriers=leader f1", "f2.filters=saturation",
+         "f3.filters=saturation", "f2.localization=pf"},
+        "robot 'f2': it carries no laser");
   // The thesis's scenarios have no map.
   fails(shipped("seed_matlab_lyapunov.ini"),
         {"localization.method=pf", "laser.carriers=all"},

@@ -44,7 +44,8 @@ void ScenarioParams::visit(params::Visitor& v) {
   v.real("control_rate_hz", control_rate_hz, "Hz",
          "controller, estimator and metrics rate", params::Range::positive());
   v.textList("followers", followers,
-             "follower names; each has a section of its own");
+             "follower names; each has a section of its own (none: the "
+             "leader alone)");
   v.textList("extra_leaders", extra_leaders,
              "more leaders, for several formations in one world: names, each "
              "with a section of [leader]'s keys (start pose, driver); "
@@ -521,8 +522,6 @@ Scenario loadScenario(config::IniDocument& doc,
   if (!isValidScenarioName(sc.scenario.name))
     fail("scenario", "name", sc.scenario.name, kScenarioNameRule);
   // Followers: names unique, sections present, not clashing.
-  if (sc.scenario.followers.empty())
-    fail("scenario", "followers", "", "at least one follower name");
   std::set<std::string> reserved;
   for (const auto& s : scenarioSections()) reserved.insert(lower(s));
   for (const auto& s : other_sections) reserved.insert(lower(s));
