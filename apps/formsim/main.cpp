@@ -344,8 +344,10 @@ int main(int argc, char** argv) {
       } else
         std::printf("  collisions   not modelled (backend = %s)\n",
                     cfg.scenario.scenario.backend.c_str());
+      // The filters, and any robot whose localization was lost (the rest
+      // are in summary.json).
       for (const auto& l : r.localization)
-        if (l.method != "ground_truth")
+        if (l.method == "pf" || l.lost > 0)
           std::printf(
               "  %-12s localization %s: rms %.4f m, max %.4f m, lost %zu "
               "times\n",
