@@ -186,6 +186,43 @@ TEST(Laser, SeesAnotherRobot) {
   EXPECT_FALSE(s.valid[0]);  // straight behind: nothing within 3.5 m
 }
 
+// Each beam says whether its hit is a robot; wallsOnly() leaves those
+// beams out and keeps the walls' hits as they were.
+TEST(Laser, MarksTheRobotHitsAndWallsOnlyLeavesThemOut) {
+  mrpt::maps::COccupancyGridMap2D g(-3.0f, 3.0f, -3.0f, 3.0f, 0.05f);
+  for (unsigned j = 0; j < g.getSizeY(); ++j)
+    for (unsigned i = 0; i < g.getSizeX(); ++i)
+      g.setCell(static_cast<int>(i), static_cast<int>(j),
+                std::abs(g.idx2x(i)) > 2.5 || std::abs(g.idx2y(j)) > 2.5
+                    ? 0.0f
+                    : 1.0f);
+  const auto w = world::OccupancyWorld::fromGrid(g);
+  LaserParams p;
+  p.range_noise_m = 0.0;
+  LaserSimulator las(p, &w);
+  const Pose2 X_WB{0.0, 0.0, 0.0};
+  Footprint other{{las.sensorPose(X_WB).x + 1.0, 0.0, M_PI / 2}, 0.069, 0.089};
+  Rng rng(1);
+  LaserScan s;
+  las.scan(X_WB, {other}, rng, s);
+  ASSERT_EQ(s.robot_hit.size(), s.ranges.size());
+  EXPECT_TRUE(s.robot_hit[180]);  // straight ahead: the robot
+  EXPECT_FALSE(s.robot_hit[0]);   // behind: the wall
+  EXPECT_TRUE(s.valid[0]);
+  const LaserScan walls = wallsOnly(s);
+  EXPECT_FALSE(walls.valid[180]);
+  EXPECT_TRUE(walls.valid[0]);
+  EXPECT_EQ(walls.ranges[0], s.ranges[0]);
+  std::size_t robot = 0;
+  for (std::size_t i = 0; i < s.valid.size(); ++i) {
+    robot += s.robot_hit[i];
+    if (!s.robot_hit[i]) {
+      EXPECT_EQ(walls.valid[i], s.valid[i]) << i;
+    }
+  }
+  EXPECT_GT(robot, 5u);
+}
+
 TEST(Laser, MinAndMaxRange) {
   LaserParams p;
   p.range_noise_m = 0.0;

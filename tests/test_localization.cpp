@@ -195,6 +195,29 @@ TEST(OfficeLocalization, TheLeaderNavigatesTheOfficeOnItsFilter) {
   EXPECT_EQ(r.leader.waypoints_reached_truth, r.leader.waypoints_total);
 }
 
+// ------------------------------------------------- the checks use truth
+
+// office_wedge on a Burger's drifting odometry without a localizer: the
+// navigator believes every waypoint reached, ground truth shows the last
+// one missed, and [checks] navigation says so.
+TEST(TruthChecks, NavigationFailsOnAWaypointOnlyBelievedReached) {
+  const std::int64_t seed = 1;
+  const run::RunConfig cfg = run::loadRunConfig(
+      shipped("office_wedge.ini"),
+      {"odometry.noise_model=burger", "odometry.heading=imu"}, &seed);
+  const sim::Result r = sim::Simulation(cfg.scenario).run();
+  EXPECT_EQ(r.leader.waypoints_reached, r.leader.waypoints_total);
+  EXPECT_LT(r.leader.waypoints_reached_truth, r.leader.waypoints_total);
+  bool failed = false;
+  for (const auto& c : run::evaluateChecks(cfg.checks, cfg.scenario, r))
+    if (c.name == "navigation") {
+      failed = !c.passed;
+      EXPECT_NE(c.reason.find("ground truth: waypoint"), std::string::npos)
+          << c.reason;
+    }
+  EXPECT_TRUE(failed);
+}
+
 // -------------------------------------------------------------- bad input
 
 TEST(LocalizationInput, PfNeedsALaserAndAMapAndOrderedBounds) {
