@@ -2,11 +2,14 @@
 //
 // One control tick at t_k = k / control_rate_hz, in this fixed order (every
 // robot's ground truth is read once, at the start of the tick):
-//  0. fault windows switch ([faults]); every robot's odometry integrates its
-//     wheels' rotation since t_k-1 (for the robots whose odometry is read);
-//     if a broadcast is due, each robot that others follow takes its state
-//     (odometry pose, mean wheel speeds since its last broadcast; or ground
-//     truth, [link] state_source);
+//  0. fault windows switch ([faults]); every robot's gyro and odometry
+//     integrate the tick since t_k-1 (for the robots whose odometry is
+//     read); the lasers scan if due; every robot's localization updates
+//     (the particle filters with their scans: localization_stage.h) and is
+//     compared with ground truth; if a broadcast is due, each robot that
+//     others follow takes its state (its estimate or its odometry pose, and
+//     its mean wheel speeds since its last broadcast; or ground truth,
+//     [link] state_source);
 //  1. the leader's driver sets its twist command for [t_k, t_k+1);
 //  2. followers, leaders before their followers (chains and trees), each:
 //     its leader's broadcast, if due, enters its link (noise, loss, delay:
