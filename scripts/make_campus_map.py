@@ -30,6 +30,7 @@ Layout (W, faces of the walls):
   six rows of rooms (N1, N2, N3 north of C1, S1, S2, S3 south of it), each
   split by partitions into rooms of 4-12 m; interior walls are 0.2 m thick.
 """
+import argparse
 import os
 import sys
 
@@ -254,7 +255,13 @@ border_walls       = true
 
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "worlds")
+    parser = argparse.ArgumentParser(
+        description="Write worlds/campus.pgm and worlds/campus.ini (the "
+        "64 m x 64 m campus floor) into OUT_DIR.")
+    parser.add_argument("out_dir", nargs="?",
+                        default=os.path.join(here, "..", "worlds"),
+                        help="where to write them (default: worlds/)")
+    out = parser.parse_args().out_dir
     path = os.path.join(out, "campus.pgm")
     campus().write_pgm(path)
     print("wrote", os.path.normpath(path))

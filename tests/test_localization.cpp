@@ -249,3 +249,17 @@ TEST(LocalizationInput, PfNeedsALaserAndAMapAndOrderedBounds) {
   fails(data("campus_leader.ini"), {"localization.sigma_hit_m=0"},
         "sigma_hit_m");
 }
+
+// A Scenario built in code skips the loader's checks: the simulation still
+// refuses a filter it cannot run.
+TEST(LocalizationInput, ASimulationRefusesAFilterWithoutLaserOrMap) {
+  const std::int64_t seed = 1;
+  run::RunConfig cfg = run::loadRunConfig(data("campus_leader.ini"), {}, &seed);
+  cfg.scenario.laser.carriers.clear();
+  cfg.scenario.localization.method = "pf";
+  EXPECT_THROW(sim::Simulation{cfg.scenario}, InputError);
+  cfg.scenario.laser.carriers = {"leader"};
+  cfg.scenario.world.reset();
+  cfg.scenario.world_path.clear();
+  EXPECT_THROW(sim::Simulation{cfg.scenario}, InputError);
+}

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "formsim/config/ini.h"
+#include "formsim/core/error.h"
 #include "formsim/nav/reactive_leader.h"
 
 namespace formsim::sim::detail {
@@ -33,6 +34,13 @@ Localizers::Localizers(const Scenario& sc, const world::OccupancyWorld* world,
     const Pose2& start = robotStart(sc, r);
     belief_.push_back(start);
     if (method_[r] != localization::Method::pf) continue;
+    // loadScenario() rejects these; a Scenario built in code may not be.
+    const std::string name = robotName(sc, r);
+    if (!world || !namesRobot(sc.laser.carriers, config::lower(name)))
+      throw InputError(
+          sc.source, "localization", "method", "pf",
+          "not pf for robot '" + name +
+              (world ? "': it carries no laser" : "': the world has no map"));
     if (!map)
       map = localization::likelihoodMap(*world, sc.localization, sc.laser);
     const auto& p = sc.localization;
