@@ -50,7 +50,9 @@ formsim_test(test_app SOURCES test_app.cpp
 add_dependencies(test_app formsim)
 formsim_test(test_exit_codes SOURCES test_exit_codes.cpp
              LIBS formsim::core nlohmann_json::nlohmann_json LABELS e2e)
-add_dependencies(test_exit_codes formsim)
+target_compile_definitions(test_exit_codes PRIVATE
+  FORMSIM_SWEEP_APP="$<TARGET_FILE:formsim-sweep>")
+add_dependencies(test_exit_codes formsim formsim-sweep)
 formsim_test(test_clutter SOURCES test_clutter.cpp
              LIBS formsim::sim formsim::world nlohmann_json::nlohmann_json
              LABELS unit)

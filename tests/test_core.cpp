@@ -1,6 +1,7 @@
 // libs/core: angle wrapping, seeded random streams, exact unicycle
 // integration and pose composition.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -570,3 +571,27 @@ TEST(ParseNumber, DecimalOnly) {
 
 }  // namespace
 }  // namespace formsim
+
+// One run per output directory: a second holder is refused, naming the
+// process that holds it, until the first lets go.
+TEST(DirectoryLock, ASecondHolderIsRefusedUntilTheFirstGoes) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("formsim_lock_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    const formsim::DirectoryLock first(dir.string());
+    try {
+      const formsim::DirectoryLock second(dir.string());
+      ADD_FAILURE() << "a second lock was granted";
+    } catch (const formsim::OutputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("cannot lock " + dir.string()), std::string::npos)
+          << what;
+      EXPECT_NE(what.find("in use by process " + std::to_string(::getpid())),
+                std::string::npos)
+          << what;
+    }
+  }
+  EXPECT_NO_THROW(formsim::DirectoryLock again(dir.string()));
+  std::filesystem::remove_all(dir);
+}

@@ -3,6 +3,7 @@
 // navigation failures reported as they happen, the path driver's input
 // errors (exit code 2).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "formsim/core/files.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -196,4 +198,30 @@ TEST(ExitCodes, HelpDocumentsExitCode4) {
   // (TCLAP wraps the text at any space)
   EXPECT_NE(r.out.find("4 the run completed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("item failed"), std::string::npos) << r.out;
+}
+
+// One run per --out: while another process holds the directory, formsim
+// and formsim-sweep exit 1 at once naming it, and touch nothing there.
+TEST(ExitCodes, AnOutputDirectoryInUseIsExitCode1NamingItsHolder) {
+  const fs::path out = formsim::test::scratch("out_in_use");
+  fs::create_directories(out);
+  std::ofstream(out / "summary.json") << "an earlier run's";
+  const formsim::DirectoryLock held(out.string());
+  const std::string holder = "in use by process " + std::to_string(::getpid());
+  const auto r = formsim::test::run(
+      {FORMSIM_APP,
+       std::string(FORMSIM_SOURCE_DIR) + "/config/seed_rounded_lyapunov.ini",
+       "--quiet", "--out", out.string()},
+      "in_use");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find(holder), std::string::npos) << r.err;
+  EXPECT_EQ(formsim::test::slurp(out / "summary.json"), "an earlier run's");
+  const auto s = formsim::test::run(
+      {FORMSIM_SWEEP_APP,
+       std::string(FORMSIM_SOURCE_DIR) + "/tests/data/sweep_small.ini",
+       "--quiet", "--out", out.string()},
+      "sweep_in_use");
+  EXPECT_EQ(s.code, 1) << s.err;
+  EXPECT_NE(s.err.find(holder), std::string::npos) << s.err;
+  EXPECT_FALSE(fs::exists(out / "results.csv"));
 }

@@ -305,9 +305,9 @@ TEST(Outputs, StaleFilesOfAnEarlierRunGoUserFilesStay) {
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(out))
     names.insert(e.path().filename().string());
-  EXPECT_EQ(names,
-            (std::set<std::string>{"metrics.csv", "summary.json", "notes.txt",
-                                   "my_plot.png", "metrics.csv.bak"}));
+  EXPECT_EQ(names, (std::set<std::string>{".formsim.lock", "metrics.csv",
+                                          "summary.json", "notes.txt",
+                                          "my_plot.png", "metrics.csv.bak"}));
   EXPECT_EQ(slurp(out / "notes.txt"), "mine");
   const auto j = summaryOf(out);
   EXPECT_EQ(j.at("interrupted"), false);

@@ -19,11 +19,13 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
 #include "app_main.h"
 #include "formsim/core/error.h"
+#include "formsim/core/files.h"
 #include "formsim/sweep/report.h"
 #include "formsim/sweep/runner.h"
 #include "formsim/sweep/study.h"
@@ -175,6 +177,18 @@ int sweepMain(int argc, char** argv, Comm& comm) {
     status = 2;
   }
   if (comm.agreeMax(status) != 0) return 2;
+  // One study per --out: rank 0 (or the only process) holds the lock for
+  // the whole sweep; the runs' processes share it.
+  std::optional<DirectoryLock> lock;
+  if (comm.rank == 0 || !comm.mpi) {
+    try {
+      lock.emplace(out);
+    } catch (const OutputError& e) {
+      std::cerr << "formsim-sweep: error: " << e.what() << "\n";
+      status = 1;
+    }
+  }
+  if (comm.agreeMax(status) != 0) return 1;
 
   // My share: every run locally, run i -> rank i mod N under MPI.
   std::vector<std::size_t> mine;

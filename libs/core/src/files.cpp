@@ -1,6 +1,7 @@
 #include "formsim/core/files.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -14,6 +15,43 @@
 namespace fs = std::filesystem;
 
 namespace formsim {
+
+DirectoryLock::DirectoryLock(const std::string& dir) {
+  const std::string path = (fs::path(dir) / kFileName).string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0) throw OutputError(path, std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    throw OutputError(dir, path + " is not a regular file", "lock");
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (err != EWOULDBLOCK) throw OutputError(dir, std::strerror(err), "lock");
+    std::string pid(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' '))
+      pid.pop_back();
+    throw OutputError(dir,
+                      "in use by process " + (pid.empty() ? "?" : pid) +
+                          " (another formsim run on the same --out)",
+                      "lock");
+  }
+  const std::string me = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) !=
+                                      static_cast<ssize_t>(me.size())) {
+    const int err = errno;
+    ::close(fd_);
+    throw OutputError(path, std::strerror(err));
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
 
 namespace {
 constexpr std::size_t kBufferSize = 64 * 1024;

@@ -10,6 +10,7 @@
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
+#include "formsim/core/files.h"
 #include "formsim/io/summary.h"
 #include "formsim/nav/reactive_leader.h"
 #include "formsim/nav/trajectory.h"
@@ -286,6 +287,8 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (ec)
     throw InputError("--out", "", "", opt.out_dir,
                      "a directory that can be created (" + ec.message() + ")");
+  // One run per directory, for the whole run (released on return or exit).
+  const DirectoryLock lock(dir.string());
   // No file of an earlier run stays beside this run's (formsim's own names
   // only: nothing else in the directory is touched).
   io::cleanOutputDir(dir.string());

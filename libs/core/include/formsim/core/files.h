@@ -17,6 +17,25 @@
 
 namespace formsim {
 
+/// One run per output directory: an exclusive lock on `dir` (flock(2) on
+/// dir/.formsim.lock, which holds the owner's PID) for as long as the
+/// object lives; the kernel releases it when the process ends, however it
+/// ends, so a lock file left behind is never stale. Throws OutputError
+/// ("cannot lock DIR: in use by process N ...") when another process holds
+/// it. `dir` must exist.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::string& dir);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+  /// The lock file's name inside the directory.
+  static constexpr const char* kFileName = ".formsim.lock";
+
+ private:
+  int fd_ = -1;
+};
+
 /// The temporary name of an output until it is complete: path + ".part".
 std::string partPath(const std::string& path);
 
