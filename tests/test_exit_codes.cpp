@@ -225,3 +225,17 @@ TEST(ExitCodes, AnOutputDirectoryInUseIsExitCode1NamingItsHolder) {
   EXPECT_NE(s.err.find(holder), std::string::npos) << s.err;
   EXPECT_FALSE(fs::exists(out / "results.csv"));
 }
+
+// --seed is read whole: empty or trailing text is an input error, not 0.
+TEST(ExitCodes, ASeedThatIsNotAWholeIntegerIsExitCode2) {
+  for (const std::string v : {"", "12abc", " 7", "99999999999999999999"}) {
+    const auto r = formsim::test::run(
+        {FORMSIM_APP,
+         std::string(FORMSIM_SOURCE_DIR) + "/config/seed_rounded_lyapunov.ini",
+         "--quiet", "--seed", v, "--out",
+         formsim::test::scratch("seed_bad").string()},
+        "seed_bad");
+    EXPECT_EQ(r.code, 2) << "'" << v << "': " << r.err;
+    EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
+  }
+}

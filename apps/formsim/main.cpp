@@ -11,6 +11,7 @@
 #include <tclap/CmdLine.h>
 #include <time.h>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -182,9 +183,10 @@ int main(int argc, char** argv) {
                                                  false, "", "CONFIG.ini", cmd);
     TCLAP::ValueArg<std::string> out("o", "out", "Output directory", false,
                                      "out", "DIR", cmd);
-    TCLAP::ValueArg<long long> seed("", "seed",
-                                    "Master seed (overrides [scenario] seed)",
-                                    false, 0, "N", cmd);
+    // Read as text and parsed whole (TCLAP's own reading takes "" as 0).
+    TCLAP::ValueArg<std::string> seed(
+        "", "seed", "Master seed (overrides [scenario] seed): an integer",
+        false, "", "N", cmd);
     TCLAP::MultiArg<std::string> set("", "set",
                                      "Override a config value (repeatable)",
                                      false, "SECTION.KEY=VALUE", cmd);
@@ -259,7 +261,15 @@ int main(int argc, char** argv) {
         speed.isSet() ? speed.getValue() : (snapshot.isSet() ? 0.0 : 1.0);
     live_opt.stop = &g_signal;
 
-    const std::int64_t seed_value = seed.getValue();
+    std::int64_t seed_value = 0;
+    if (seed.isSet()) {
+      const std::string& t = seed.getValue();
+      const auto [end, ec] =
+          std::from_chars(t.data(), t.data() + t.size(), seed_value);
+      if (t.empty() || ec != std::errc() || end != t.data() + t.size())
+        throw formsim::InputError("--seed", "", "", t,
+                                  "an integer from 0 to 9223372036854775807");
+    }
     formsim::run::Profile prof;
     const auto config0 = std::chrono::steady_clock::now();
     const auto cfg =
