@@ -239,3 +239,20 @@ TEST(ExitCodes, ASeedThatIsNotAWholeIntegerIsExitCode2) {
     EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
   }
 }
+
+// --write-reference never writes through a symbolic link (formsim and
+// formsim-sweep): exit 2 naming the option, the link's target untouched.
+TEST(ExitCodes, TheReferenceIsNeverWrittenThroughALink) {
+  const fs::path dir = formsim::test::scratch("ref_link");
+  fs::create_directories(dir);
+  std::ofstream(dir / "precious.txt") << "mine";
+  fs::create_symlink(dir / "precious.txt", dir / "reference.ini");
+  for (const std::string app : {FORMSIM_APP, FORMSIM_SWEEP_APP}) {
+    const auto r = formsim::test::run(
+        {app, "--write-reference", (dir / "reference.ini").string()},
+        "ref_link");
+    EXPECT_EQ(r.code, 2) << app << ": " << r.err;
+    EXPECT_NE(r.err.find("--write-reference"), std::string::npos) << r.err;
+    EXPECT_EQ(formsim::test::slurp(dir / "precious.txt"), "mine") << app;
+  }
+}

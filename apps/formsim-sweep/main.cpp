@@ -133,13 +133,7 @@ int sweepMain(int argc, char** argv, Comm& comm) {
       std::cout << os.str();
       return 0;
     }
-    std::ofstream f(write_ref.getValue(), std::ios::binary);
-    f << os.str();
-    if (!f) {
-      std::cerr << "formsim-sweep: cannot write " << write_ref.getValue()
-                << "\n";
-      return 1;
-    }
+    writeNamedFile("--write-reference", write_ref.getValue(), os.str());
     return 0;
   }
   if (study_arg.getValue().empty())

@@ -25,6 +25,7 @@
 
 #include "app_main.h"
 #include "formsim/core/error.h"
+#include "formsim/core/files.h"
 #include "formsim/io/summary.h"
 #include "formsim/nav/trajectory.h"
 #include "formsim/run/run.h"
@@ -230,12 +231,8 @@ int main(int argc, char** argv) {
       if (write_ref.getValue() == "-") {
         std::cout << os.str();
       } else {
-        std::ofstream f(write_ref.getValue(), std::ios::binary);
-        f << os.str();
-        if (!f) {
-          std::cerr << "formsim: cannot write " << write_ref.getValue() << "\n";
-          return 1;
-        }
+        formsim::writeNamedFile("--write-reference", write_ref.getValue(),
+                                os.str());
       }
       return 0;
     }

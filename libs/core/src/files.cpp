@@ -16,6 +16,16 @@ namespace fs = std::filesystem;
 
 namespace formsim {
 
+void writeNamedFile(const std::string& option, const std::string& path,
+                    std::string_view text) {
+  std::error_code ec;
+  if (fs::is_symlink(path, ec))
+    throw InputError(option, "", "", path,
+                     "a path that is not a symbolic link (formsim does not "
+                     "write through links)");
+  writeFileAtomic(path, text);
+}
+
 DirectoryLock::DirectoryLock(const std::string& dir) {
   const std::string path = (fs::path(dir) / kFileName).string();
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);

@@ -77,6 +77,13 @@ class OutputFile {
 };
 
 /// Writes `text` to `path` through an OutputFile (temporary + rename).
+/// A file the user named on the command line (`option`, e.g.
+/// "--write-reference"): never through a symbolic link (InputError naming
+/// the option: it would overwrite whatever the link points at), otherwise
+/// written as writeFileAtomic() does.
+void writeNamedFile(const std::string& option, const std::string& path,
+                    std::string_view text);
+
 void writeFileAtomic(const std::string& path, std::string_view text,
                      const std::string& suffix = ".part",
                      OutputFile::Sync sync = OutputFile::Sync::now);
