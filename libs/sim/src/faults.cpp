@@ -42,8 +42,7 @@ FaultyBackend::FaultyBackend(std::unique_ptr<physics::Backend> plant,
       robots_(std::move(robots)),
       cmd_(robots_.size()),
       nominal_mu_(nominal_mu) {
-  FORMSIM_CHECK(robots_.size() == robotCount(),
-                "one RobotFaults per robot");
+  FORMSIM_CHECK(robots_.size() == robotCount(), "one RobotFaults per robot");
   // Drive with radius r' = r (1 + e_r), separation b' = b (1 + e_b): wheel
   // speeds (v -+ w b'/2) / r' on wheels of radius r, separation b, give
   // v r / r' and w (r / r') (b' / b).
