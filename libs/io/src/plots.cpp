@@ -627,7 +627,7 @@ struct RunFacts {
       max_v = sat.max_v_mps;
       max_w = sat.max_w_radps;
       const auto& b = ctx.scenario->burger;
-      radius = std::hypot(0.5 * b.length_m, 0.5 * b.width_m);
+      radius = b.footprintRadius();
       chassis_x = b.chassis_x_m;
     }
     for (const auto& sr : series)

@@ -45,6 +45,10 @@ void BurgerParams::visit(params::Visitor& v) {
          "wheel encoder resolution", params::Range::atLeast(1.0));
 }
 
+double BurgerParams::footprintRadius() const {
+  return std::hypot(0.5 * length_m, 0.5 * width_m);
+}
+
 WheelSpeeds twistToWheels(const Twist2& u, double r, double b) {
   return {(u.v - 0.5 * b * u.w) / r, (u.v + 0.5 * b * u.w) / r};
 }

@@ -669,7 +669,7 @@ OdeBackend::OdeBackend(const BurgerParams& burger, const OdeParams& ode)
   dWorldSetQuickStepNumIterations(m.world, static_cast<int>(ode.iterations));
   dWorldSetAutoDisableFlag(m.world, 0);
   dWorldSetContactSurfaceLayer(m.world, 0.0);
-  m.robot_radius = std::hypot(0.5 * burger.length_m, 0.5 * burger.width_m);
+  m.robot_radius = burger.footprintRadius();
   m.contacts = dJointGroupCreate(0);
   m.closed_form = m.lean() && ode.free_rolling == "closed_form";
 }

@@ -53,9 +53,11 @@ void ChecksParams::visit(params::Visitor& v) {
 
 namespace {
 /// "waypoint 2 never within 0.35 m (closest 1.33 m), ..." for the waypoints
-/// the navigator reported reached but the robot never truly came near, or
-/// "" (skipped ones are [checks] max_waypoints_skipped's).
-std::string notTrulyReached(const sim::LeaderResult& l, double tolerance_m) {
+/// the navigator reported reached but the robot never truly came within
+/// waypoint_truth_tolerance_m of, or "" (skipped ones are [checks]
+/// max_waypoints_skipped's).
+std::string notTrulyReached(const sim::LeaderResult& l) {
+  const double tolerance_m = l.waypoint_truth_tolerance_m;
   std::string s;
   for (std::size_t w = 0; w < l.waypoint_closest_m.size(); ++w) {
     const double d = l.waypoint_closest_m[w];
@@ -90,15 +92,7 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
         std::to_string(l.waypoints_reached) + " of " +
         std::to_string(l.waypoints_total) + " waypoints reached (" +
         std::to_string(l.waypoints_reached_truth) + " by ground truth)";
-    const sim::LeaderParams* lp_params = nullptr;
-    sim::forEachLeader(
-        sc, [&](const std::string& name, const sim::LeaderParams& p) {
-          if (config::lower(name) == config::lower(l.name)) lp_params = &p;
-        });
-    const std::string missed =
-        lp_params ? notTrulyReached(l, lp_params->nav.tolerance_m +
-                                           sc.metrics.waypoint_margin_m)
-                  : "";
+    const std::string missed = notTrulyReached(l);
     io::CheckOutcome o{"navigation", true,
                        who(l) + "navigation finished, " + reached};
     if (l.navigation_failed) {

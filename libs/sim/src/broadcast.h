@@ -12,16 +12,17 @@
 namespace formsim::sim::detail {
 
 /// The broadcast of every robot that others follow, at [link] rate_hz:
-/// with state_source = odometry its odometry pose and its mean wheel speeds
-/// since its previous broadcast (a robot publishing its odometry), else
-/// its ground truth when it is sent. With a broadcast rate above the
-/// control rate only the newest is kept, as a receiver polling its socket
+/// with state_source = estimate or odometry the robot's own pose (its
+/// estimate or its raw odometry: the caller passes which) and its mean
+/// wheel speeds since its previous broadcast (a robot publishing what it
+/// knows), else its ground truth when it is sent. With a broadcast rate above
+/// the control rate only the newest is kept, as a receiver polling its socket
 /// would.
 class Broadcasts {
  public:
-  Broadcasts(std::size_t robots, double rate_hz, bool from_odometry,
+  Broadcasts(std::size_t robots, double rate_hz, bool from_robot,
              double tolerance_s)
-      : from_odometry_(from_odometry),
+      : from_robot_(from_robot),
         broadcaster_(robots, 0),
         state_(robots),
         last_counts_(robots),
@@ -29,18 +30,20 @@ class Broadcasts {
 
   /// Robot r broadcasts (someone follows it).
   void add(std::size_t r) { broadcaster_[r] = 1; }
-  bool fromOdometry() const { return from_odometry_; }
+  /// Whether the robots send their own state (not ground truth).
+  bool fromRobot() const { return from_robot_; }
 
-  /// Whether a broadcast is due at t_s; if so, with state_source =
-  /// odometry, every broadcaster takes its state now.
+  /// Whether a broadcast is due at t_s; if so, with fromRobot(), every
+  /// broadcaster takes its state now: its pose from `own_poses`, its
+  /// speeds from its odometry's wheels.
   bool tick(double t_s, const std::vector<sensors::WheelOdometry>& odometry,
-            const std::vector<Pose2>& odometry_poses) {
+            const std::vector<Pose2>& own_poses) {
     due_now_ = due_.due(t_s);
-    if (!due_now_ || !from_odometry_) return due_now_;
+    if (!due_now_ || !from_robot_) return due_now_;
     for (std::size_t i = 0; i < broadcaster_.size(); ++i) {
       if (!broadcaster_[i]) continue;
       const sensors::WheelOdometry& od = odometry[i];
-      state_[i].state.pose = odometry_poses[i];
+      state_[i].state.pose = own_poses[i];
       state_[i].state.twist = od.twistSince(last_counts_[i], t_s - last_t_);
       last_counts_[i] = od.counts();
     }
@@ -54,7 +57,7 @@ class Broadcasts {
                                const physics::GroundTruth& truth) const {
     sensors::LinkMessage m;
     m.stamp_s = t_s;
-    if (from_odometry_) {
+    if (from_robot_) {
       m.state = state_[r].state;
     } else {
       m.state.pose = truth.pose[r];
@@ -64,7 +67,7 @@ class Broadcasts {
   }
 
  private:
-  bool from_odometry_;
+  bool from_robot_;
   std::vector<char> broadcaster_;
   std::vector<sensors::LinkMessage> state_;
   std::vector<sensors::WheelOdometry::Counts> last_counts_;

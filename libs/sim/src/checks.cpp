@@ -392,8 +392,7 @@ std::string nearestObstacle(const world::OccupancyWorld& w, double x,
 
 void checkScenarioWorld(const Scenario& sc, const world::OccupancyWorld& w,
                         const config::IniDocument& doc) {
-  const double R =
-      std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m);
+  const double R = sc.burger.footprintRadius();
   const double cx = sc.burger.chassis_x_m;
   const std::string world = sc.scenario.world;
   const std::string disc = "the Burger's footprint, a disc of radius " +

@@ -49,7 +49,7 @@ Localizers::Localizers(const Scenario& sc, const world::OccupancyWorld* world,
                       wrapToPi(start.theta + p.initial_error_theta_rad)};
     robots_[r].pf.emplace(
         p, map, sc.laser, guess, start,
-        Rng::stream(seed, "localization/" + config::lower(robotName(sc, r))));
+        Rng::stream(seed, "localization/" + config::lower(name)));
     belief_[r] = guess;
   }
 }
@@ -98,8 +98,7 @@ const sensors::LaserScan& Localizers::maskRobots(std::size_t r,
   if (!sc_.localization.mask_robots || robots_.size() < 2) return scan;
   const auto& L = sc_.laser;
   const auto& B = sc_.burger;
-  const double radius = std::hypot(0.5 * B.length_m, 0.5 * B.width_m) +
-                        sc_.localization.mask_margin_m;
+  const double radius = B.footprintRadius() + sc_.localization.mask_margin_m;
   const Pose2 S = compose(believed, {L.mount_x_m, L.mount_y_m, 0.0});
   // The others' footprint centres within the laser's reach.
   std::vector<Point2>& near = near_;

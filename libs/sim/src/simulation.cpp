@@ -434,7 +434,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     uses(tg.robot, source);
     m.broadcasts->add(tg.leader);
     if (two) m.broadcasts->add(tg.leader2);
-    if (m.broadcasts->fromOdometry()) {
+    if (m.broadcasts->fromRobot()) {
       uses(tg.leader, broadcast_source);
       if (two) uses(tg.leader2, broadcast_source);
     }
@@ -464,8 +464,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
     for (const auto& name_f : f.filters)
       a.perceives =
           a.perceives || formation::commandFilters().find(name_f)->perceives;
-    a.footprint_radius =
-        std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m);
+    a.footprint_radius = sc.burger.footprintRadius();
     a.footprint_centre_x = sc.burger.chassis_x_m;
     a.component->setFootprint(a.footprint_radius, a.footprint_centre_x);
     if (a.perceives && f.neighbours == "link")
@@ -479,7 +478,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
             Rng::stream(seed, tag + "/channel"), tolerance);
         a.neighbours.push_back(std::move(ch));
         m.broadcasts->add(r);
-        if (m.broadcasts->fromOdometry()) uses(r, broadcast_source);
+        if (m.broadcasts->fromRobot()) uses(r, broadcast_source);
       }
     if (cfg.record_path) m.truth_trails[tg.leader];
     m.follower_robots.push_back(tg.robot);
@@ -499,8 +498,7 @@ Simulation::Simulation(const Scenario& sc) : impl_(std::make_unique<Impl>()) {
                     std::numeric_limits<double>::infinity());
   m.min_robot = m.min_wall;
   m.clearance = std::make_unique<detail::Clearance>(
-      m.world.get(), sc.burger.chassis_x_m,
-      std::hypot(0.5 * sc.burger.length_m, 0.5 * sc.burger.width_m));
+      m.world.get(), sc.burger.chassis_x_m, sc.burger.footprintRadius());
 
   // Lasers.
   std::vector<std::size_t> carriers;
@@ -801,9 +799,10 @@ Result Simulation::run() {
       lr.waypoints_total = h.nav->waypointsTotal();
       lr.waypoints_reached = h.nav->waypointsReached();
       lr.waypoint_closest_m = h.closest;
+      lr.waypoint_truth_tolerance_m =
+          h.params->nav.tolerance_m + sc.metrics.waypoint_margin_m;
       for (double d : h.closest)
-        lr.waypoints_reached_truth +=
-            d <= h.params->nav.tolerance_m + sc.metrics.waypoint_margin_m;
+        lr.waypoints_reached_truth += d <= lr.waypoint_truth_tolerance_m;
       lr.navigation_finished = h.nav->finished();
       lr.navigation_failed = h.nav->failed();
       lr.navigation_failure = h.nav->failure();

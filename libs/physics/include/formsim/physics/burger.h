@@ -50,6 +50,10 @@ struct BurgerParams {
   double body_friction = 0.3;           ///< chassis vs walls/robots mu
   double encoder_ticks_per_rev = 4096;  ///< Dynamixel XL430
   void visit(params::Visitor& v);
+  /// The footprint's circumscribed radius (half its diagonal) [m]: the
+  /// circle clearances, avoidance and the laser's masks use, centred
+  /// chassis_x_m ahead of the axle.
+  double footprintRadius() const;
 };
 
 struct WheelSpeeds {

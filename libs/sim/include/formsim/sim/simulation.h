@@ -190,6 +190,9 @@ struct LeaderResult {
   /// and each waypoint's closest true approach [m]
   std::size_t waypoints_reached_truth = 0;
   std::vector<double> waypoint_closest_m;
+  /// reactive_nav: the distance within which ground truth counts a
+  /// waypoint reached (nav_tolerance_m + [metrics] waypoint_margin_m) [m]
+  double waypoint_truth_tolerance_m = 0.0;
   bool navigation_finished = false;  ///< reactive_nav: sequence done
   bool navigation_failed = false;    ///< reactive_nav: ended in error
   /// reactive_nav: why navigation failed (empty if it did not).
