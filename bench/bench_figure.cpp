@@ -63,14 +63,24 @@ void drawPlot(fg::Canvas& c) {
   a.border();
 }
 
-void BM_GifFrameEncode(benchmark::State& st) {
+void BM_GifFrameToPalette(benchmark::State& st) {
   fg::Canvas c(fg::Format::pixels, 640, 480);
   drawFrame(c);
   const fg::GifWriter g(640, 480, 8, kColours);
   (void)g.encode(c);  // the colour table met once
   for (auto _ : st) benchmark::DoNotOptimize(g.encode(c));
 }
-BENCHMARK(BM_GifFrameEncode)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GifFrameToPalette)->Unit(benchmark::kMillisecond);
+
+void BM_GifFileOf40Frames(benchmark::State& st) {
+  // giflib's LZW writing 40 frames.
+  fg::Canvas c(fg::Format::pixels, 640, 480);
+  drawFrame(c);
+  const fg::GifWriter g(640, 480, 8, kColours);
+  const std::vector<std::string> frames(40, g.encode(c));
+  for (auto _ : st) benchmark::DoNotOptimize(g.file(frames));
+}
+BENCHMARK(BM_GifFileOf40Frames)->Unit(benchmark::kMillisecond);
 
 void BM_GifFrameDraw(benchmark::State& st) {
   fg::Canvas back(fg::Format::pixels, 640, 480),
@@ -92,13 +102,24 @@ void BM_PlotPageDraw(benchmark::State& st) {
 }
 BENCHMARK(BM_PlotPageDraw)->Unit(benchmark::kMillisecond);
 
-void BM_PlotPagePngEncode(benchmark::State& st) {
-  fg::Canvas c(fg::Format::png, 1000, 750);
-  drawPlot(c);
-  for (auto _ : st)
-    benchmark::DoNotOptimize(fg::encodePng(1000, 750, c.data(), c.stride()));
+void BM_PlotPagePng(benchmark::State& st) {
+  // Drawn and written by cairo (its PNG writer is libpng's).
+  for (auto _ : st) {
+    fg::Canvas c(fg::Format::png, 1000, 750);
+    drawPlot(c);
+    benchmark::DoNotOptimize(c.finish());
+  }
 }
-BENCHMARK(BM_PlotPagePngEncode)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlotPagePng)->Unit(benchmark::kMillisecond);
+
+void BM_PlotPageSvg(benchmark::State& st) {
+  for (auto _ : st) {
+    fg::Canvas c(fg::Format::svg, 1000, 750);
+    drawPlot(c);
+    benchmark::DoNotOptimize(c.finish());
+  }
+}
+BENCHMARK(BM_PlotPageSvg)->Unit(benchmark::kMillisecond);
 
 void BM_PlotPagePdf(benchmark::State& st) {
   for (auto _ : st) {
@@ -113,7 +134,8 @@ BENCHMARK(BM_PlotPagePdf)->Unit(benchmark::kMillisecond);
 
 namespace {
 void BM_MapOverPage(benchmark::State& st) {
-  // A 256 x 256-cell map multiplied over a 1000 x 1047 overview's area.
+  // A 256 x 256-cell map (white left out) over a 1000 x 1047 overview's
+  // area.
   std::vector<std::uint8_t> map(256 * 256, 255);
   for (std::size_t k = 0; k < map.size(); k += 7) map[k] = k % 3 ? 0 : 205;
   fg::Canvas c(fg::Format::png, 1000, 1047);

@@ -7,7 +7,7 @@ PKGS=(
   build-essential cmake ninja-build git pkg-config clang-format
   libeigen3-dev libode-dev liboctomap-dev nlohmann-json3-dev libtclap-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox jq libcairo2-dev libfontconfig-dev libgif-dev fonts-dejavu-core
+  gnuplot-nox jq libcairo2-dev libfontconfig-dev libgif-dev libpng-dev fonts-dejavu-core
   poppler-utils
   libmrpt-core-dev libmrpt-system-dev libmrpt-config-dev libmrpt-poses-dev
   libmrpt-math-dev libmrpt-random-dev libmrpt-serialization-dev libmrpt-io-dev

@@ -174,19 +174,22 @@ formsim_test(test_figures SOURCES test_figures.cpp
              LABELS e2e)
 target_compile_definitions(test_figures PRIVATE
   FORMSIM_COMPARE_APP="$<TARGET_FILE:formsim-compare>")
-# giflib decodes formation.gif (formsim's own LZW encoder) independently.
+# giflib decodes formation.gif; libpng reads the PNGs back.
 find_path(FORMSIM_GIF_INCLUDE_DIR gif_lib.h REQUIRED)
 find_library(FORMSIM_GIF_LIBRARY gif REQUIRED)
-target_include_directories(test_figures SYSTEM PRIVATE ${FORMSIM_GIF_INCLUDE_DIR})
-target_link_libraries(test_figures PRIVATE ${FORMSIM_GIF_LIBRARY})
+find_path(FORMSIM_PNG_INCLUDE_DIR png.h REQUIRED)
+find_library(FORMSIM_PNG_LIBRARY png REQUIRED)
+target_include_directories(test_figures SYSTEM PRIVATE ${FORMSIM_GIF_INCLUDE_DIR}
+                           ${FORMSIM_PNG_INCLUDE_DIR})
+target_link_libraries(test_figures PRIVATE ${FORMSIM_GIF_LIBRARY}
+                      ${FORMSIM_PNG_LIBRARY})
 add_dependencies(test_figures formsim formsim-compare)
 formsim_test(test_figure SOURCES test_figure.cpp LIBS formsim::figure formsim::core
              LABELS unit)
-target_include_directories(test_figure SYSTEM PRIVATE ${FORMSIM_GIF_INCLUDE_DIR})
-# The PDF's font reader is internal to libs/figure; its tests read it.
-target_include_directories(test_figure PRIVATE
-  ${PROJECT_SOURCE_DIR}/libs/figure/src)
-target_link_libraries(test_figure PRIVATE ${FORMSIM_GIF_LIBRARY})
+target_include_directories(test_figure SYSTEM PRIVATE ${FORMSIM_GIF_INCLUDE_DIR}
+                           ${FORMSIM_PNG_INCLUDE_DIR})
+target_link_libraries(test_figure PRIVATE ${FORMSIM_GIF_LIBRARY}
+                      ${FORMSIM_PNG_LIBRARY})
 formsim_test(test_assignment SOURCES test_assignment.cpp
              LIBS formsim::formation LABELS unit)
 

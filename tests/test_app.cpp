@@ -710,22 +710,23 @@ TEST(App, MissingConfigArgumentIsExit2) {
 // ------------------------------------------------------ hostile input ----
 
 // Names and paths are data, never code: an output path or a robot name
-// that would close a shell or gnuplot quote runs nothing.
+// that would close a shell or gnuplot quote (formsim-sweep and
+// formsim-compare run gnuplot) runs nothing.
 TEST(App, OutputPathWithQuotesRunsNoCommandAndKeepsThePlots) {
   const fs::path root = scratch("inject_out");
   fs::create_directories(root);
   const fs::path out = root / "x'; touch PWNED; echo '";
-  for (const char* renderer : {"native", "gnuplot"}) {
-    const AppRun r = runApp(
-        {kSrc + "/config/seed_matlab_fl.ini", "--quiet", "--out", out.string(),
-         "--set", "scenario.duration_s=2", "--set", "output.animation=false",
-         "--set", std::string("plots.renderer=") + renderer},
-        "inject_out");
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_FALSE(fs::exists(root / "PWNED"));
-    EXPECT_FALSE(fs::exists("PWNED"));
-    EXPECT_TRUE(fs::exists(out / "tracking_errors.png")) << renderer << r.err;
-  }
+  const AppRun r =
+      runApp({kSrc + "/config/seed_matlab_fl.ini", "--quiet", "--out",
+              out.string(), "--set", "scenario.duration_s=2", "--set",
+              "output.animation=false", "--set", "plots.formats=png pdf svg"},
+             "inject_out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(root / "PWNED"));
+  EXPECT_FALSE(fs::exists("PWNED"));
+  for (const char* f :
+       {"tracking_errors.png", "tracking_errors.pdf", "tracking_errors.svg"})
+    EXPECT_TRUE(fs::exists(out / f)) << f << r.err;
 }
 
 TEST(App, RobotNameThatWouldEscapeAGnuplotStringIsRejected) {

@@ -1,9 +1,10 @@
-// libs/figure on its own: ticks, the GIF encoder (decoded by giflib), PNG
-// bytes, SVG and PDF pages.
+// libs/figure on its own: ticks, the GIF's palette and file (written and
+// decoded by giflib), and cairo's PNG (read back by libpng), SVG and PDF
+// pages (read back by poppler).
 #include <gif_lib.h>
 #include <gtest/gtest.h>
+#include <png.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cctype>
 #include <charconv>
@@ -20,10 +21,7 @@
 #include "formsim/figure/axes.h"
 #include "formsim/figure/canvas.h"
 #include "formsim/figure/gif.h"
-#include "numbers.h"      // libs/figure/src: the PDF's and SVG's numbers
-#include "rle_deflate.h"  // libs/figure/src: the PNGs' deflate
 #include "test_util.h"
-#include "truetype.h"  // libs/figure/src: the PDF's font reader
 
 namespace fg = formsim::figure;
 
@@ -152,160 +150,74 @@ TEST(Gif, APageCodesAsItsPixelsDo) {
 }
 
 namespace {
-/// A frame's LZW data as the plainest greedy LZW writes it (a map from
-/// (prefix, index) to code, a clear code first and whenever the 4096 codes
-/// are taken), in 255-byte sub-blocks: what GifWriter must write.
-std::string plainLzw(const std::vector<std::uint8_t>& idx) {
-  std::string out, block;
-  std::uint64_t acc = 0;
-  unsigned n = 0, size = 9, next = 258;
-  const auto put = [&](unsigned code) {
-    acc |= std::uint64_t(code) << n;
-    for (n += size; n >= 8; n -= 8, acc >>= 8) {
-      block += char(acc & 255);
-      if (block.size() == 255) out += char(255) + block, block.clear();
-    }
-  };
-  std::map<std::pair<unsigned, unsigned>, unsigned> table;
-  put(256);
-  unsigned prefix = idx[0];
-  for (std::size_t k = 1; k < idx.size(); ++k) {
-    const auto it = table.find({prefix, idx[k]});
-    if (it != table.end()) {
-      prefix = it->second;
-      continue;
-    }
-    put(prefix);
-    if (next < 4096) {
-      table[{prefix, idx[k]}] = next;
-      if (next == (1u << size) && size < 12) ++size;
-      ++next;
-    } else {
-      put(256);
-      table.clear();
-      size = 9;
-      next = 258;
-    }
-    prefix = idx[k];
-  }
-  put(prefix);
-  if (next < 4096 && next == (1u << size) && size < 12) ++size;
-  put(257);
-  if (n) block += char(acc & 255);
-  if (!block.empty()) out += char(block.size()) + block;
-  return out + '\0';
+/// A PNG's pixels as 0x00RRGGBB, read by libpng; empty if it is not one.
+std::vector<std::uint32_t> readPng(const std::string& bytes, int& w, int& h) {
+  png_image im{};
+  im.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&im, bytes.data(), bytes.size()))
+    return {};
+  im.format = PNG_FORMAT_RGB;
+  std::vector<std::uint8_t> rgb(PNG_IMAGE_SIZE(im));
+  if (!png_image_finish_read(&im, nullptr, rgb.data(), 0, nullptr)) return {};
+  w = int(im.width);
+  h = int(im.height);
+  std::vector<std::uint32_t> px(std::size_t(w) * std::size_t(h));
+  for (std::size_t k = 0; k < px.size(); ++k)
+    px[k] = std::uint32_t(rgb[3 * k]) << 16 |
+            std::uint32_t(rgb[3 * k + 1]) << 8 | rgb[3 * k + 2];
+  return px;
 }
 }  // namespace
 
-TEST(Gif, RunsCodeAsPlainLzwDoes) {
-  // Runs of every length (longer than any run code yet, through table
-  // resets, across rows), with noise between them, and runs of two pixel
-  // values that fall on one palette colour: the codes must be plain LZW's,
-  // bit for bit.
-  const std::vector<fg::Rgb> own{{1, 1, 1}, {0, 0, 0}, {0.84, 0.15, 0.16}};
-  const int W = 97, H = 211;
-  std::mt19937 rng(11);
-  std::vector<std::uint8_t> rgb;
-  const auto px = [&](std::uint8_t r, std::uint8_t g, std::uint8_t b) {
-    rgb.insert(rgb.end(), {r, g, b});
-  };
-  while (rgb.size() < std::size_t(W) * H * 3) {
-    const unsigned kind = rng() % 4, len = rng() % 700;
-    for (unsigned k = 0; k < len; ++k) {
-      if (kind == 0) px(255, 255, 255);
-      if (kind == 1) k % 2 ? px(255, 255, 255) : px(250, 250, 250);
-      if (kind == 2) px(214, 38, 41);
-      if (kind == 3) px(rng() % 256, rng() % 256, rng() % 256);
-    }
-  }
-  rgb.resize(std::size_t(W) * H * 3);
-  const fg::GifWriter g(W, H, 8, own);
-  const std::string frame = g.encode(rgb);
-  int w = 0, h = 0;
-  const auto got = decode(g.file({frame}), w, h);
-  ASSERT_EQ(got.size(), 1u);
-  const std::string want(got[0].begin(), got[0].end());
-  // The frame: graphic control (8 bytes), image descriptor (10), the code
-  // size (1), then the LZW data.
-  ASSERT_GT(frame.size(), 19u);
-  EXPECT_TRUE(frame.substr(19) ==
-              plainLzw(std::vector<std::uint8_t>(want.begin(), want.end())));
-  // And a frame of one colour: one long run, table never full.
-  const std::vector<std::uint8_t> flat(std::size_t(W) * H * 3, 0);
-  const std::string f2 = g.encode(flat);
-  EXPECT_TRUE(f2.substr(19) ==
-              plainLzw(std::vector<std::uint8_t>(std::size_t(W) * H, 1)));
-}
-
-TEST(Numbers, TwoDecimalsAsToCharsWritesThem) {
-  // Random values of every size and sign, halfway points (exact ones such
-  // as 0.125 and those a product by 100 lands near), negative zero and
-  // small negatives ("-0.00"), integers, huge values.
-  std::vector<double> vs{0.0,   -0.0,          0.125,  -0.125, 0.375,
-                         2.675, 1.005,         -1.005, 0.004,  -0.004,
-                         0.005, -0.005,        99.995, 1e15,   -1e15,
-                         1e17,  123456789.125, 1e-300, 7.0,    -12.5};
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(-1, 1);
-  for (int k = 0; k < 200000; ++k)
-    vs.push_back(u(rng) * std::pow(10.0, double(k % 17) - 3));
-  for (int k = 0; k < 20000; ++k)  // near halfway points
-    vs.push_back((double(k) + 0.5) / 100 * (k % 2 ? 1 : -1));
-  std::size_t bad = 0;
-  for (double v : vs) {
-    char a[64], b[64];
-    const auto r =
-        std::to_chars(a, a + sizeof a, v, std::chars_format::fixed, 2);
-    const std::string want(a, r.ptr);
-    const std::string got(b, formsim::figure::detail::fixed2(b, v));
-    if (got != want && bad++ < 5)
-      ADD_FAILURE() << v << ": " << got << " against " << want;
-  }
-  EXPECT_EQ(bad, 0u);
-}
-
-TEST(Png, RoundTripsThroughZlib) {
-  std::vector<std::uint8_t> rgb(37 * 11 * 3);
-  for (std::size_t k = 0; k < rgb.size(); ++k) rgb[k] = std::uint8_t(k * 7);
-  const std::string png = fg::encodePngRgb(37, 11, rgb);
+TEST(Png, CairosFileHoldsThePagesPixels) {
+  fg::Canvas c(fg::Format::png, 37, 11, 96);
+  c.fillRect(0, 0, 20, 11, {0.84, 0.15, 0.16});
+  c.segment({20, 5.5}, {37, 5.5}, {{0, 0, 0}, 3, fg::Dash::solid});
+  std::vector<std::uint32_t> want(37 * 11);
+  for (int r = 0; r < 11; ++r)
+    for (int k = 0; k < 37; ++k)
+      want[std::size_t(r * 37 + k)] =
+          c.data()[std::size_t(r) * std::size_t(c.stride()) + std::size_t(k)] &
+          0xffffff;
+  const std::string png = c.finish();
   ASSERT_EQ(png.compare(0, 8, "\x89PNG\r\n\x1a\n"), 0);
-  // IDAT: rows after their filter byte (0 first, then 2: up).
-  const auto p = png.find("IDAT");
-  ASSERT_NE(p, std::string::npos);
-  const auto u = [&](std::size_t i) { return unsigned(std::uint8_t(png[i])); };
-  const std::size_t n =
-      u(p - 4) << 24 | u(p - 3) << 16 | u(p - 2) << 8 | u(p - 1);
-  std::vector<std::uint8_t> raw(11 * (37 * 3 + 1));
-  uLongf len = raw.size();
-  ASSERT_EQ(uncompress(raw.data(), &len,
-                       reinterpret_cast<const Bytef*>(png.data() + p + 4), n),
-            Z_OK);
-  std::vector<std::uint8_t> back;
-  for (std::size_t r = 0; r < 11; ++r)
-    for (std::size_t k = 0; k < 111; ++k) {
-      const std::uint8_t v = raw[r * 112 + 1 + k];
-      back.push_back(r ? std::uint8_t(v + back[(r - 1) * 111 + k]) : v);
-    }
-  EXPECT_EQ(back, rgb);
+  int w = 0, h = 0;
+  EXPECT_EQ(readPng(png, w, h), want);
+  EXPECT_EQ(w, 37);
+  EXPECT_EQ(h, 11);
 }
 
-TEST(Svg, TextIsEscapedAndEveryGroupClosed) {
+TEST(Svg, IsCairosWithTheTextAsGlyphOutlines) {
   fg::Canvas c(fg::Format::svg, 200, 100, 96);
   c.clip(0, 0, 100, 100);
   c.text("a<b & c>d", 10, 10, 12, {}, fg::HAlign::left, fg::VAlign::top);
   c.text("x_e [m]", 10, 50, 12, {}, fg::HAlign::centre, fg::VAlign::middle,
          true, true);
+  c.unclip();
   const std::string s = c.finish();
-  EXPECT_NE(s.find("a&lt;b &amp; c&gt;d"), std::string::npos);
-  EXPECT_NE(s.find("rotate(-90)"), std::string::npos);
-  EXPECT_NE(s.find(">e</tspan>"), std::string::npos);  // the subscript
-  std::size_t open = 0, close = 0;
-  for (std::size_t i = 0; (i = s.find("<g ", i)) != std::string::npos; ++i)
-    ++open;
-  for (std::size_t i = 0; (i = s.find("</g>", i)) != std::string::npos; ++i)
-    ++close;
-  EXPECT_EQ(open, close);
-  EXPECT_EQ(s.substr(s.size() - 7), "</svg>\n");
+  EXPECT_EQ(s.compare(0, 5, "<?xml"), 0);
+  EXPECT_NE(s.find("width=\"150pt\" height=\"75pt\""), std::string::npos)
+      << s.substr(0, 300);
+  EXPECT_NE(s.find("<symbol"), std::string::npos);  // a glyph's outline
+  EXPECT_EQ(s.find("a<b"), std::string::npos);      // no raw text
+  EXPECT_NE(s.rfind("</svg>"), std::string::npos);
+}
+
+TEST(Svg, TheSamePageIsTheSameBytesWhateverWasDrawnBefore) {
+  // cairo numbers its surfaces for the whole process ("surface215"): the
+  // page's own names must not depend on how many pages came before.
+  const auto page = [] {
+    fg::Canvas c(fg::Format::svg, 120, 80, 96);
+    std::vector<std::uint8_t> map(16, 0);
+    c.greyImage(map, 4, 4, 10, 10, 40, 40, true);
+    c.text("t = 1 s", 60, 40, 12, {}, fg::HAlign::centre, fg::VAlign::middle);
+    return c.finish();
+  };
+  const std::string a = page();
+  for (int k = 0; k < 5; ++k) fg::Canvas other(fg::Format::pixels, 8, 8);
+  const std::string b = page();
+  EXPECT_TRUE(a == b);
+  EXPECT_NE(a.find("id=\"surface1\""), std::string::npos);
 }
 
 TEST(Pdf, IsCompleteWithoutATimeOfItsOwn) {
@@ -325,7 +237,7 @@ TEST(Pdf, IsCompleteWithoutATimeOfItsOwn) {
 }
 
 namespace {
-/// Everything a page can draw: grid lines, a map multiplied over them,
+/// Everything a page can draw: grid lines, a map over them (white left out),
 /// clipped dashed curves, markers, a circle, an arrow, text (rich and
 /// upright).
 void scene(fg::Canvas& c) {
@@ -430,10 +342,12 @@ TEST(Pdf, RendersAsThePngOfTheSameDrawing) {
       worst = std::max(worst, d);
       all += d;
     }
-  EXPECT_LT(worst, 20) << "a 10 px block's mean grey differs by that much";
+  // (The worst block is upright text: poppler's glyph rasteriser and
+  // cairo's anti-alias it differently, 20.6 measured.)
+  EXPECT_LT(worst, 25) << "a 10 px block's mean grey differs by that much";
   EXPECT_LT(all / (W / 10 * H / 10), 3.0);  // 1 px lines: poppler snaps them
-  // The map multiplied: its wall black, the grid line through its free
-  // part still there, its unknown part grey.
+  // The map over the grid: its wall black, the grid line through its free
+  // (left out) part still there, its unknown part grey.
   EXPECT_LT(luma(got[std::size_t(150 + 4 * 10) * W + 200 + 4 * 8]), 40);
   EXPECT_LT(luma(got[std::size_t(150 + 4 * 2) * W + 320]), 200);
   EXPECT_NEAR(luma(got[std::size_t(150 + 4 * 25) * W + 200 + 4 * 35]), 205, 8);
@@ -461,115 +375,6 @@ TEST(Pdf, EmbedsItsFontAndItsTextCanBeCopied) {
   const auto f = formsim::test::run({"pdffonts", (dir / "page.pdf").string()},
                                     "pdf_fonts_run");
   ASSERT_EQ(f.code, 0) << f.err;
-  EXPECT_NE(f.out.find("CID TrueType"), std::string::npos) << f.out;
+  EXPECT_NE(f.out.find("TrueType"), std::string::npos) << f.out;
   EXPECT_NE(f.out.find("yes yes yes"), std::string::npos) << f.out;  // emb
-}
-
-namespace {
-const char* kDejaVu = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-}
-
-TEST(TrueType, ReadsTheFontAndItsSubsetKeepsGlyphIdsAndAdvances) {
-  const fg::detail::TrueTypeFont f(kDejaVu);
-  const std::uint16_t a = f.glyph('A'), theta = f.glyph(0x3b8),
-                      pm = f.glyph(0xb1);
-  EXPECT_GT(a, 0);
-  EXPECT_GT(theta, 0);
-  EXPECT_GT(pm, 0);
-  EXPECT_EQ(f.glyph(0x10ffff), 0);  // none: .notdef
-  EXPECT_EQ(f.unitsPerEm(), 2048);
-  EXPECT_GT(f.advance(a), 0);
-  const std::string sub = f.subset({a, theta, pm});
-  const auto dir = formsim::test::scratch("ttf_subset");
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream o(dir / "sub.ttf", std::ios::binary);
-    o << sub;
-  }
-  const fg::detail::TrueTypeFont s((dir / "sub.ttf").string());
-  EXPECT_EQ(s.numGlyphs(), std::size_t(std::max({a, theta, pm})) + 1);
-  for (std::uint32_t cp : {std::uint32_t('A'), 0x3b8u, 0xb1u}) {
-    EXPECT_EQ(s.glyph(cp), f.glyph(cp)) << cp;
-    EXPECT_EQ(s.advance(s.glyph(cp)), f.advance(f.glyph(cp))) << cp;
-  }
-  EXPECT_LT(sub.size(), 40000u);  // the outlines of three glyphs, not 750 KB
-}
-
-TEST(TrueType, ADamagedFontFileIsRefusedNotRead) {
-  const std::string good = formsim::test::slurp(kDejaVu);
-  ASSERT_GT(good.size(), 100000u);
-  const auto dir = formsim::test::scratch("ttf_bad");
-  std::filesystem::create_directories(dir);
-  std::mt19937 rng(7);
-  int refused = 0;
-  for (int k = 0; k < 60; ++k) {
-    std::string bad = good;
-    if (k < 20) {
-      bad.resize(std::size_t(k) * 37);  // cut short, the directory too
-    } else if (k < 40) {
-      bad.resize(good.size() * std::size_t(k - 19) / 21);
-    } else {
-      // Bytes of the table directory and the tables' headers changed.
-      for (int n = 0; n < 8; ++n)
-        bad[std::uniform_int_distribution<std::size_t>(0, 700)(rng)] =
-            static_cast<char>(rng());
-    }
-    const auto p = dir / ("f" + std::to_string(k) + ".ttf");
-    {
-      std::ofstream o(p, std::ios::binary);
-      o << bad;
-    }
-    try {
-      const fg::detail::TrueTypeFont f(p.string());
-      // Read anyway: every use stays inside the file.
-      std::set<std::uint16_t> g;
-      for (std::uint32_t cp = 32; cp < 400; cp += 7) g.insert(f.glyph(cp));
-      for (std::uint16_t x : g) (void)f.advance(x);
-      (void)f.subset(g);
-    } catch (const std::runtime_error& e) {
-      ++refused;
-      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos)
-          << e.what();
-    }
-  }
-  EXPECT_GE(refused, 40);  // every cut one at least
-}
-
-TEST(PngDeflate, ZlibInflatesEveryKindOfInputToItself) {
-  std::mt19937 rng(11);
-  std::vector<std::string> inputs{"", std::string(1, 'a'), std::string(2, '\0'),
-                                  std::string(1 << 20, '\0')};
-  std::string noise(200000, '\0');  // literals only: many blocks
-  for (char& c : noise) c = static_cast<char>(rng());
-  inputs.push_back(noise);
-  std::string pixels;  // a 3-byte pattern repeated, runs, noise, mixed
-  for (int k = 0; k < 100000; ++k) {
-    const int kind = (k / 997) % 4;
-    const char v = static_cast<char>(rng());
-    if (kind == 0) pixels += "\x10\x20\x30";
-    if (kind == 1) pixels += std::string(3, '\0');
-    if (kind == 2) pixels += std::string(3, v);
-    if (kind == 3) pixels += {v, static_cast<char>(rng()), '\x7f'};
-  }
-  inputs.push_back(pixels);
-  // Exactly a block's worth of literal tokens, then nothing.
-  std::string exact(1 << 16, '\0');
-  for (std::size_t k = 0; k < exact.size(); ++k)
-    exact[k] = static_cast<char>(k % 2 ? 0x55 : 0xaa);
-  inputs.push_back(exact);
-  for (const std::string& in : inputs)
-    for (unsigned bpp : {1u, 3u, 4u}) {
-      const std::string z = fg::detail::rleZlib(in, bpp);
-      std::string back(in.size() + 16, '\0');
-      uLongf n = static_cast<uLongf>(back.size());
-      ASSERT_EQ(uncompress(reinterpret_cast<Bytef*>(back.data()), &n,
-                           reinterpret_cast<const Bytef*>(z.data()),
-                           static_cast<uLong>(z.size())),
-                Z_OK)
-          << in.size() << " bytes, bpp " << bpp;
-      back.resize(n);
-      EXPECT_EQ(back, in) << in.size() << " bytes, bpp " << bpp;
-    }
-  // Runs cost little: a megabyte of zeros in a few kilobytes.
-  EXPECT_LT(fg::detail::rleZlib(std::string(1 << 20, '\0'), 3).size(), 4096u);
 }

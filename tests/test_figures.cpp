@@ -3,7 +3,7 @@
 // Burger's limits, curves decimated per pixel column without losing a peak;
 // formation.gif of full frames from t = 0; formsim-compare overlaying runs.
 #include <gif_lib.h>
-#include <zlib.h>
+#include <png.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -162,23 +162,6 @@ std::vector<GifFrame> gifFrames(const std::string& g, unsigned& w,
   return frames;
 }
 
-/// Values of every "set <what> at screen X" line in the script text.
-std::vector<double> screenMargins(const std::string& text, const char* what) {
-  std::vector<double> v;
-  const std::regex re(std::string("set ") + what + " at screen ([0-9.]+)");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), re);
-       it != std::sregex_iterator(); ++it)
-    v.push_back(std::stod((*it)[1]));
-  return v;
-}
-
-/// The part of plots.gp that draws `figure` for the pdf terminal.
-std::string section(const std::string& gp, const std::string& output) {
-  const auto a = gp.find("set output '" + output + "'");
-  if (a == std::string::npos) return {};
-  return gp.substr(a, gp.find("unset output", a) - a);
-}
-
 std::vector<std::string> onlyPlots(std::vector<std::string> a) {
   for (const char* k :
        {"rawlog", "simplemap", "gridmap", "octomap", "scene3d"}) {
@@ -279,13 +262,11 @@ TEST(Decimation, EnvelopeKeepsEveryPeakWithinOneColumn) {
 
 class FiguresRun : public ::testing::Test {
  protected:
-  /// One short run of the seed scenario (30 s) per preset, shared.
-  /// renderer gnuplot: the tests that read plots.gp; native: the figures
-  /// drawn in process, checked in their pixels, SVG and PDF.
-  static const fs::path& out(const std::string& preset,
-                             const std::string& renderer = "gnuplot") {
+  /// One short run of the seed scenario (30 s) per preset, shared, with
+  /// every format: the figures checked in their pixels, SVG and PDF.
+  static const fs::path& out(const std::string& preset) {
     static std::map<std::string, fs::path> dirs;
-    const std::string key = "fig_" + preset + "_" + renderer;
+    const std::string key = "fig_" + preset;
     auto it = dirs.find(key);
     if (it != dirs.end()) return it->second;
     const fs::path d = scratch(key);
@@ -293,7 +274,7 @@ class FiguresRun : public ::testing::Test {
                                   "--set", "scenario.duration_s=30", "--set",
                                   "output.animation_frames=12", "--set",
                                   "plots.preset=" + preset, "--set",
-                                  "plots.renderer=" + renderer}),
+                                  "plots.formats=png pdf svg"}),
                        key);
     EXPECT_EQ(r.code, 0) << r.err;
     return dirs.emplace(key, d).first->second;
@@ -301,20 +282,19 @@ class FiguresRun : public ::testing::Test {
 };
 
 TEST_F(FiguresRun, EveryPlotIsAlsoAValidPdfAndSvg) {
-  for (const char* renderer : {"native", "gnuplot"})
-    for (const char* preset : {"screen", "paper"}) {
-      const fs::path& d = out(preset, renderer);
-      for (const auto& base : formsim::io::plotBaseNames()) {
-        EXPECT_TRUE(fs::exists(d / (base + ".png"))) << preset << " " << base;
-        EXPECT_TRUE(validPdf(slurp(d / (base + ".pdf"))))
-            << preset << " " << base;
-        std::string why;
-        const std::string svg = slurp(d / (base + ".svg"));
-        EXPECT_NE(svg.find("<svg"), std::string::npos) << base;
-        EXPECT_TRUE(wellFormedXml(svg, why))
-            << preset << " " << base << ": " << why;
-      }
+  for (const char* preset : {"screen", "paper"}) {
+    const fs::path& d = out(preset);
+    for (const auto& base : formsim::io::plotBaseNames()) {
+      EXPECT_TRUE(fs::exists(d / (base + ".png"))) << preset << " " << base;
+      EXPECT_TRUE(validPdf(slurp(d / (base + ".pdf"))))
+          << preset << " " << base;
+      std::string why;
+      const std::string svg = slurp(d / (base + ".svg"));
+      EXPECT_NE(svg.find("<svg"), std::string::npos) << base;
+      EXPECT_TRUE(wellFormedXml(svg, why))
+          << preset << " " << base << ": " << why;
     }
+  }
 }
 
 TEST(FiguresXml, TheMinimalCheckRejectsBrokenXml) {
@@ -328,105 +308,10 @@ TEST(FiguresXml, TheMinimalCheckRejectsBrokenXml) {
   EXPECT_FALSE(validPdf("%PDF-1.5\n...truncated"));
 }
 
-TEST_F(FiguresRun, TimePanelsShareOnePlotAreaLeftAndRight) {
-  for (const char* preset : {"screen", "paper"}) {
-    const std::string gp = slurp(out(preset) / "plots.gp");
-    std::set<double> lefts, rights;
-    for (const char* fig :
-         {"tracking_errors", "linear_velocity", "angular_velocity"})
-      for (const char* ext : {".png", ".pdf", ".svg"}) {
-        const std::string s = section(gp, std::string(fig) + ext);
-        ASSERT_FALSE(s.empty()) << fig << ext;
-        const auto l = screenMargins(s, "lmargin"),
-                   r = screenMargins(s, "rmargin");
-        // tracking_errors: four panels, each with both margins set.
-        EXPECT_EQ(l.size(), std::string(fig) == "tracking_errors" ? 4u : 1u);
-        EXPECT_EQ(l.size(), r.size());
-        lefts.insert(l.begin(), l.end());
-        rights.insert(r.begin(), r.end());
-        // The panels stack without overlap, top to bottom.
-        const auto t = screenMargins(s, "tmargin"),
-                   b = screenMargins(s, "bmargin");
-        ASSERT_EQ(t.size(), b.size());
-        for (std::size_t p = 0; p < t.size(); ++p) {
-          EXPECT_LT(b[p], t[p]);
-          if (p) {
-            EXPECT_LE(t[p], b[p - 1] + 1e-9);
-          }
-        }
-      }
-    EXPECT_EQ(lefts.size(), 1u) << preset;
-    EXPECT_EQ(rights.size(), 1u) << preset;
-  }
-}
-
-TEST_F(FiguresRun, PaperPresetIsSingleColumnWithEightPointFonts) {
-  const std::string gp = slurp(out("paper") / "plots.gp");
-  const std::regex pdf(
-      "set terminal pdfcairo size ([0-9.]+)in,([0-9.]+)in "
-      "enhanced font 'Sans,([0-9.]+)'");
-  std::size_t n = 0;
-  for (auto it = std::sregex_iterator(gp.begin(), gp.end(), pdf);
-       it != std::sregex_iterator(); ++it, ++n) {
-    EXPECT_NEAR(std::stod((*it)[1]), 3.5, 1e-9);
-    EXPECT_GE(std::stod((*it)[3]), 8.0);
-  }
-  EXPECT_EQ(n, formsim::io::plotBaseNames().size());
-  // The PNGs are 3.5 in at 300 dpi with fonts scaled to that resolution.
-  EXPECT_NE(gp.find("set terminal pngcairo size 1050,"), std::string::npos);
-  EXPECT_NE(gp.find("font 'Sans,8' fontscale 3.125"), std::string::npos);
-}
-
-TEST_F(FiguresRun, SettleThresholdAndTimesFromTheSummaryAreDrawn) {
-  const fs::path& d = out("screen");
-  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
-  const std::string s = section(slurp(d / "plots.gp"), "tracking_errors.pdf");
-  int settled = 0;
-  for (const auto& f : j.at("followers")) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "settle threshold %.3g m",
-                  f.at("settle_threshold_m").get<double>());
-    EXPECT_NE(s.find(buf), std::string::npos) << buf;
-    if (f.at("settle_time_s").is_null()) continue;
-    ++settled;
-    std::snprintf(buf, sizeof buf, "set arrow from first %.6g, graph 0",
-                  f.at("settle_time_s").get<double>());
-    EXPECT_NE(s.find(buf), std::string::npos) << buf;
-  }
-  EXPECT_GT(settled, 0);  // the test means something
-  EXPECT_NE(s.find("set logscale y"), std::string::npos);
-}
-
-TEST_F(FiguresRun, VelocitiesShowCommandedAndMeasuredWithTheLimits) {
-  const std::string gp = slurp(out("screen") / "plots.gp");
-  const std::string v = section(gp, "linear_velocity.svg");
-  const std::string w = section(gp, "angular_velocity.svg");
-  EXPECT_NE(v.find("title 'limit ±0.22 m/s'"), std::string::npos);
-  EXPECT_NE(w.find("title 'limit ±2.84 rad/s'"), std::string::npos);
-  for (const std::string* s : {&v, &w}) {
-    EXPECT_NE(s->find("title 'commanded'"), std::string::npos);
-    EXPECT_NE(s->find("title 'measured'"), std::string::npos);
-  }
-  // Each follower's commanded curve is plotted: $cv1..3, $cw1..3.
-  for (int i = 1; i <= 3; ++i) {
-    EXPECT_NE(v.find("$cv" + std::to_string(i)), std::string::npos);
-    EXPECT_NE(w.find("$cw" + std::to_string(i)), std::string::npos);
-  }
-  // Robots differ by dash type in the error panels, not only by colour.
-  const std::string e = section(gp, "tracking_errors.png");
-  std::set<std::string> dts;
-  const std::regex dt(" dt ([0-9]+) pt");
-  for (auto it = std::sregex_iterator(e.begin(), e.end(), dt);
-       it != std::sregex_iterator(); ++it)
-    dts.insert((*it)[1]);
-  EXPECT_EQ(dts.size(), 3u);
-}
-
 TEST_F(FiguresRun, AnimationHasFullFramesFromTimeZero) {
-  for (const char* renderer : {"native", "gnuplot"}) {
+  {
     unsigned w = 0, h = 0;
-    const auto frames =
-        gifFrames(slurp(out("screen", renderer) / "formation.gif"), w, h);
+    const auto frames = gifFrames(slurp(out("screen") / "formation.gif"), w, h);
     EXPECT_EQ(w, 640u);
     EXPECT_EQ(h, 480u);
     ASSERT_EQ(frames.size(), 13u);  // t = 0 and 12 more
@@ -437,16 +322,6 @@ TEST_F(FiguresRun, AnimationHasFullFramesFromTimeZero) {
       EXPECT_EQ(f.height, h);
     }
   }
-  const fs::path& d = out("screen");
-  const std::string gp = slurp(d / "plots.gp");
-  EXPECT_NE(gp.find("set title 't = 0.0 s'"), std::string::npos);
-  // The legend names the robots, the slots and the links; footprints are
-  // drawn at the Burger's circumscribed radius.
-  const std::string a = section(gp, "formation.gif");
-  for (const char* k : {"title 'leader'", "title 'fol1'", "title 'slot'",
-                        "title 'link'", "title 'r = 0.113 m'"})
-    EXPECT_NE(a.find(k), std::string::npos) << k;
-  EXPECT_EQ(a.find("optimize"), std::string::npos);
 }
 
 TEST_F(FiguresRun, Mp4BesideTheGifOnlyWithFfmpeg) {
@@ -593,59 +468,6 @@ TEST(Compare, BadInputExitsTwoAndWritesNothing) {
   }
 }
 
-namespace {
-/// A PNG's header fields and its IDAT chunks' bytes joined (still
-/// compressed).
-struct PngParts {
-  unsigned w = 0, h = 0;
-  int depth = -1, colour = -1;
-  std::string idat;
-};
-PngParts pngParts(const std::string& png) {
-  const auto be32 = [&](std::size_t i) {
-    return (unsigned(static_cast<unsigned char>(png[i])) << 24) |
-           (unsigned(static_cast<unsigned char>(png[i + 1])) << 16) |
-           (unsigned(static_cast<unsigned char>(png[i + 2])) << 8) |
-           unsigned(static_cast<unsigned char>(png[i + 3]));
-  };
-  PngParts p;
-  for (std::size_t i = 8; i + 8 <= png.size();) {
-    const unsigned n = be32(i);
-    const std::string type = png.substr(i + 4, 4);
-    if (type == "IHDR") {
-      p.w = be32(i + 8);
-      p.h = be32(i + 12);
-      p.depth = static_cast<unsigned char>(png[i + 16]);
-      p.colour = static_cast<unsigned char>(png[i + 17]);
-    }
-    if (type == "IDAT") p.idat += png.substr(i + 8, n);
-    i += 12 + n;
-  }
-  return p;
-}
-
-/// The grey levels of an 8-bit grey PNG as formsim writes it (filter 0 on
-/// every row); empty if it is not one.
-std::vector<unsigned char> greyPixels(const std::string& png, unsigned& w,
-                                      unsigned& h) {
-  const PngParts p = pngParts(png);
-  w = p.w;
-  h = p.h;
-  if (p.depth != 8 || p.colour != 0) return {};
-  const std::string& z = p.idat;
-  std::vector<unsigned char> raw((w + 1) * h);
-  uLongf len = raw.size();
-  if (uncompress(raw.data(), &len, reinterpret_cast<const Bytef*>(z.data()),
-                 z.size()) != Z_OK)
-    return {};
-  std::vector<unsigned char> px;
-  for (unsigned r = 0; r < h; ++r)
-    px.insert(px.end(), raw.begin() + r * (w + 1) + 1,
-              raw.begin() + (r + 1) * (w + 1));
-  return px;
-}
-}  // namespace
-
 /// A 5 s run of two robots started inside the ROS map's room (4 x 3 m in
 /// grey unknown space), only the plots written, without the animation;
 /// `settings`: more --set KEY=VALUE.
@@ -682,61 +504,12 @@ std::vector<std::string> rosRoomRun(const fs::path& out,
   return onlyPlots(a);
 }
 
-TEST(Overview, UnknownCellsAreGreyAndTheViewIsTheRun) {
-  // The ROS map (4 x 3 m room in grey unknown space): walls black, free
-  // white, unknown grey; the view is the run's box plus the margin.
-  const fs::path d = scratch("ov_ros");
-  const auto r = run(rosRoomRun(d, {"plots.renderer=gnuplot"}), "ov_ros");
-  ASSERT_EQ(r.code, 0) << r.err;
-  unsigned w = 0, h = 0;
-  const auto px = greyPixels(slurp(d / "world_map.png"), w, h);
-  ASSERT_FALSE(px.empty());
-  std::map<int, std::size_t> count;
-  for (unsigned char v : px) ++count[v];
-  EXPECT_GT(count[0], 0u);
-  EXPECT_GT(count[205], 0u);
-  EXPECT_GT(count[255], 0u);
-  EXPECT_EQ(count[0] + count[205] + count[255], px.size());
-  const std::string gp = slurp(d / "plots.gp");
-  const std::string ov = section(gp, "overview.png");
-  EXPECT_NE(ov.find("title 'unknown'"), std::string::npos);
-  EXPECT_NE(ov.find("set key inside"), std::string::npos);  // not wide
-  // The view: the trajectories' box plus 1 m.
-  const std::regex xr("set xrange \\[([-0-9.e]+):([-0-9.e]+)\\]");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(ov, m, xr));
-  const double x0 = std::stod(m[1]), x1 = std::stod(m[2]);
-  const auto traj = slurp(d / "trajectories.csv");
-  double lo = 1e300, hi = -1e300;
-  std::istringstream in(traj);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::istringstream f(line);
-    std::string t, name, x;
-    std::getline(f, t, ',');
-    std::getline(f, name, ',');
-    std::getline(f, x, ',');
-    lo = std::min(lo, std::stod(x));
-    hi = std::max(hi, std::stod(x));
-  }
-  EXPECT_NEAR(x0, lo - 1.0, 0.05);
-  EXPECT_NEAR(x1, hi + 1.0, 0.05);
-  // overview_extent = map: the whole map (x from -2 to 2 at least).
-  const fs::path d2 = scratch("ov_ros_map");
-  ASSERT_EQ(run(rosRoomRun(d2, {"plots.overview_extent=map",
-                                "plots.renderer=gnuplot"}),
-                "ov_ros_map")
-                .code,
-            0);
-  const std::string ov2 = section(slurp(d2 / "plots.gp"), "overview.png");
-  ASSERT_TRUE(std::regex_search(ov2, m, xr));
-  EXPECT_LE(std::stod(m[1]), -2.0 + 1e-6);
-}
-
 TEST(Overview, BadPlotsKeysExitTwo) {
-  for (const char* kv : {"plots.preset=poster", "plots.overview_extent=all",
-                         "plots.overview_margin_m=-1", "plots.nope=1"}) {
+  for (const char* kv :
+       {"plots.preset=poster", "plots.overview_extent=all",
+        "plots.overview_margin_m=-1", "plots.nope=1", "plots.formats=jpg",
+        "plots.formats=png png", "plots.formats=", "plots.renderer=gnuplot",
+        "plots.animation_view=zoom", "plots.animation_window_min_m=0"}) {
     const fs::path d = scratch("ov_bad");
     const auto r =
         run({kApp, kSeed, "--out", d.string(), "-q", "--set", kv}, "ov_bad");
@@ -746,18 +519,54 @@ TEST(Overview, BadPlotsKeysExitTwo) {
   }
 }
 
+TEST(Overview, TheFormatsAreThoseAskedFor) {
+  // PNG only by default; any subset of png pdf svg on request.
+  for (const std::string formats : {"", "svg", "pdf png"}) {
+    const fs::path d = scratch("formats");
+    std::vector<std::string> a{kApp,
+                               kSeed,
+                               "--out",
+                               d.string(),
+                               "-q",
+                               "--set",
+                               "scenario.duration_s=2",
+                               "--set",
+                               "output.animation=false"};
+    if (!formats.empty()) {
+      a.push_back("--set");
+      a.push_back("plots.formats=" + formats);
+    }
+    const auto r = run(onlyPlots(a), "formats");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string want = formats.empty() ? "png" : formats;
+    for (const auto& base : formsim::io::plotBaseNames())
+      for (const char* ext : {"png", "pdf", "svg"})
+        EXPECT_EQ(fs::exists(d / (base + "." + ext)),
+                  want.find(ext) != std::string::npos)
+            << formats << ": " << base << "." << ext;
+    EXPECT_TRUE(fs::exists(d / "overview.png"));
+  }
+  // The old renderer key names what replaced it.
+  const fs::path d = scratch("formats_old");
+  const auto r = run({kApp, kSeed, "--out", d.string(), "-q", "--set",
+                      "plots.renderer=gnuplot"},
+                     "formats_old");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("[plots] renderer"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("formats"), std::string::npos) << r.err;
+}
+
 TEST(FiguresBytes, SameRunSameFigureBytes) {
   std::string first[6];
   const char* files[6] = {"tracking_errors.pdf", "tracking_errors.svg",
                           "tracking_errors.png", "linear_velocity.pdf",
                           "formation.gif",       "overview.png"};
-  for (int k = 0; k < 4; ++k) {
-    const std::string renderer = k < 2 ? "native" : "gnuplot";
+  for (int k = 0; k < 2; ++k) {
     const fs::path d = scratch("bytes" + std::to_string(k));
     const auto r = run(onlyPlots({kApp, kSeed, "--out", d.string(), "-q",
                                   "--set", "scenario.duration_s=5", "--set",
                                   "output.animation_frames=3", "--set",
-                                  "plots.renderer=" + renderer}),
+                                  "plots.formats=png pdf svg"}),
                        "bytes");
     ASSERT_EQ(r.code, 0) << r.err;
     for (int i = 0; i < 6; ++i) {
@@ -766,35 +575,13 @@ TEST(FiguresBytes, SameRunSameFigureBytes) {
       if (k % 2 == 0)
         first[i] = b;
       else
-        EXPECT_EQ(first[i], b) << renderer << " " << files[i];
+        EXPECT_EQ(first[i], b) << files[i];
     }
     EXPECT_TRUE(validPdf(first[0]));
   }
 }
 
-TEST(FiguresAnimation, ScansOnlyWithTheKey) {
-  for (const char* on : {"false", "true"}) {
-    const fs::path d = scratch(std::string("scans_") + on);
-    const auto r = run(onlyPlots({kApp, kSeed, "--out", d.string(), "-q",
-                                  "--set", "scenario.duration_s=4", "--set",
-                                  "output.animation_frames=4", "--set",
-                                  std::string("plots.animation_scans=") + on,
-                                  "--set", "plots.renderer=gnuplot"}),
-                       "scans");
-    ASSERT_EQ(r.code, 0) << r.err;
-    const std::string gp = slurp(d / "plots.gp");
-    const bool drawn = gp.find("title 'scan'") != std::string::npos;
-    EXPECT_EQ(drawn, std::string(on) == "true");
-    // Hit points of the leader's scans, as datablocks of the frames after
-    // its first scan.
-    EXPECT_EQ(gp.find("$L4 << EOD") != std::string::npos,
-              std::string(on) == "true");
-    unsigned w = 0, h = 0;
-    EXPECT_EQ(gifFrames(slurp(d / "formation.gif"), w, h).size(), 5u);
-  }
-}
-
-// ------------------------------------------ the native renderer's figures --
+// ------------------------------------------------- the figures' pixels --
 
 namespace {
 
@@ -807,55 +594,43 @@ struct Image {
   }
 };
 
+/// A PNG's pixels as 8-bit RGB, read by libpng (empty if it is not one).
 Image rgbPng(const std::string& png) {
   Image im;
-  const PngParts parts = pngParts(png);
-  if (parts.depth != 8 || parts.colour != 2) return {};
-  im.w = parts.w;
-  im.h = parts.h;
-  const std::string& z = parts.idat;
-  const std::size_t row = std::size_t(im.w) * 3;
-  std::vector<unsigned char> raw((row + 1) * im.h);
-  uLongf len = raw.size();
-  if (uncompress(raw.data(), &len, reinterpret_cast<const Bytef*>(z.data()),
-                 z.size()) != Z_OK ||
-      len != raw.size())
+  png_image pi{};
+  pi.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&pi, png.data(), png.size())) return {};
+  pi.format = PNG_FORMAT_RGB;
+  im.rgb.resize(PNG_IMAGE_SIZE(pi));
+  if (!png_image_finish_read(&pi, nullptr, im.rgb.data(), 0, nullptr))
     return {};
-  im.rgb.resize(row * im.h);
-  for (unsigned r = 0; r < im.h; ++r) {
-    const unsigned char f = raw[r * (row + 1)];
-    const unsigned char* s = &raw[r * (row + 1) + 1];
-    unsigned char* d = &im.rgb[r * row];
-    for (std::size_t k = 0; k < row; ++k) {
-      const int a = k >= 3 ? d[k - 3] : 0, b = r ? d[k - row] : 0,
-                c = k >= 3 && r ? d[k - row - 3] : 0;
-      int p = 0;
-      switch (f) {
-        case 0:
-          p = 0;
-          break;
-        case 1:
-          p = a;
-          break;
-        case 2:
-          p = b;
-          break;
-        case 3:
-          p = (a + b) / 2;
-          break;
-        case 4: {
-          const int q = a + b - c, pa = std::abs(q - a), pb = std::abs(q - b),
-                    pc = std::abs(q - c);
-          p = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
-          break;
-        }
-        default:
-          return {};
-      }
-      d[k] = static_cast<unsigned char>(s[k] + p);
-    }
-  }
+  im.w = pi.width;
+  im.h = pi.height;
   return im;
+}
+
+/// The words poppler reads in a PDF (pdftotext -bbox), each with its box's
+/// height in pt (about 1.16 times the font size for DejaVu Sans).
+struct Word {
+  std::string text;
+  double height_pt = 0;
+};
+std::vector<Word> pdfWords(const fs::path& pdf) {
+  const auto r = run({"pdftotext", "-bbox", pdf.string(), "-"}, "pdf_words");
+  std::vector<Word> out;
+  const std::regex re(
+      "<word xMin=\"[-0-9.]+\" yMin=\"([-0-9.]+)\" xMax=\"[-0-9.]+\" "
+      "yMax=\"([-0-9.]+)\">([^<]*)</word>");
+  for (auto it = std::sregex_iterator(r.out.begin(), r.out.end(), re);
+       it != std::sregex_iterator(); ++it)
+    out.push_back({(*it)[3], std::stod((*it)[2]) - std::stod((*it)[1])});
+  return out;
+}
+/// The PDF's text, its words joined by spaces.
+std::string pdfText(const fs::path& pdf) {
+  std::string t;
+  for (const Word& w : pdfWords(pdf)) t += w.text + " ";
+  return t;
 }
 
 bool dark(const unsigned char* p) {
@@ -931,13 +706,12 @@ std::string hexOf(const unsigned char* p) {
 
 }  // namespace
 
-TEST_F(FiguresRun, NativeTimePanelsShareOnePlotAreaLeftAndRight) {
+TEST_F(FiguresRun, TimePanelsShareOnePlotAreaLeftAndRight) {
   for (const char* preset : {"screen", "paper"}) {
     std::set<unsigned> lefts, rights;
     for (const char* fig :
          {"tracking_errors", "linear_velocity", "angular_velocity"}) {
-      const Image im =
-          rgbPng(slurp(out(preset, "native") / (std::string(fig) + ".png")));
+      const Image im = rgbPng(slurp(out(preset) / (std::string(fig) + ".png")));
       ASSERT_GT(im.w, 0u) << fig;
       const Frames f = framesOf(im);
       // tracking_errors: four panels stacked top to bottom, no overlap.
@@ -954,8 +728,8 @@ TEST_F(FiguresRun, NativeTimePanelsShareOnePlotAreaLeftAndRight) {
   }
 }
 
-TEST_F(FiguresRun, NativeSettleTimesAndThresholdAreDrawnWhereTheSummarySays) {
-  const fs::path& d = out("screen", "native");
+TEST_F(FiguresRun, SettleTimesAndThresholdAreDrawnWhereTheSummarySays) {
+  const fs::path& d = out("screen");
   const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
   const Image im = rgbPng(slurp(d / "tracking_errors.png"));
   const Frames f = framesOf(im);
@@ -982,33 +756,32 @@ TEST_F(FiguresRun, NativeSettleTimesAndThresholdAreDrawnWhereTheSummarySays) {
     EXPECT_GT(best, (e.y1 - e.y0) / 3) << fo.at("name") << " at " << ts;
   }
   EXPECT_GT(settled, 0);
-  // The threshold's label and the log scale's decades in the SVG's text.
-  const std::string svg = slurp(d / "tracking_errors.svg");
+  // The threshold's label in the PDF's text (read by poppler).
+  const std::string text = pdfText(d / "tracking_errors.pdf");
   char buf[64];
   std::snprintf(buf, sizeof buf, "settle threshold %.3g m",
                 j.at("followers")[0].at("settle_threshold_m").get<double>());
-  EXPECT_NE(svg.find(buf), std::string::npos) << buf;
-  EXPECT_NE(svg.find(">10</tspan><tspan"), std::string::npos);
-  // Robots differ by dash pattern too: three patterns among the followers.
+  EXPECT_NE(text.find(buf), std::string::npos) << buf << " in " << text;
+  // Robots differ by dash pattern too: the followers' three patterns, the
+  // grid's and the threshold's dots besides.
+  const std::string svg = slurp(d / "tracking_errors.svg");
   std::set<std::string> dashes;
-  const std::regex re(
-      "stroke=\"(#d62728|#2ca02c|#1f77b4)\" stroke-width=\"[0-9.]+\" "
-      "stroke-dasharray=\"([0-9.,]+)\"");
+  const std::regex re("stroke-dasharray:([0-9.,]+)");
   for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re);
        it != std::sregex_iterator(); ++it)
-    dashes.insert((*it)[1].str() + (*it)[2].str());
-  EXPECT_GE(dashes.size(), 3u);
+    dashes.insert((*it)[1].str());
+  EXPECT_GE(dashes.size(), 4u);
 }
 
-TEST_F(FiguresRun, NativeVelocitiesShowCommandedAndMeasuredWithTheLimits) {
-  const fs::path& d = out("screen", "native");
-  const std::string v = slurp(d / "linear_velocity.svg");
-  const std::string w = slurp(d / "angular_velocity.svg");
-  EXPECT_NE(v.find("limit ±0.22 m/s"), std::string::npos);
-  EXPECT_NE(w.find("limit ±2.84 rad/s"), std::string::npos);
+TEST_F(FiguresRun, VelocitiesShowCommandedAndMeasuredWithTheLimits) {
+  const fs::path& d = out("screen");
+  const std::string v = pdfText(d / "linear_velocity.pdf");
+  const std::string w = pdfText(d / "angular_velocity.pdf");
+  EXPECT_NE(v.find("limit ±0.22 m/s"), std::string::npos) << v;
+  EXPECT_NE(w.find("limit ±2.84 rad/s"), std::string::npos) << w;
   for (const std::string* s : {&v, &w}) {
-    EXPECT_NE(s->find(">commanded<"), std::string::npos);
-    EXPECT_NE(s->find(">measured<"), std::string::npos);
+    EXPECT_NE(s->find("commanded"), std::string::npos);
+    EXPECT_NE(s->find("measured"), std::string::npos);
   }
   // The limits: two dotted grey lines across the plot area in the PNG
   // (dots 2.5 line widths apart).
@@ -1024,21 +797,18 @@ TEST_F(FiguresRun, NativeVelocitiesShowCommandedAndMeasuredWithTheLimits) {
   EXPECT_GE(rows, 2);
 }
 
-TEST_F(FiguresRun, NativePaperPresetIsSingleColumnWithEightPointFonts) {
-  const fs::path& d = out("paper", "native");
+TEST_F(FiguresRun, PaperPresetIsSingleColumnWithEightPointFonts) {
+  const fs::path& d = out("paper");
   for (const auto& base : formsim::io::plotBaseNames()) {
     const std::string svg = slurp(d / (base + ".svg"));
-    EXPECT_NE(svg.find("width=\"252.00pt\""), std::string::npos) << base;
-    const std::regex vb("viewBox=\"0 0 ([0-9]+) ");
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(svg, m, vb)) << base;
-    const double px_per_pt = std::stod(m[1]) / 252.0;
-    const std::regex fs("<text[^>]* font-size=\"([0-9.]+)\"");
-    int n = 0;
-    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), fs);
-         it != std::sregex_iterator(); ++it, ++n)
-      EXPECT_GE(std::stod((*it)[1]) / px_per_pt, 8.0 - 0.01) << base;
-    EXPECT_GT(n, 5) << base;
+    EXPECT_NE(svg.find("width=\"252pt\""), std::string::npos) << base;
+    // Every word at 8 pt or more (its box about 1.16 em high; subscripts,
+    // 0.7 em, are words of their own and few).
+    const auto words = pdfWords(d / (base + ".pdf"));
+    std::size_t small = 0;
+    for (const Word& w : words) small += w.height_pt / 1.16 < 8.0 - 0.05;
+    EXPECT_GT(words.size(), 5u) << base;
+    EXPECT_LE(small * 5, words.size()) << base;
     const std::string pdf = slurp(d / (base + ".pdf"));
     EXPECT_NE(pdf.find("/MediaBox [ 0 0 252 "), std::string::npos) << base;
     const Image im = rgbPng(slurp(d / (base + ".png")));
@@ -1046,8 +816,8 @@ TEST_F(FiguresRun, NativePaperPresetIsSingleColumnWithEightPointFonts) {
   }
 }
 
-TEST_F(FiguresRun, NativeAnimationFramesShowEveryRobotAndMove) {
-  const fs::path& d = out("screen", "native");
+TEST_F(FiguresRun, AnimationFramesShowEveryRobotAndMove) {
+  const fs::path& d = out("screen");
   // Decoded by giflib (the encoder is formsim's own).
   int err = 0;
   GifFileType* g = DGifOpenFileName((d / "formation.gif").c_str(), &err);
@@ -1079,7 +849,34 @@ TEST_F(FiguresRun, NativeAnimationFramesShowEveryRobotAndMove) {
   DGifCloseFile(g, &err);
 }
 
-TEST(Overview, NativeUnknownCellsAreGreyAndTheKeyInside) {
+TEST(FiguresAnimation, ScansOnlyWithTheKey) {
+  for (const bool on : {false, true}) {
+    const fs::path d = scratch(std::string("scans_") + (on ? "on" : "off"));
+    const auto r = run(onlyPlots({kApp, kSeed, "--out", d.string(), "-q",
+                                  "--set", "scenario.duration_s=4", "--set",
+                                  "output.animation_frames=4", "--set",
+                                  std::string("plots.animation_scans=") +
+                                      (on ? "true" : "false")}),
+                       "scans");
+    ASSERT_EQ(r.code, 0) << r.err;
+    int err = 0;
+    GifFileType* g = DGifOpenFileName((d / "formation.gif").c_str(), &err);
+    ASSERT_NE(g, nullptr) << GifErrorString(err);
+    ASSERT_EQ(DGifSlurp(g), GIF_OK);
+    EXPECT_EQ(g->ImageCount, 5);
+    // The scans' colour (#1f9e89): its key entry and the hits, or nothing.
+    std::size_t teal = 0;
+    const SavedImage& last = g->SavedImages[g->ImageCount - 1];
+    for (int k = 0; k < 640 * 480; ++k) {
+      const GifColorType c = g->SColorMap->Colors[last.RasterBits[k]];
+      teal += c.Red == 0x1f && c.Green == 0x9e && c.Blue == 0x89;
+    }
+    EXPECT_EQ(teal > 0, on) << teal;
+    DGifCloseFile(g, &err);
+  }
+}
+
+TEST(Overview, UnknownCellsAreGreyAndTheKeyInside) {
   const fs::path d = scratch("ov_ros_native");
   const auto r = run(rosRoomRun(d, {}), "ov_ros_native");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -1088,24 +885,23 @@ TEST(Overview, NativeUnknownCellsAreGreyAndTheKeyInside) {
   std::map<std::string, std::size_t> count;
   for (unsigned y = 0; y < im.h; ++y)
     for (unsigned x = 0; x < im.w; ++x) ++count[hexOf(im.at(x, y))];
-  EXPECT_GT(count["#cdcdcd"], 1000u);        // unknown
-  EXPECT_GT(count["#000000"], 1000u);        // walls
-  EXPECT_FALSE(fs::exists(d / "plots.gp"));  // gnuplot's script only
+  EXPECT_GT(count["#cdcdcd"], 1000u);  // unknown
+  EXPECT_GT(count["#000000"], 1000u);  // walls
 }
 
 TEST(Overview, TheMapExtentChangesOnlyTheOverview) {
   // overview_extent = map widens overview.png (and the animation) to the
   // whole map; the trajectories plot keeps the run's own box.
-  for (const char* renderer : {"native", "gnuplot"}) {
+  {
     const fs::path a = scratch("extent_run"), b = scratch("extent_map");
-    const std::string r = std::string("plots.renderer=") + renderer;
+    const std::string r = "plots.formats=png svg";
     ASSERT_EQ(run(rosRoomRun(a, {r}), "extent_run").code, 0);
     ASSERT_EQ(
         run(rosRoomRun(b, {r, "plots.overview_extent=map"}), "extent_map").code,
         0);
     for (const char* f :
          {"trajectories.png", "trajectories.svg", "tracking_errors.png"})
-      EXPECT_EQ(slurp(a / f), slurp(b / f)) << renderer << " " << f;
-    EXPECT_NE(slurp(a / "overview.png"), slurp(b / "overview.png")) << renderer;
+      EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+    EXPECT_NE(slurp(a / "overview.png"), slurp(b / "overview.png"));
   }
 }

@@ -103,10 +103,10 @@ TEST(Profile, GivesThePlotsCpuFigureByFigure) {
   const std::string cfg =
       std::string(FORMSIM_SOURCE_DIR) + "/config/seed_rounded_lyapunov.ini";
   const fs::path dir = formsim::test::scratch("profile_plots");
-  const auto r =
-      formsim::test::run({app, cfg, "--quiet", "--out", dir.string(), "--set",
-                          "scenario.duration_s=4", "--profile"},
-                         "profile_plots");
+  const auto r = formsim::test::run({app, cfg, "--quiet", "--out", dir.string(),
+                                     "--set", "scenario.duration_s=4", "--set",
+                                     "plots.formats=png pdf svg", "--profile"},
+                                    "profile_plots");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto at = r.err.find("formsim: profile [ms]: plots' CPU ");
   ASSERT_NE(at, std::string::npos) << r.err;

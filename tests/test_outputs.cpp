@@ -121,21 +121,6 @@ TEST(Outputs, FullDiskIsOneLineExit1AndNothingHalfWritten) {
   expectNothingHalfWritten(disk.dir());
 }
 
-TEST(Outputs, FullDiskWhileGnuplotWritesNamesTheImage) {
-  // plots.gp fits, the images do not: gnuplot exits 0 with a cut image.
-  SmallFs disk("fullplots", "1450k");
-  if (!disk.ok()) GTEST_SKIP() << "cannot mount a tmpfs: " << disk.why();
-  if (!formsim::test::onPath("gnuplot")) GTEST_SKIP() << "no gnuplot";
-  auto args = onlyPlots();
-  args.insert(args.end(), {"--set", "plots.renderer=gnuplot"});
-  const auto r = run(appArgs(kSeed, disk.dir(), args), "fullplots");
-  EXPECT_EQ(r.code, 1) << r.err;
-  expectOneLine(r.err, disk.dir(), "No space left on device");
-  EXPECT_NE(r.err.find(".png: "), std::string::npos) << r.err;
-  expectNothingHalfWritten(disk.dir());
-  EXPECT_FALSE(fs::exists(disk.dir() / "plots.part"));
-}
-
 TEST(Outputs, FullDiskWhileThePlotsAreDrawnNamesTheFigure) {
   // summary-sized outputs fit, the figures do not: the first figure that
   // cannot be written is named as the file in the output directory.

@@ -17,7 +17,7 @@
 #include "formsim/io/plots.h"
 #include "formsim/io/summary.h"
 #include "palette.h"
-#include "png.h"
+#include "png_bytes.h"
 
 namespace fs = std::filesystem;
 

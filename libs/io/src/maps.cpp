@@ -23,7 +23,7 @@
 #include "formsim/core/files.h"
 #include "gz_file.h"
 #include "mrpt_obs.h"
-#include "png.h"
+#include "png_bytes.h"
 
 namespace fs = std::filesystem;
 

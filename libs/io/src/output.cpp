@@ -234,18 +234,17 @@ class PlotsOutput final : public OutputWriter {
              c.output->animation && c.output->plot.animation_scans) {
     // The fonts made ready while the simulation runs (the loop leaves a
     // core partly idle); the figures are drawn after it.
-    if (c.output->plot.renderer == "native")
-      warm_ = std::async(std::launch::async, [out = c.output] {
-        try {
-          warmUpPlots(*out);
-        } catch (const std::exception&) {
-          // Drawing the figures meets the same problem and reports it.
-        }
-      });
+    warm_ = std::async(std::launch::async, [out = c.output] {
+      try {
+        warmUpPlots(*out);
+      } catch (const std::exception&) {
+        // Drawing the figures meets the same problem and reports it.
+      }
+    });
   }
   sim::Observer* observer() override { return &rec_; }
   bool observesSimulationThread() const override { return true; }
-  /// The figures are drawn (or gnuplot runs) while the other outputs
+  /// The figures are drawn while the other outputs
   /// finish; its notes wait for finish(), so stderr reads the same every
   /// run.
   void start(const sim::Result& r) override {

@@ -38,7 +38,7 @@
 #include "formsim/io/output.h"
 #include "formsim/world/world.h"
 #include "palette.h"
-#include "png.h"
+#include "png_bytes.h"
 
 namespace fs = std::filesystem;
 
@@ -55,20 +55,48 @@ void PlotParams::visit(params::Visitor& v) {
            "overview.png shows the run's bounding box plus overview_margin_m "
            "(run) or the whole map (map)");
   v.real("overview_margin_m", overview_margin_m, "m",
-         "margin around the run in overview.png and formation.gif",
+         "margin around the run in overview.png (and formation.gif with "
+         "animation_view = run)",
          params::Range::closed(0.0, 1000.0));
   v.flag("animation_scans", animation_scans,
          "draw the leader's laser scan hits in formation.gif");
-  v.choice("renderer", renderer, {"native", "gnuplot"},
-           "native: the figures are drawn in process (cairo); gnuplot: "
-           "plots.gp is written and gnuplot draws them from it (slower; the "
-           "script can be edited and run again)");
+  v.textList("formats", formats,
+             "the files of each plot (trajectories, tracking_errors, "
+             "linear_velocity, angular_velocity): any of png pdf svg, drawn "
+             "by cairo; overview.png and formation.gif are raster only");
+  v.choice("animation_view", animation_view, {"follow", "run"},
+           "formation.gif's view: follow (a window around the robots that "
+           "moves with them: the largest extent the robots take over the "
+           "run plus animation_margin_m each side, at least "
+           "animation_window_min_m across) or run (the whole run's box, as "
+           "overview.png)");
+  v.real("animation_margin_m", animation_margin_m, "m",
+         "follow view: the margin around the robots in formation.gif",
+         params::Range::closed(0.0, 1000.0));
+  v.real("animation_window_min_m", animation_window_min_m, "m",
+         "follow view: the smallest width and height of formation.gif's "
+         "window",
+         params::Range::closed(0.1, 10000.0));
 }
 
 const std::vector<std::string>& plotBaseNames() {
   static const std::vector<std::string> n{
       "trajectories", "tracking_errors", "linear_velocity", "angular_velocity"};
   return n;
+}
+
+std::string plotFormatsProblem(const PlotParams& p) {
+  static const std::vector<std::string> known{"png", "pdf", "svg"};
+  if (p.formats.empty()) return "at least one of png pdf svg";
+  for (std::size_t i = 0; i < p.formats.size(); ++i) {
+    if (std::find(known.begin(), known.end(), p.formats[i]) == known.end())
+      return "each of png pdf svg (got '" + p.formats[i] + "')";
+    for (std::size_t j = 0; j < i; ++j)
+      if (p.formats[j] == p.formats[i])
+        return "each of png pdf svg at most once ('" + p.formats[i] +
+               "' twice)";
+  }
+  return {};
 }
 
 // ----------------------------------------------------------- decimation --
@@ -243,43 +271,6 @@ void PlotRecorder::onTick(const sim::TickView& tick) {
 
 namespace {
 
-/// True if `p` is a complete PNG (ends with its IEND chunk), GIF (ends
-/// with its trailer byte), PDF (%%EOF) or SVG (</svg>): what gnuplot writes on
-/// a full disk is cut short although it exits 0.
-bool completeImage(const fs::path& p) {
-  std::error_code ec;
-  const auto size = fs::file_size(p, ec);
-  if (ec || size < 12) return false;
-  std::ifstream f(p, std::ios::binary);
-  char tail[12];
-  f.seekg(-12, std::ios::end);
-  if (!f.read(tail, sizeof tail)) return false;
-  if (p.extension() == ".gif") return tail[11] == 0x3b;
-  if (p.extension() == ".pdf")
-    return std::string(tail, 12).find("%%EOF") != std::string::npos;
-  if (p.extension() == ".svg")
-    return std::string(tail, 12).find("</svg>") != std::string::npos;
-  static const char iend[12] = {0,   0,   0,      0,      'I',    'E',
-                                'N', 'D', '\xae', '\x42', '\x60', '\x82'};
-  return std::equal(tail, tail + 12, iend);
-}
-
-/// Why nothing more can be written in `dir`, as an errno (0: up to 4 MiB
-/// could be written): tells a full disk from gnuplot's own failures.
-int probeWrite(const fs::path& dir) {
-  const std::string probe = (dir / "probe").string();
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) return errno;
-  static const std::string block(64 * 1024, '\0');
-  int e = 0;
-  for (int i = 0; i < 64 && e == 0; ++i)
-    if (::write(fd, block.data(), block.size()) < 0) e = errno;
-  if (e == 0 && ::fsync(fd) != 0 && errno != EINVAL) e = errno;
-  ::close(fd);
-  ::unlink(probe.c_str());
-  return e;
-}
-
 /// The plots' temporary directory in `out_dir`, made empty; removed on
 /// every way out.
 struct Staging {
@@ -350,116 +341,9 @@ Look lookFor(const OutputParams& out, std::size_t chars) {
   return k;
 }
 
-/// `set terminal` + `set output` for name.ext at height factor h.
-std::string terminal(const Look& k, const std::string& name,
-                     const std::string& ext, double h) {
-  char b[512];
-  const double W = k.w_px, H = std::round(k.h_px * h);
-  const double fs = k.dpi / 96.0;
-  if (ext == "png")
-    std::snprintf(b, sizeof b,
-                  "set terminal pngcairo size %.0f,%.0f enhanced font "
-                  "'Sans,%g' fontscale %.6g linewidth %.6g\n",
-                  W, H, k.font_pt, fs, k.lw * fs);
-  else if (ext == "pdf")
-    std::snprintf(b, sizeof b,
-                  "set terminal pdfcairo size %.4gin,%.4gin enhanced font "
-                  "'Sans,%g' linewidth %.6g\n",
-                  W / k.dpi, H / k.dpi, k.font_pt, k.lw);
-  else
-    std::snprintf(b, sizeof b,
-                  "set terminal svg size %.0f,%.0f fixed enhanced font "
-                  "'Sans,%g' linewidth %.6g background '#ffffff'\n",
-                  W * 72.0 / k.dpi, H * 72.0 / k.dpi, k.font_pt, k.lw);
-  return std::string(b) + "set output '" + name + "." + ext + "'\n";
-}
-
-/// The key and the top of the plot area: screen: the key right of the plot
-/// area and a title line; paper: no title, the key in rows above the plot.
-std::string keyAndTop(const Look& k, double h, std::size_t entries,
-                      const std::string& title, double& top) {
-  char b[256];
-  const double line = 1.3 * k.font_pt / k.heightPt(h);
-  std::string s;
-  if (k.paper) {
-    const auto rows =
-        (entries + std::size_t(k.key_cols) - 1) / std::size_t(k.key_cols);
-    top = 1.0 - (double(rows) + 0.4) * line;
-    std::snprintf(b, sizeof b,
-                  "set key at screen 0.5,0.995 center top horizontal maxcols "
-                  "%d samplen 1.5 width -1 spacing 0.9\n",
-                  k.key_cols);
-    s = b;
-  } else {
-    top = 1.0 - 2.2 * line;
-    std::snprintf(b, sizeof b,
-                  "set key at screen %.4g,%.4g left top box opaque\n"
-                  "set title %s\n",
-                  k.r + 0.01, top, gnuplotLabel(title).c_str());
-    s = b;
-  }
-  return s;
-}
-
 /// Bottom of the plot area (room for the x tic labels and label).
 double bottomOf(const Look& k, double h) {
   return (k.paper ? 3.2 : 3.9) * 1.3 * k.font_pt / k.heightPt(h);
-}
-
-std::string margins(double l, double r, double b, double t) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "set lmargin at screen %.4f\nset rmargin at screen %.4f\n"
-                "set bmargin at screen %.4f\nset tmargin at screen %.4f\n",
-                l, r, b, t);
-  return buf;
-}
-
-/// A datablock row: numbers formatted as printf's %.Nf / %.Ng would (which
-/// std::to_chars with a precision is specified to match), a few times
-/// faster than snprintf: the datablocks are tens of thousands of rows.
-class Row {
- public:
-  Row& f(double v, int prec) { return put(v, std::chars_format::fixed, prec); }
-  Row& g(double v, int prec) {
-    return put(v, std::chars_format::general, prec);
-  }
-  void endTo(std::ostringstream& os) {
-    s_ += '\n';
-    os << s_;
-    s_.clear();
-  }
-
- private:
-  Row& put(double v, std::chars_format fmt, int prec) {
-    if (!s_.empty()) s_ += ' ';
-    char b[64];
-    const auto r = std::to_chars(b, b + sizeof b, v, fmt, prec);
-    s_.append(b, r.ptr);
-    return *this;
-  }
-  std::string s_;
-};
-
-/// A datablock of (t, y) at the kept indices; values below `floor` are
-/// raised to it (log scales).
-void block(std::ostringstream& gp, const std::string& name,
-           const std::vector<double>& t, const std::vector<double>& y,
-           const std::vector<std::size_t>& keep,
-           double floor = -std::numeric_limits<double>::infinity()) {
-  Row row;
-  gp << name << " << EOD\n";
-  for (std::size_t k : keep)
-    row.f(t[k], 4)
-        .g(std::isnan(y[k]) ? y[k] : std::max(y[k], floor), 7)
-        .endTo(gp);
-  gp << "EOD\n";
-}
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
 }
 
 /// Point types, one per robot (filled, then open shapes).
@@ -472,7 +356,6 @@ int dashType(std::size_t i) {
   static const int kDt[] = {1, 2, 4, 5, 3};
   return kDt[i % 5];
 }
-long rgbInt(const char* hex) { return std::strtol(hex + 1, nullptr, 16); }
 
 /// The path with points closer than eps to the last kept one dropped (the
 /// first and last are kept): what a plot of it at that resolution draws.
@@ -706,574 +589,6 @@ bool makeMp4(const fs::path& stage, std::vector<std::string>& images,
                         : std::string("ffmpeg not on PATH"))
         << ")\n";
   return false;
-}
-
-bool writePlotsGnuplot(const std::string& out_dir, const OutputParams& out,
-                       const PlotRecorder& rec,
-                       const world::OccupancyWorld* world,
-                       const PlotContext& ctx) {
-  // gnuplot and formsim write into plots.part/; each file is renamed into
-  // out_dir once complete.
-  const fs::path dir(out_dir);
-  const Staging stage = Staging::make(dir);
-  const auto colour = detail::robotColourHex;
-  const auto& names = rec.names();
-  const auto& series = rec.series();
-  const PlotParams& pp = out.plot;
-  std::ostringstream gp;
-  gp << "# formsim plots; run: gnuplot plots.gp (in this directory)\n"
-        "# Curves are decimated to the figures' pixel columns keeping each\n"
-        "# column's first, smallest, largest and last sample.\n"
-        "set encoding utf8\n";
-  char buf[1024];
-
-  const RunFacts facts(out, rec, world, ctx);
-  const Look& look = facts.look;
-  const double t0 = facts.t0, t1 = facts.t1, max_v = facts.max_v,
-               max_w = facts.max_w;
-  const std::vector<std::size_t>& followers = facts.followers;
-  const auto resultOf = [&](std::size_t i) { return facts.result(i); };
-  const std::size_t cols = look.columns();
-
-  // Datablocks of the time plots: per robot and quantity, decimated.
-  const auto emit = [&](const std::string& name, const Envelope& e,
-                        double floor) {
-    const auto t = e.times();
-    const auto y = e.values();
-    block(gp, name, t, y, decimateMinMax(t, y, t0, t1, cols), floor);
-  };
-  double err_floor = 1e300;
-  for (std::size_t i : followers) {
-    const auto y = series[i].eerror.values();
-    for (double v : y)
-      if (v > 0) err_floor = std::min(err_floor, v);
-  }
-  err_floor = err_floor < 1e300 ? std::max(err_floor, 1e-6) : 1e-6;
-  for (std::size_t i = 0; i < series.size(); ++i) {
-    const auto& s = series[i];
-    const std::string n = std::to_string(i);
-    emit("$v" + n, s.ev, -1e300);
-    emit("$w" + n, s.ew, -1e300);
-    if (s.error.empty()) continue;
-    emit("$xe" + n, s.ex_e, -1e300);
-    emit("$ye" + n, s.ey_e, -1e300);
-    emit("$e" + n, s.eerror, err_floor);
-    emit("$th" + n, s.etheta_e, -1e300);
-    emit("$cv" + n, s.ecmd_v, -1e300);
-    emit("$cw" + n, s.ecmd_w, -1e300);
-  }
-  // Trajectories, thinned to a tenth of a pixel of the view.
-  const double x0 = facts.x0, x1 = facts.x1, y0 = facts.y0, y1 = facts.y1;
-  const double eps = std::max(x1 - x0, y1 - y0) / (10.0 * look.w_px);
-  for (std::size_t i = 0; i < series.size(); ++i) {
-    const auto& s = series[i];
-    gp << "$r" << i << " << EOD\n";
-    Row row;
-    for (std::size_t k : thinPath(s.x, s.y, eps))
-      row.f(s.t[k], 4).g(s.x[k], 6).g(s.y[k], 6).endTo(gp);
-    gp << "EOD\n";
-  }
-
-  // Every figure is a body drawn once per terminal.
-  const auto pointEvery = [&](std::size_t) { return cols / 6 + 1; };
-  const auto style = [&](std::size_t i, bool points) {
-    std::snprintf(buf, sizeof buf, " lc rgb '%s' dt %d", colour(i),
-                  dashType(i));
-    std::string s = buf;
-    if (points) {
-      std::snprintf(buf, sizeof buf, " pt %d pi %zu ps %s", pointType(i),
-                    pointEvery(i), look.paper ? "0.5" : "0.8");
-      s += buf;
-    }
-    return s;
-  };
-  struct Figure {
-    std::string name, body;
-    double h;
-  };
-  std::vector<Figure> figs;
-  const double lm = look.l, rm = look.r;
-
-  // 1. Trajectories, with start (circle) and end (triangle) markers.
-  {
-    const double h = 1.0;
-    double top = 0;
-    std::ostringstream b;
-    b << "reset\nset grid\n"
-      << keyAndTop(look, h, names.size(), "Trajectories (ground truth)", top);
-    // Paper: only the top and bottom fixed, so the map-like plot is
-    // centred; screen: the key is right of the plot area.
-    if (look.paper)
-      b << fmt("set bmargin at screen %.4f\n", bottomOf(look, h))
-        << fmt("set tmargin at screen %.4f\n", top);
-    else
-      b << margins(lm, rm, bottomOf(look, h), top);
-    b << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\nplot ";
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      const auto& s = series[i];
-      if (i) b << ", \\\n     ";
-      b << "$r" << i << " using 2:3 with linespoints" << style(i, true)
-        << " title " << gnuplotLabel(names[i]);
-      if (!s.t.empty()) {
-        std::snprintf(buf, sizeof buf,
-                      ", '+' using (%.6g):(%.6g) every ::0::0 with points pt 6 "
-                      "ps 1.5 lc rgb '%s' notitle, '+' using (%.6g):(%.6g) "
-                      "every ::0::0 with points pt 9 ps 1.5 lc rgb '%s' "
-                      "notitle",
-                      s.x.front(), s.y.front(), colour(i), s.x.back(),
-                      s.y.back(), colour(i));
-        b << buf;
-      }
-    }
-    b << "\n";
-    figs.push_back({"trajectories", b.str(), h});
-  }
-
-  // 2. Tracking errors: x_e, y_e, |e| (log scale, with the settle
-  // threshold and times) and the heading error, panels with one plot area
-  // left and right edge so the time axes line up.
-  if (!followers.empty()) {
-    const double h = look.paper ? 1.9 : 1.45;
-    double top = 0;
-    std::ostringstream b;
-    b << "reset\nset grid\n"
-      << keyAndTop(look, h, followers.size() + 1,
-                   "Tracking errors (ground truth, follower frame)", top)
-      << "set multiplot\nset xrange [" << t0 << ":" << t1 << "]\n";
-    const double bot = bottomOf(look, h), gap = 0.012;
-    const double ph = (top - bot) / 4.0;
-    struct Panel {
-      const char* block;
-      const char* label;
-    };
-    const Panel panels[4] = {{"$xe", "x_e [m]"},
-                             {"$ye", "y_e [m]"},
-                             {"$e", "|e| [m]"},
-                             {"$th", "θ_e [rad]"}};
-    for (int p = 0; p < 4; ++p) {
-      const double pt = top - p * ph, pb = pt - ph + gap;
-      b << margins(lm, rm, pb, pt);
-      if (p == 0) b << "";  // the key: first panel only
-      if (p == 1) b << "unset key\nunset title\n";
-      b << "set ylabel '" << panels[p].label << "'\n";
-      b << (p == 3 ? "set format x '%g'\nset xlabel 't [s]'\n"
-                   : "set format x ''\nset xlabel ''\n");
-      std::string extra;
-      if (p == 2) {
-        b << "set logscale y\nset format y '10^{%L}'\n"
-          << "set yrange [" << fmt("%.6g", err_floor * 0.8) << ":*]\n";
-        double thr = -1;
-        for (std::size_t i : followers)
-          if (const auto* r = resultOf(i)) {
-            thr = r->settle_threshold_m;
-            if (r->settle_time_s) {
-              std::snprintf(buf, sizeof buf,
-                            "set arrow from first %.6g, graph 0 to first "
-                            "%.6g, graph 1 nohead lc rgb '%s' dt %d lw 1\n",
-                            *r->settle_time_s, *r->settle_time_s, colour(i),
-                            dashType(i));
-              b << buf;
-              std::snprintf(buf, sizeof buf,
-                            ", '+' using (%.6g):(%.6g) every ::0::0 with "
-                            "points pt %d ps 1.2 lc rgb '%s' notitle",
-                            *r->settle_time_s, thr, pointType(i), colour(i));
-              extra += buf;
-            }
-          }
-        if (thr > 0) {
-          std::snprintf(buf, sizeof buf,
-                        ", %.6g with lines lc rgb '#404040' dt 3 lw 1.5 "
-                        "notitle",
-                        thr);
-          extra += buf;
-          std::snprintf(buf, sizeof buf,
-                        "set label 1 'settle threshold %.3g m' at graph 0.99, "
-                        "first %.6g right offset 0,0.6 tc rgb '#404040'\n",
-                        thr, thr);
-          b << buf;
-        }
-      }
-      b << "plot ";
-      for (std::size_t j = 0; j < followers.size(); ++j) {
-        const std::size_t i = followers[j];
-        b << (j ? ", \\\n     " : "") << panels[p].block << i
-          << " using 1:2 with linespoints" << style(i, true) << " title "
-          << gnuplotLabel(names[i]);
-      }
-      if (p == 0)
-        b << ", keyentry with lines lc rgb '#404040' dt 3 lw 1.5 title "
-             "'settle time'";
-      b << extra << "\n";
-      if (p == 2)
-        b << "unset logscale y\nunset arrow\nunset label 1\nset format y "
-             "'%g'\nset yrange [*:*]\n";
-    }
-    b << "unset multiplot\n";
-    figs.push_back({"tracking_errors", b.str(), h});
-  }
-
-  // 3-4. Velocities of every robot: measured (solid, with points) and, for
-  // the followers, commanded (dashed: the filtered command sent); the
-  // Burger's limits dotted.
-  for (int q = 0; q < 2; ++q) {
-    const double h = 1.0, lim = q == 0 ? max_v : max_w;
-    double top = 0;
-    std::ostringstream b;
-    b << "reset\nset grid\n"
-      << keyAndTop(look, h, names.size() + 3,
-                   q == 0 ? "Linear velocity" : "Angular velocity", top)
-      << margins(lm, rm, bottomOf(look, h), top) << "set xrange [" << t0 << ":"
-      << t1 << "]\nset xlabel 't [s]'\nset ylabel '"
-      << (q == 0 ? "v [m/s]" : "ω [rad/s]") << "'\nplot ";
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      std::snprintf(buf, sizeof buf,
-                    "%s$%s%zu using 1:2 with linespoints lc rgb '%s' dt 1 pt "
-                    "%d pi %zu ps %s title %s",
-                    i ? ", \\\n     " : "", q == 0 ? "v" : "w", i, colour(i),
-                    pointType(i), pointEvery(i), look.paper ? "0.5" : "0.8",
-                    gnuplotLabel(names[i]).c_str());
-      b << buf;
-      if (!series[i].error.empty()) {
-        std::snprintf(buf, sizeof buf,
-                      ", $%s%zu using 1:2 with lines lc rgb '%s' dt 2 "
-                      "notitle",
-                      q == 0 ? "cv" : "cw", i, colour(i));
-        b << buf;
-      }
-    }
-    std::snprintf(buf, sizeof buf,
-                  ", \\\n     keyentry with lines lc rgb '#000000' dt 1 title "
-                  "'measured', keyentry with lines lc rgb '#000000' dt 2 "
-                  "title 'commanded', \\\n     %.6g with lines lc rgb "
-                  "'#707070' dt 3 lw 1.5 title 'limit ±%g %s', %.6g "
-                  "with lines lc rgb '#707070' dt 3 lw 1.5 notitle\n",
-                  lim, lim, q == 0 ? "m/s" : "rad/s", -lim);
-    b << buf;
-    figs.push_back(
-        {q == 0 ? "linear_velocity" : "angular_velocity", b.str(), h});
-  }
-
-  // The script runs as three gnuplot processes at once (PNGs, PDF + SVG,
-  // the GIF), each loading the data; plots.gp is all of it in one.
-  std::vector<std::string> images;
-  std::ostringstream png, vec;
-  for (const Figure& f : figs)
-    for (const char* ext : {"png", "pdf", "svg"}) {
-      (ext[0] == 'p' && ext[1] == 'n' ? png : vec)
-          << terminal(look, f.name, ext, f.h) << f.body << "unset output\n";
-      images.push_back(f.name + "." + ext);
-    }
-
-  // 5. Overview: the world map (walls black, free white) around the run
-  // (or all of it), every trajectory, start (circle) and end pose (the
-  // footprint to scale and an arrow along the final heading).
-  const double radius = facts.radius, chassis_x = facts.chassis_x;
-  const double vx0 = facts.vx0, vy0 = facts.vy0, w_m = facts.w_m,
-               h_m = facts.h_m;
-  // The overview's canvas takes the view's proportions (no empty bands).
-  const double ov_w = look.w_px;
-  // A wide view (a corridor) has its legend below the map, in one or two
-  // rows; any other inside its top left corner.
-  const bool key_below = w_m > 1.6 * h_m;
-  const double line_px = 1.3 * look.font_pt * look.dpi / 72.0;
-  const double ov_h =
-      std::clamp(std::round((ov_w - 12 * 0.6 * line_px) * h_m / w_m +
-                            (key_below ? 9.0 : 5.0) * line_px),
-                 0.25 * ov_w, 1.6 * ov_w);
-  std::string map_layer, gif_map_layer;
-  const UnknownCells unknown = world && ctx.scenario
-                                   ? unknownCells(ctx.scenario->world_path)
-                                   : UnknownCells{};
-  const auto mapImage = [&](const std::string& file, double max_px) {
-    const double px =
-        std::max(world->resolution(), std::max(w_m, h_m) / max_px);
-    const auto w = static_cast<unsigned>(std::ceil(w_m / px));
-    const auto h = static_cast<unsigned>(std::ceil(h_m / px));
-    mrpt::img::CImage img(w, h, mrpt::img::CH_GRAY);
-    for (unsigned r = 0; r < h; ++r)  // row 0 is the top (largest y)
-      for (unsigned c = 0; c < w; ++c) {
-        const double x = vx0 + (c + 0.5) * px, y = vy0 + (h - r - 0.5) * px;
-        // Unknown cells grey whichever way the world takes them ([world]
-        // unknown = occupied | free).
-        *img(c, r) = unknown.at(x, y) ? 205 : world->occupied(x, y) ? 0 : 255;
-      }
-    writeFileAtomic((stage.dir / file).string(), detail::encodePng(img));
-    std::snprintf(buf, sizeof buf,
-                  "'%s' binary filetype=png origin=(%.9g,%.9g) dx=%.9g "
-                  "dy=%.9g with rgbimage notitle, ",
-                  file.c_str(), vx0, vy0, px, px);
-    return std::string(buf);
-  };
-  if (world) {
-    map_layer = mapImage("world_map.png", (rm - lm) * ov_w);
-    gif_map_layer = map_layer;
-  }
-  std::snprintf(buf, sizeof buf,
-                "set xrange [%.6g:%.6g]\nset yrange [%.6g:%.6g]\n", vx0,
-                vx0 + w_m, vy0, vy0 + h_m);
-  const std::string ranges = buf;
-  {
-    std::ostringstream b;
-    std::snprintf(buf, sizeof buf,
-                  "set terminal pngcairo size %.0f,%.0f enhanced font "
-                  "'Sans,%g' fontscale %.6g linewidth %.6g\n",
-                  ov_w, ov_h, look.font_pt, look.dpi / 96.0,
-                  look.lw * look.dpi / 96.0);
-    b << buf << "set output 'overview.png'\nreset\n"
-      << (look.paper ? "" : "set title 'The run (ground truth)'\n")
-      << (key_below ? "set key below center horizontal box samplen 2 "
-                      "maxrows 2\n"
-                    : "set key inside top left opaque box samplen 2\n")
-      << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
-      << ranges << "plot " << map_layer;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      const auto& sr = series[i];
-      if (sr.t.empty()) continue;
-      if (i) b << ", \\\n     ";
-      const double th = sr.theta.back();
-      const double cx = sr.x.back() + chassis_x * std::cos(th),
-                   cy = sr.y.back() + chassis_x * std::sin(th);
-      std::snprintf(
-          buf, sizeof buf,
-          "$r%zu using 2:3 with lines lw 2 lc rgb '%s' dt %d title %s, "
-          "'+' using (%.6g):(%.6g) every ::0::0 with points pt 6 ps 1.5 "
-          "lc rgb '%s' notitle, '+' using (%.6g):(%.6g):(%.6g) every ::0::0 "
-          "with circles lc rgb '%s' lw 1.5 notitle, '+' using "
-          "(%.6g):(%.6g):(%.6g):(%.6g) every ::0::0 with vectors head "
-          "filled lw 2 lc rgb '%s' notitle",
-          i, colour(i), dashType(i), gnuplotLabel(names[i]).c_str(),
-          sr.x.front(), sr.y.front(), colour(i), cx, cy, radius, colour(i),
-          sr.x.back(), sr.y.back(), 2.5 * radius * std::cos(th),
-          2.5 * radius * std::sin(th), colour(i));
-      b << buf;
-    }
-    b << ", \\\n     keyentry with points pt 6 ps 1.5 lc rgb '#000000' title "
-         "'start', keyentry with circles lc rgb '#000000' title "
-         "'end (footprint, heading)'";
-    if (world)
-      b << ", \\\n     keyentry with boxes fs solid 1.0 lc rgb '#000000' "
-           "title 'wall'";
-    if (!unknown.cell.empty())
-      b << ", \\\n     keyentry with boxes fs solid 1.0 lc rgb '#cdcdcd' "
-           "title 'unknown'";
-    b << "\nunset output\n";
-    png << b.str();
-    images.push_back("overview.png");
-  }
-
-  std::ostringstream anim;  // the GIF's part of the script
-  // 6. The formation moving, as an animated GIF of full frames (640 x 480;
-  // frame 0 is t = 0): footprints to scale with their headings, the slots
-  // (x) and the links from each leader to its followers, the trails.
-  bool gif = false;
-  if (out.animation && !series.empty() && series[0].t.size() > 1) {
-    gif = true;
-    images.push_back("formation.gif");
-    const std::size_t n = series[0].t.size();
-    const auto frames = static_cast<std::size_t>(out.animation_frames);
-    // Trails at up to 8 samples per frame.
-    const std::size_t m = std::min(n, 8 * frames + 1);
-    std::vector<std::size_t> at(m);
-    for (std::size_t j = 0; j < m; ++j) at[j] = (n - 1) * j / (m - 1);
-    for (std::size_t i = 0; i < series.size(); ++i) {
-      gp << "$a" << i << " << EOD\n";
-      for (std::size_t k : at) {
-        std::snprintf(buf, sizeof buf, "%.6g %.6g\n", series[i].x[k],
-                      series[i].y[k]);
-        gp << buf;
-      }
-      gp << "EOD\n";
-    }
-    anim << "set terminal gif animate delay 8 size 640,480\n"
-            "set output 'formation.gif'\nreset\nset size ratio -1\n"
-            "set key outside right top box samplen 1 spacing 0.9\n"
-            "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset style fill empty\n"
-         << ranges;
-    // Walls as filled rectangles (the world's merged boxes in view) rather
-    // than the map image: gnuplot redraws an image in every frame, which
-    // made the GIF cost 3-4 s of a 300 s office run. Maps with more boxes
-    // in view than kMaxRects keep the image.
-    std::string frame_map = gif_map_layer;
-    if (world) {
-      std::vector<world::Box> in_view;
-      for (const world::Box& bx : world->wallBoxes())
-        if (bx.x_max >= vx0 && bx.x_min <= vx0 + w_m && bx.y_max >= vy0 &&
-            bx.y_min <= vy0 + h_m)
-          in_view.push_back(bx);
-      constexpr std::size_t kMaxRects = 3000;
-      if (in_view.size() <= kMaxRects) {
-        for (std::size_t i = 0; i < in_view.size(); ++i) {
-          const world::Box& bx = in_view[i];
-          std::snprintf(buf, sizeof buf,
-                        "set object %zu rect from %.6g,%.6g to %.6g,%.6g "
-                        "fc rgb 'black' fs solid noborder behind\n",
-                        i + 1, bx.x_min, bx.y_min, bx.x_max, bx.y_max);
-          anim << buf;
-        }
-        frame_map.clear();
-      }
-    }
-    // The key, the same in every frame.
-    std::string key;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      std::snprintf(buf, sizeof buf,
-                    ", keyentry with linespoints pt 7 lc rgb '%s' title %s",
-                    colour(i), gnuplotLabel(names[i]).c_str());
-      key += buf;
-    }
-    std::snprintf(buf, sizeof buf,
-                  ", keyentry with points pt 2 ps 1.5 lc rgb '#000000' title "
-                  "'slot', keyentry with lines lc rgb '#909090' title "
-                  "'link', keyentry with circles lc rgb '#000000' title "
-                  "'r = %.3g m'",
-                  radius);
-    key += buf;
-    if (pp.animation_scans)
-      key +=
-          ", keyentry with points pt 7 ps 0.3 lc rgb '#1f9e89' title "
-          "'scan'";
-    for (std::size_t f = 0; f <= frames; ++f) {
-      const std::size_t k = (n - 1) * f / frames;
-      std::size_t j = 0;  // the trail sample at k
-      while (j + 1 < m && at[j + 1] <= k) ++j;
-      // This frame's robots: footprint centre, radius, heading, colour;
-      // followers: slot and leader.
-      const std::string F = "$F" + std::to_string(f),
-                        S = "$S" + std::to_string(f),
-                        L = "$L" + std::to_string(f);
-      gp << F << " << EOD\n";
-      for (std::size_t i = 0; i < series.size(); ++i) {
-        const auto& s = series[i];
-        const double th = s.theta[k];
-        std::snprintf(buf, sizeof buf,
-                      "%.6g %.6g %.6g %.6g %.6g %.6g %.6g %ld\n",
-                      s.x[k] + chassis_x * std::cos(th),
-                      s.y[k] + chassis_x * std::sin(th), radius, s.x[k], s.y[k],
-                      4.0 * radius * std::cos(th), 4.0 * radius * std::sin(th),
-                      rgbInt(colour(i)));
-        gp << buf;
-      }
-      gp << "EOD\n" << S << " << EOD\n";
-      for (std::size_t i = 1; i < series.size(); ++i) {
-        const auto& s = series[i];
-        if (s.slot_x.size() <= k || s.leader < 0) continue;
-        const auto& l = series[static_cast<std::size_t>(s.leader)];
-        std::snprintf(buf, sizeof buf, "%.6g %.6g %.6g %.6g %.6g %.6g %ld\n",
-                      s.slot_x[k], s.slot_y[k], l.x[k], l.y[k], s.x[k] - l.x[k],
-                      s.y[k] - l.y[k], rgbInt(colour(i)));
-        gp << buf;
-      }
-      gp << "EOD\n";
-      std::string scan;
-      if (pp.animation_scans && k < rec.scans().size() &&
-          !rec.scans()[k].empty()) {
-        gp << L << " << EOD\n";
-        for (const Point2& q : rec.scans()[k]) {
-          std::snprintf(buf, sizeof buf, "%.5g %.5g\n", q.x, q.y);
-          gp << buf;
-        }
-        gp << "EOD\n";
-        scan = L +
-               " using 1:2 with points pt 7 ps 0.3 lc rgb '#1f9e89' "
-               "notitle, ";
-      }
-      std::snprintf(buf, sizeof buf, "set title 't = %.1f s'\nplot %s%s",
-                    series[0].t[k], frame_map.c_str(), scan.c_str());
-      anim << buf;
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        std::snprintf(buf, sizeof buf,
-                      "$a%zu every ::0::%zu using 1:2 with lines lw 1 lc rgb "
-                      "'%s' notitle, ",
-                      i, j, colour(i));
-        anim << buf;
-      }
-      anim << S
-           << " using 3:4:5:6 with vectors nohead lc rgb '#909090' notitle, "
-           << F << " using 1:2:3:8 with circles lc rgb variable lw 2 notitle, "
-           << F
-           << " using 4:5:6:7:8 with vectors head filled size screen "
-              "0.012,25 lc rgb variable lw 2 notitle, "
-           << S
-           << " using 1:2:7 with points pt 2 ps 1.5 lw 2 lc rgb variable "
-              "notitle"
-           << key << "\n";
-    }
-    anim << "unset output\n";
-  }
-
-  // plots.gp: the data, then three parts, each in a block of its own so
-  // that three gnuplot processes make them at once (gnuplot -e
-  // "formsim_part=N" plots.gp); plain "gnuplot plots.gp" makes them all.
-  const std::string parts[3] = {png.str(), vec.str(), anim.str()};
-  std::string script = gp.str();
-  script += "if (!exists(\"formsim_part\")) formsim_part = -1\n";
-  for (int j = 0; j < 3; ++j)
-    if (!parts[j].empty())
-      script += "if (formsim_part < 0 || formsim_part == " + std::to_string(j) +
-                ") {\n" + parts[j] + "}\n";
-  writeFileAtomic((stage.dir / "plots.gp").string(), script);
-  std::vector<std::future<ProcessResult>> jobs;
-  for (int j = 0; j < 3; ++j) {
-    if (parts[j].empty()) continue;
-    jobs.push_back(std::async(std::launch::async, [j, &stage] {
-      return runProcess(
-          {"gnuplot", "-e", "formsim_part=" + std::to_string(j), "plots.gp"},
-          stage.dir.string());
-    }));
-  }
-  ProcessResult rc;
-  rc.started = true;
-  rc.exit_code = 0;
-  for (auto& j : jobs) {
-    ProcessResult r = j.get();
-    if (rc.ok() && !r.ok())
-      rc = r;
-    else if (!r.output.empty() && rc.output.size() < 65536)
-      rc.output += r.output;
-  }
-  // The first image gnuplot did not make complete, if any (PNGs first).
-  std::stable_partition(images.begin(), images.end(), [](const std::string& n) {
-    return fs::path(n).extension() == ".png";
-  });
-  std::string bad;
-  for (const auto& im : images)
-    if (!completeImage(stage.dir / im)) {
-      bad = im;
-      break;
-    }
-  // Same run, same bytes: the PDFs without the time they were made.
-  if (bad.empty())
-    for (const auto& im : images)
-      if (fs::path(im).extension() == ".pdf")
-        detail::fixPdfDate((stage.dir / im).string());
-  if (rc.started && !bad.empty())
-    if (const int e = probeWrite(stage.dir))
-      throwOutputError((dir / bad).string(), e);
-  // The script and its map go into place in any case: gnuplot plots.gp in
-  // out_dir makes the plots again.
-  commitFile((stage.dir / "plots.gp").string(), (dir / "plots.gp").string());
-  if (world)
-    commitFile((stage.dir / "world_map.png").string(),
-               (dir / "world_map.png").string());
-  std::ostream& err = ctx.log ? *ctx.log : std::cerr;
-  if (!rc.ok() || !bad.empty()) {
-    err << "formsim: warning: gnuplot ";
-    if (rc.ok())
-      err << "made no complete " << bad;
-    else
-      err << rc.describe();
-    err << "; plots not made";
-    if (!rc.started)
-      err << " (install gnuplot-nox, then run gnuplot plots.gp in " << out_dir
-          << ")";
-    err << "\n";
-    if (!rc.output.empty()) err << rc.output;
-    return false;
-  }
-  if (gif) makeMp4(stage.dir, images, ctx, err);
-  for (const auto& im : images)
-    commitFile((stage.dir / im).string(), (dir / im).string());
-  return true;
 }
 
 }  // namespace
@@ -1537,8 +852,14 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     return Layout{a, H};
   };
   // The vector pages first: they take longest.
-  const std::vector<fg::Format> all3{fg::Format::pdf, fg::Format::svg,
-                                     fg::Format::png};
+  std::vector<fg::Format> formats;
+  for (const auto& [name, f] :
+       {std::pair<const char*, fg::Format>{"pdf", fg::Format::pdf},
+        {"svg", fg::Format::svg},
+        {"png", fg::Format::png}})
+    if (std::find(pp.formats.begin(), pp.formats.end(), name) !=
+        pp.formats.end())
+      formats.push_back(f);
   std::vector<std::string> images;
   Tasks tasks;
 
@@ -1549,7 +870,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
       key.push_back(robotEntry(i, true));
     const Layout L = layout(1.0, nullptr, key, "");
     addPages(
-        tasks, all3, int(W), int(L.H), look.dpi,
+        tasks, formats, int(W), int(L.H), look.dpi,
         [&, key, L](fg::Canvas& c) {
           layout(1.0, &c, key, "Trajectories (ground truth)");
           fg::Axis ax{x0, x1, false, "x [m]"}, ay{y0, y1, false, "y [m]"};
@@ -1594,7 +915,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     for (std::size_t i : followers)
       if (const auto* r = resultOf(i)) thr = r->settle_threshold_m;
     addPages(
-        tasks, all3, int(W), int(L.H), look.dpi,
+        tasks, formats, int(W), int(L.H), look.dpi,
         [&, key, L, h, thr](fg::Canvas& c) {
           layout(h, &c, key, "Tracking errors (ground truth, follower frame)");
           const double gap = 0.012 * L.H;
@@ -1675,7 +996,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     key.push_back(e);
     const Layout L = layout(1.0, nullptr, key, "");
     addPages(
-        tasks, all3, int(W), int(L.H), look.dpi,
+        tasks, formats, int(W), int(L.H), look.dpi,
         [&, key, L, q, lim](fg::Canvas& c) {
           const std::vector<Curve>& meas = q == 0 ? cv : cw;
           const std::vector<Curve>& cmd = q == 0 ? ccv : ccw;
@@ -2029,8 +1350,6 @@ void warmUpPlots(const OutputParams& out) {
 bool writePlots(const std::string& out_dir, const OutputParams& out,
                 const PlotRecorder& rec, const world::OccupancyWorld* world,
                 const PlotContext& ctx) {
-  if (out.plot.renderer == "gnuplot")
-    return writePlotsGnuplot(out_dir, out, rec, world, ctx);
   try {
     return writePlotsNative(out_dir, out, rec, world, ctx);
   } catch (const OutputError&) {

@@ -1,6 +1,6 @@
-#include "png.h"
+#include "png_bytes.h"
 
-#include <zlib.h>
+#include <png.h>
 
 #include <cstdint>
 #include <fstream>
@@ -12,61 +12,44 @@
 namespace formsim::io::detail {
 
 namespace {
-void put32(std::string& s, std::uint32_t v) {
-  for (int sh = 24; sh >= 0; sh -= 8) s += static_cast<char>((v >> sh) & 0xff);
+void appendPng(png_structp png, png_bytep data, png_size_t n) {
+  static_cast<std::string*>(png_get_io_ptr(png))
+      ->append(reinterpret_cast<const char*>(data), n);
 }
+void flushPng(png_structp) {}
+void warnPng(png_structp, png_const_charp) {}
 
-void chunk(std::string& png, const char* type, const std::string& data) {
-  put32(png, static_cast<std::uint32_t>(data.size()));
-  const std::size_t start = png.size();
-  png.append(type, 4);
-  png += data;
-  const auto* p = reinterpret_cast<const Bytef*>(png.data() + start);
-  put32(png, static_cast<std::uint32_t>(
-                 crc32(0, p, static_cast<uInt>(png.size() - start))));
+/// libpng's calls for `img`; false if libpng failed (its error jumps back
+/// here: nothing in this frame needs destroying).
+bool writeImage(png_structp png, png_infop info, const mrpt::img::CImage& img,
+                std::string* out) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  const auto w = static_cast<png_uint_32>(img.getWidth());
+  const auto h = static_cast<png_uint_32>(img.getHeight());
+  const bool colour = img.isColor();
+  png_set_write_fn(png, out, appendPng, flushPng);
+  png_set_IHDR(png, info, w, h, 8,
+               colour ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  if (colour) png_set_bgr(png);  // MRPT keeps BGR
+  for (png_uint_32 r = 0; r < h; ++r)
+    png_write_row(png, const_cast<png_bytep>(img.ptrLine<std::uint8_t>(r)));
+  png_write_end(png, info);
+  return true;
 }
 }  // namespace
 
 std::string encodePng(const mrpt::img::CImage& img) {
-  const auto w = static_cast<std::uint32_t>(img.getWidth());
-  const auto h = static_cast<std::uint32_t>(img.getHeight());
-  const bool colour = img.isColor();
-  const std::size_t ch = colour ? 3 : 1;
-  // Rows, each after its filter byte (0: none).
-  std::string raw;
-  raw.reserve((w * ch + 1) * h);
-  for (std::uint32_t r = 0; r < h; ++r) {
-    raw += '\0';
-    const auto* line = img.ptrLine<std::uint8_t>(r);
-    if (!colour) {
-      raw.append(reinterpret_cast<const char*>(line), w);
-    } else {
-      for (std::uint32_t c = 0; c < w; ++c) {  // MRPT keeps BGR
-        raw += static_cast<char>(line[3 * c + 2]);
-        raw += static_cast<char>(line[3 * c + 1]);
-        raw += static_cast<char>(line[3 * c + 0]);
-      }
-    }
-  }
-  uLongf n = compressBound(static_cast<uLong>(raw.size()));
-  std::string z(n, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(z.data()), &n,
-                reinterpret_cast<const Bytef*>(raw.data()),
-                static_cast<uLong>(raw.size()), Z_DEFAULT_COMPRESSION) != Z_OK)
-    throw std::runtime_error("PNG: zlib compression failed");
-  z.resize(n);
-
-  std::string png("\x89PNG\r\n\x1a\n", 8);
-  std::string ihdr;
-  put32(ihdr, w);
-  put32(ihdr, h);
-  ihdr += static_cast<char>(8);               // bit depth
-  ihdr += static_cast<char>(colour ? 2 : 0);  // colour type: RGB or grey
-  ihdr += std::string(3, '\0');  // compression, filter, no interlace
-  chunk(png, "IHDR", ihdr);
-  chunk(png, "IDAT", z);
-  chunk(png, "IEND", {});
-  return png;
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, warnPng);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  std::string out;
+  const bool ok = info && writeImage(png, info, img, &out);
+  png_destroy_write_struct(&png, &info);
+  if (!ok) throw std::runtime_error("PNG: libpng could not write the image");
+  return out;
 }
 
 void fixPdfDate(const std::string& path) {

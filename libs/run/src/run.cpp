@@ -159,6 +159,25 @@ std::vector<io::CheckOutcome> evaluateChecks(const ChecksParams& c,
   return out;
 }
 
+namespace {
+/// [plots] formats checked, and the gnuplot renderer's key (gone) named.
+void checkPlotsSection(config::IniDocument& doc, const io::PlotParams& p) {
+  if (const auto old = doc.take("plots", "renderer"))
+    throw InputError(doc.originOf("plots", "renderer"), "plots", "renderer",
+                     *old,
+                     "no such key (the gnuplot renderer was removed): the "
+                     "figures are drawn by cairo, [plots] formats = png pdf "
+                     "svg picks their files, and trajectories.csv and "
+                     "metrics.csv hold their data for other tools");
+  const std::string problem = io::plotFormatsProblem(p);
+  std::string given;
+  for (const auto& f : p.formats) given += (given.empty() ? "" : " ") + f;
+  if (!problem.empty())
+    throw InputError(doc.originOf("plots", "formats"), "plots", "formats",
+                     given, problem);
+}
+}  // namespace
+
 RunConfig loadRunConfig(const std::string& path,
                         const std::vector<std::string>& overrides,
                         const std::int64_t* seed_override) {
@@ -181,6 +200,7 @@ RunConfig loadRunConfig(const std::string& path,
                                    file_followers.names);
   config::load(doc, "output", cfg.output);
   config::load(doc, "plots", cfg.output.plot);
+  checkPlotsSection(doc, cfg.output.plot);
   config::load(doc, "checks", cfg.checks);
   // Rates sampled on the control clock: at most the control rate.
   const double control = cfg.scenario.scenario.control_rate_hz;
@@ -375,8 +395,8 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   if (show) std::fprintf(stderr, "\n");
   // What was simulated is written, whether the run reached its end or not
   // (r.stopped); summary.json last.
-  // The writers that work in the background (the plots' gnuplot
-  // processes) start first, then each finishes in the table's order.
+  // The writers that work in the background (the plots' drawing threads)
+  // start first, then each finishes in the table's order.
   t0 = Clock::now();
   try {
     for (auto& w : writers)

@@ -1,13 +1,14 @@
 // formsim figure: pages drawn in process, for the run's plots and
-// animation: one drawing code for PNG, PDF, SVG and raw pixels (the GIF's
-// frames). Raster pages are cairo's (PNG bytes coded here); the PDF and
-// SVG are written here.
+// animation: one drawing code on cairo's surfaces, the image surface for
+// PNG and raw pixels (the GIF's frames), the PDF surface and the SVG
+// surface. cairo writes every file (its PNG writer is libpng's).
 //
 // Coordinates are pixels of the page at its resolution (dpi), y down. A
 // PNG has exactly that many pixels; a PDF or SVG page is the same size in
 // points (w * 72 / dpi), so one layout gives every format. Text is DejaVu
-// Sans (fonts-dejavu-core): embedded as a subset in the PDF (its text can
-// be searched and copied), kept as <text> in the SVG (editable).
+// Sans (fonts-dejavu-core), found by fontconfig: cairo embeds a subset of
+// it in the PDF (its text can be searched and copied) and writes the SVG's
+// text as glyph outlines (as matplotlib does by default).
 #pragma once
 
 #include <cstdint>
@@ -94,10 +95,10 @@ class Canvas {
   /// A line from `a` to `b` ending in a filled head `head` px long.
   void arrow(Pt a, Pt b, const Stroke& s, double head);
   /// A grey image (row 0 at the top), drawn unsmoothed into the rectangle;
-  /// `multiply`: multiplied with what is there (a map over a grid: the grid
-  /// shows on free space, not on walls).
+  /// `white_clear`: its white pixels are left out (a map over a grid: the
+  /// grid shows on free space, not on walls).
   void greyImage(const std::vector<std::uint8_t>& grey, int w, int h, double x,
-                 double y, double dw, double dh, bool multiply = false);
+                 double y, double dw, double dh, bool white_clear = false);
   /// Another raster page (png or pixels) of the same size painted over
   /// this one: a frame's fixed background drawn once.
   void paint(const Canvas& other);
@@ -119,8 +120,6 @@ class Canvas {
   int stride() const;  ///< in pixels
 
  private:
-  void svgText(const std::string& text, double x, double y, double size,
-               const Rgb& c, HAlign h, VAlign v, bool vertical, bool rich);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   Format format_;
@@ -129,14 +128,9 @@ class Canvas {
 
 /// Does once what the first pages of a process would otherwise do on the
 /// way: fontconfig's set-up, the text font's metrics and glyph images at
-/// each of `sizes_px` (and its sub/superscript size), the PDF's font file.
+/// each of `sizes_px` (and its sub/superscript size).
 /// Thread-safe; a run calls it beside the simulation, so the figures drawn
 /// after it find all of that ready.
 void warmUp(const std::vector<double>& sizes_px);
-
-/// PNG bytes of an RGB image (w * h * 3 bytes, row 0 at the top).
-std::string encodePngRgb(int w, int h, const std::vector<std::uint8_t>& rgb);
-/// The same from 0x00RRGGBB pixels, row r at px + r * stride.
-std::string encodePng(int w, int h, const std::uint32_t* px, int stride);
 
 }  // namespace formsim::figure

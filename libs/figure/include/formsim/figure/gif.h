@@ -1,5 +1,6 @@
 // formsim figure: an animated GIF of full frames (every frame the whole
 // picture, from (0, 0): any frame can be taken out on its own), looping.
+// The frames are mapped to one fixed palette here; giflib writes the file.
 #pragma once
 
 #include <cstdint>
@@ -18,13 +19,14 @@ class GifWriter {
   /// of each with white (anti-aliased edges), and greys.
   GifWriter(int w, int h, int delay_cs, const std::vector<Rgb>& colours);
   ~GifWriter();
-  /// One frame's bytes from its RGB pixels, row by row:
-  /// each pixel the palette's nearest colour, LZW-coded. Frames can be
-  /// encoded at once on several threads.
+  /// One frame from its RGB pixels: each pixel's palette index (the
+  /// nearest colour), row by row, w x h bytes. Frames can be mapped at
+  /// once on several threads.
   std::string encode(const std::vector<std::uint8_t>& rgb) const;
   /// The same from a raster page of the writer's size (no RGB copy).
   std::string encode(const Canvas& page) const;
-  /// The file: header, palette, loop forever, the frames in order.
+  /// The file, written by giflib: screen, palette, loop forever, the
+  /// frames in order (each of w x h indices, from encode()).
   std::string file(const std::vector<std::string>& frames) const;
 
  private:

@@ -1,5 +1,5 @@
-// formsim io: the run's plots (drawn by libs/figure, or by gnuplot) and the
-// data they are drawn from.
+// formsim io: the run's plots (drawn by libs/figure on cairo) and the data
+// they are drawn from.
 #pragma once
 
 #include <iosfwd>
@@ -36,16 +36,23 @@ struct PlotParams {
   double overview_margin_m = 1.0;
   /// formation.gif: draw the leader's laser scans.
   bool animation_scans = false;
-  /// native: drawn in process (cairo, libs/figure); gnuplot: plots.gp is
-  /// written and gnuplot draws the figures from it (slower; the script can
-  /// be edited and run again).
-  std::string renderer = "native";
+  /// The plots' files: any of png, pdf, svg (each drawn by cairo).
+  std::vector<std::string> formats{"png"};
+  /// formation.gif's view: follow (a window around the robots, moving
+  /// with them) or run (the run's whole box, as the overview).
+  std::string animation_view = "follow";
+  double animation_margin_m = 1.0;      ///< follow: around the robots
+  double animation_window_min_m = 3.0;  ///< follow: smallest width, height
   void visit(params::Visitor& v);
 };
 
-/// The figures made besides the PNGs (every plot is written as .png, .pdf
-/// and .svg): the base names, without extension.
+/// The plots written in every format of [plots] formats: the base names,
+/// without extension.
 const std::vector<std::string>& plotBaseNames();
+
+/// What is wrong with [plots] formats (empty: nothing): each of png, pdf,
+/// svg at most once, at least one.
+std::string plotFormatsProblem(const PlotParams& p);
 
 /// Indices into (t, y) of the samples to draw so that a curve over
 /// [t0, t1] drawn at `columns` pixel columns covers the same pixels as with
@@ -125,7 +132,7 @@ class PlotRecorder final : public sim::Observer {
   bool envelopes_ = false, record_scans_ = false;
 };
 
-/// The native renderer's CPU time per figure (or group of frames), thread
+/// The figures' CPU time per figure (or group of frames), thread
 /// CPU seconds in drawing order (formsim --profile).
 using PlotCpu = std::vector<std::pair<std::string, double>>;
 
@@ -138,27 +145,23 @@ struct PlotContext {
   bool quiet = false;  ///< no notes on stderr (warnings still)
   /// Where the warnings and notes go; null: std::cerr.
   std::ostream* log = nullptr;
-  /// Filled with the native renderer's CPU time per figure, if set.
+  /// Filled with the figures' CPU time per figure, if set.
   PlotCpu* cpu = nullptr;
 };
 
-/// Makes ready, beside the simulation, what the native renderer's first
+/// Makes ready, beside the simulation, what the figures' first
 /// pages would load on the way (fontconfig, the font at the look's sizes).
 void warmUpPlots(const OutputParams& out);
 
-/// Makes the figures in out_dir/plots.part/ and moves each into out_dir
-/// once all are complete. [plots] renderer = native draws them in process;
-/// gnuplot writes plots.gp (self-contained: the data is inlined) and runs
-/// gnuplot on it. Returns false, with a message on stderr, if they cannot
-/// be drawn (gnuplot missing or failing); plots.gp stays in out_dir either
-/// way.
-/// Throws OutputError if a file cannot be written (a gnuplot image cut
-/// short on a full disk included).
-/// Figures (each as .png, .pdf and .svg): trajectories, tracking_errors,
-/// linear_velocity, angular_velocity; overview.png (every trajectory over
-/// the world map, start and end poses) and, if enabled, formation.gif (the
-/// formation moving; formation.mp4 beside it when ffmpeg is on PATH); the
-/// world map goes to world_map.png when there is a world.
+/// Makes the figures in out_dir/plots.part/ (drawn in process by cairo)
+/// and moves each into out_dir once all are complete. Returns false, with
+/// a warning on the log, if they cannot be drawn (the run's other outputs
+/// stand). Throws OutputError if a file cannot be written.
+/// Figures: trajectories, tracking_errors, linear_velocity and
+/// angular_velocity in each of [plots] formats; overview.png (every
+/// trajectory over the world map, start and end poses) and, if enabled,
+/// formation.gif (the formation moving; formation.mp4 beside it when ffmpeg
+/// is on PATH).
 bool writePlots(const std::string& out_dir, const OutputParams& out,
                 const PlotRecorder& rec, const world::OccupancyWorld* world,
                 const PlotContext& ctx = {});

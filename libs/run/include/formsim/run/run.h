@@ -83,7 +83,7 @@ struct Profile {
   double simulation_s = 0.0;
   /// Per output (io's table name): time in its observer during the loop
   /// (on the outputs' thread), and time to write its files after it (the
-  /// plots: the wait for gnuplot).
+  /// plots: the wait for their drawing threads).
   struct Output {
     std::string name;
     double observe_s = 0.0, finish_s = 0.0;
@@ -93,10 +93,10 @@ struct Profile {
   /// ticks to them.
   double drain_s = 0.0;
   /// Writing the outputs after the loop (all of them, as they ran; the
-  /// plots' gnuplot runs alongside the others).
+  /// plots are drawn alongside the others).
   double finish_s = 0.0;
   double summary_s = 0.0;
-  /// The native plots: each figure's (or all the GIF frames') drawing and
+  /// The plots: each figure's (or all the GIF frames') drawing and
   /// encoding, in thread CPU seconds (the pages run on up to 4 threads).
   io::PlotCpu plot_cpu;
 };

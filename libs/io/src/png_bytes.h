@@ -10,7 +10,7 @@
 
 namespace formsim::io::detail {
 
-/// PNG bytes of `img` (grey, or colour as RGB), default zlib compression.
+/// PNG bytes of `img` (grey, or colour as RGB), written by libpng.
 std::string encodePng(const mrpt::img::CImage& img);
 
 /// Makes a cairo PDF's bytes depend on its content only: its
