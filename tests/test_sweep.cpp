@@ -1,5 +1,7 @@
 // formsim-sweep's library: study parsing and its errors, grid expansion
-// order, run ids, the statistics, results.csv and the run records.
+// order, run ids, the statistics, results.csv, the run records and the
+// report's plots (categorical x as points with error bars, numeric x as a
+// line with its band).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -15,6 +17,7 @@
 
 #include "formsim/config/ini.h"
 #include "formsim/core/error.h"
+#include "formsim/core/process.h"
 #include "formsim/sweep/report.h"
 #include "formsim/sweep/runner.h"
 #include "formsim/sweep/stats.h"
@@ -538,4 +541,127 @@ TEST_F(StudyFiles, ChildrenDieWithTheParent) {
   }
   EXPECT_TRUE(gone) << "children outlived the killed parent";
   for (pid_t k : kids) ::kill(k, SIGKILL);  // never leave them running
+}
+
+namespace {
+/// The lines of report.gp's data block `name` ("x mean lo hi" each).
+std::vector<std::vector<double>> gpBlock(const std::string& gp,
+                                         const std::string& name) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream is(gp.substr(gp.find(name + " << EOD\n")));
+  std::string line;
+  std::getline(is, line);
+  while (std::getline(is, line) && line != "EOD") {
+    std::istringstream ls(line);
+    std::vector<double> row;
+    for (double v; ls >> v;) row.push_back(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string slurpFile(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// Records for every run of `st`: a's RMS error grows with the run index.
+std::vector<RunRecord> records(const Study& st) {
+  std::vector<RunRecord> recs;
+  for (std::size_t i = 0; i < st.runs.size(); ++i) {
+    recs.push_back(record(5.0, 7.5));
+    recs.back().followers[0].rms_error_m = 0.1 + 0.01 * double(i);
+  }
+  return recs;
+}
+
+/// With gnuplot on PATH, the report's PNG `name` was made.
+void expectPng(bool plotted, const fs::path& png) {
+  if (!formsim::programOnPath("gnuplot")) return;
+  EXPECT_TRUE(plotted);
+  ASSERT_TRUE(fs::is_regular_file(png)) << png;
+  EXPECT_EQ(slurpFile(png).substr(0, 8), "\x89PNG\r\n\x1a\n") << png;
+}
+}  // namespace
+
+TEST_F(StudyFiles, CategoricalXPlotsPointsWithErrorBars) {
+  const auto st = loadStudy(
+      study("seeds = 1, 2\n[grid]\nfollowers.estimator = svsf, ekf, raw\n"
+            "[report]\nmetrics = rms_error_m\n"));
+  const fs::path out = dir_ / "out_cat";
+  fs::create_directories(out);
+  const bool plotted = writeReport(st, records(st), out.string());
+  const std::string gp = slurpFile(out / "report.gp");
+  // The names at 0, 1, 2 as tics; points with error bars, nothing between.
+  EXPECT_NE(gp.find("set xrange [-0.5:2.5]\nset xtics ('svsf' 0, 'ekf' 1, "
+                    "'raw' 2) noenhanced\n"),
+            std::string::npos)
+      << gp;
+  EXPECT_NE(gp.find("$m0p0l0 using 1:2:3:4 with yerrorbars"), std::string::npos)
+      << gp;
+  for (const char* line :
+       {"filledcurves", "linespoints", "with lines", "set style fill"})
+    EXPECT_EQ(gp.find(line), std::string::npos) << line << "\n" << gp;
+  // One point per name: the mean of its two seeds inside its 95 % CI.
+  const auto rows = gpBlock(gp, "$m0p0l0");
+  ASSERT_EQ(rows.size(), 3u) << gp;
+  for (std::size_t x = 0; x < 3; ++x) {
+    ASSERT_EQ(rows[x].size(), 4u);
+    EXPECT_EQ(rows[x][0], double(x));
+    EXPECT_LT(rows[x][2], rows[x][1]);
+    EXPECT_GT(rows[x][3], rows[x][1]);
+  }
+  expectPng(plotted, out / "rms_error_m.png");
+}
+
+TEST_F(StudyFiles, CategoricalXWithLinesSetsTheirPointsSideBySide) {
+  const auto st = loadStudy(
+      study("seeds = 1\n[grid]\nfollowers.estimator = svsf, raw\n"
+            "followers.controller = lyapunov, feedback_linearization\n"
+            "[report]\nmetrics = rms_error_m\n"));
+  const fs::path out = dir_ / "out_cat2";
+  fs::create_directories(out);
+  const bool plotted = writeReport(st, records(st), out.string());
+  const std::string gp = slurpFile(out / "report.gp");
+  for (const char* block : {"$m0p0l0", "$m0p0l1"})
+    EXPECT_NE(gp.find(std::string(block) + " using 1:2:3:4 with yerrorbars"),
+              std::string::npos)
+        << gp;
+  EXPECT_EQ(gp.find("filledcurves"), std::string::npos) << gp;
+  // Each category's two lines 0.15 apart around it.
+  const auto l0 = gpBlock(gp, "$m0p0l0"), l1 = gpBlock(gp, "$m0p0l1");
+  ASSERT_EQ(l0.size(), 2u);
+  ASSERT_EQ(l1.size(), 2u);
+  for (std::size_t x = 0; x < 2; ++x) {
+    EXPECT_DOUBLE_EQ(l0[x][0], double(x) - 0.075);
+    EXPECT_DOUBLE_EQ(l1[x][0], double(x) + 0.075);
+  }
+  expectPng(plotted, out / "rms_error_m.png");
+}
+
+TEST_F(StudyFiles, NumericXPlotsALineWithItsBand) {
+  const auto st = loadStudy(
+      study("seeds = 1, 2\n[grid]\nlink.position_noise_m = 0.1, 0, 0.05\n"
+            "[report]\nmetrics = rms_error_m\n"));
+  const fs::path out = dir_ / "out_num";
+  fs::create_directories(out);
+  const bool plotted = writeReport(st, records(st), out.string());
+  const std::string gp = slurpFile(out / "report.gp");
+  EXPECT_NE(gp.find("$m0p0l0 using 1:3:4 with filledcurves"), std::string::npos)
+      << gp;
+  EXPECT_NE(gp.find("$m0p0l0 using 1:2 with linespoints"), std::string::npos)
+      << gp;
+  EXPECT_NE(gp.find("set style fill transparent solid 0.2 noborder\n"),
+            std::string::npos);
+  EXPECT_EQ(gp.find("yerrorbars"), std::string::npos) << gp;
+  EXPECT_EQ(gp.find("set xtics"), std::string::npos) << gp;
+  // At the values themselves, in increasing order.
+  const auto rows = gpBlock(gp, "$m0p0l0");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0][0], 0.0);
+  EXPECT_EQ(rows[1][0], 0.05);
+  EXPECT_EQ(rows[2][0], 0.1);
+  expectPng(plotted, out / "rms_error_m.png");
 }

@@ -246,93 +246,98 @@ void writeFileAtomic(const std::string& path, const std::string& text) {
   formsim::writeFileAtomic(path, text, ".part." + std::to_string(::getpid()));
 }
 
-bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
-                 const std::string& out_dir) {
-  const auto stats = cellStats(st, recs);
-  const std::size_t nm = st.report.metrics.size();
-  const auto stat = [&](std::size_t cell, std::size_t m) -> const CellStat& {
-    return stats[cell * nm + m];
-  };
-  const auto value = [&](std::size_t cell, std::size_t axis) {
-    return st.grid[axis].values[st.cells[cell].level[axis]];
-  };
+namespace {
 
-  // report.csv: the statistics, machine-readable.
-  {
-    std::vector<std::string> head{"cell"};
-    for (const auto& a : st.grid) head.push_back(a.key);
-    for (const char* h : {"metric", "runs", "n", "mean", "sd", "ci95_half",
-                          "ci95_lo", "ci95_hi"})
-      head.push_back(h);
-    std::string csv;
-    for (std::size_t i = 0; i < head.size(); ++i)
-      csv += (i ? "," : "") + csvField(head[i]);
-    csv += "\n";
-    for (const auto& s : stats) {
-      std::vector<std::string> row{std::to_string(s.cell)};
-      for (std::size_t a = 0; a < st.grid.size(); ++a)
-        row.push_back(value(s.cell, a));
-      row.push_back(s.metric);
-      row.push_back(std::to_string(s.runs));
-      row.push_back(std::to_string(s.ci.n));
-      row.push_back(s.ci.n ? num(s.ci.mean) : "");
-      row.push_back(s.ci.n > 1 ? num(s.ci.sd) : "");
-      row.push_back(s.ci.n > 1 ? num(s.ci.half) : "");
-      // The interval itself: mean -+ half, or Wilson's for a proportion.
-      if (isProportion(s.metric) && s.ci.n > 0) {
-        const Proportion w = proportionOf(s);
-        row.push_back(num(w.lo));
-        row.push_back(num(w.hi));
-      } else {
-        row.push_back(s.ci.n > 1 ? num(s.ci.mean - s.ci.half) : "");
-        row.push_back(s.ci.n > 1 ? num(s.ci.mean + s.ci.half) : "");
-      }
-      for (std::size_t k = 0; k < row.size(); ++k)
-        csv += (k ? "," : "") + csvField(row[k]);
-      csv += "\n";
-    }
-    writeFileAtomic((fs::path(out_dir) / "report.csv").string(), csv);
-  }
-
-  // Panels: the combinations of the grid keys other than x and line.
-  std::vector<std::size_t> other;
-  for (std::size_t a = 0; a < st.grid.size(); ++a)
-    if (a != st.x_axis && a != st.line_axis) other.push_back(a);
+/// How the report lays the cells out: one panel per combination of the
+/// grid keys other than x and line, and the cell at (panel, x level, line
+/// level).
+struct Layout {
+  std::vector<std::size_t> other;  ///< the grid keys other than x and line
   std::vector<std::vector<std::size_t>> panel_levels;
-  std::vector<std::size_t> cell_panel(st.cells.size());
+  std::map<std::vector<std::size_t>, std::size_t> cell_at;
+  std::size_t n_x = 1, n_lines = 1;
+};
+
+Layout layoutOf(const Study& st) {
+  Layout lo;
+  for (std::size_t a = 0; a < st.grid.size(); ++a)
+    if (a != st.x_axis && a != st.line_axis) lo.other.push_back(a);
+  if (st.line_axis != Study::npos)
+    lo.n_lines = st.grid[st.line_axis].values.size();
+  if (st.x_axis != Study::npos) lo.n_x = st.grid[st.x_axis].values.size();
   for (std::size_t c = 0; c < st.cells.size(); ++c) {
     std::vector<std::size_t> lv;
-    for (const auto a : other) lv.push_back(st.cells[c].level[a]);
-    auto it = std::find(panel_levels.begin(), panel_levels.end(), lv);
-    cell_panel[c] = static_cast<std::size_t>(it - panel_levels.begin());
-    if (it == panel_levels.end()) panel_levels.push_back(lv);
-  }
-  const auto panelTitle = [&](std::size_t p) {
-    std::vector<std::string> parts;
-    for (std::size_t k = 0; k < other.size(); ++k)
-      parts.push_back(st.grid[other[k]].key + " = " +
-                      st.grid[other[k]].values[panel_levels[p][k]]);
-    return join(parts, ", ");
-  };
-  const auto pngName = [&](std::size_t m, std::size_t p) {
-    return st.report.metrics[m] +
-           (panel_levels.size() > 1 ? "_" + std::to_string(p + 1) : "") +
-           ".png";
-  };
-  const std::size_t n_lines =
-      st.line_axis == Study::npos ? 1 : st.grid[st.line_axis].values.size();
-  const std::size_t n_x =
-      st.x_axis == Study::npos ? 1 : st.grid[st.x_axis].values.size();
-  // The cell of (panel, x level, line level).
-  std::map<std::vector<std::size_t>, std::size_t> cell_at;
-  for (std::size_t c = 0; c < st.cells.size(); ++c)
-    cell_at[{
-        cell_panel[c],
-        st.x_axis == Study::npos ? 0 : st.cells[c].level[st.x_axis],
+    for (const auto a : lo.other) lv.push_back(st.cells[c].level[a]);
+    auto it = std::find(lo.panel_levels.begin(), lo.panel_levels.end(), lv);
+    const auto panel = static_cast<std::size_t>(it - lo.panel_levels.begin());
+    if (it == lo.panel_levels.end()) lo.panel_levels.push_back(lv);
+    lo.cell_at[{
+        panel, st.x_axis == Study::npos ? 0 : st.cells[c].level[st.x_axis],
         st.line_axis == Study::npos ? 0 : st.cells[c].level[st.line_axis]}] = c;
+  }
+  return lo;
+}
 
-  // report.md
-  std::ostringstream md;
+std::string panelTitle(const Study& st, const Layout& lo, std::size_t p) {
+  std::vector<std::string> parts;
+  for (std::size_t k = 0; k < lo.other.size(); ++k)
+    parts.push_back(st.grid[lo.other[k]].key + " = " +
+                    st.grid[lo.other[k]].values[lo.panel_levels[p][k]]);
+  return join(parts, ", ");
+}
+
+std::string pngName(const Study& st, const Layout& lo, std::size_t m,
+                    std::size_t p) {
+  return st.report.metrics[m] +
+         (lo.panel_levels.size() > 1 ? "_" + std::to_string(p + 1) : "") +
+         ".png";
+}
+
+/// The grid value of `axis` in `cell`.
+const std::string& gridValue(const Study& st, std::size_t cell,
+                             std::size_t axis) {
+  return st.grid[axis].values[st.cells[cell].level[axis]];
+}
+
+/// report.csv: the statistics, machine-readable.
+std::string reportCsvText(const Study& st, const std::vector<CellStat>& stats) {
+  std::vector<std::string> head{"cell"};
+  for (const auto& a : st.grid) head.push_back(a.key);
+  for (const char* h :
+       {"metric", "runs", "n", "mean", "sd", "ci95_half", "ci95_lo", "ci95_hi"})
+    head.push_back(h);
+  std::string csv;
+  for (std::size_t i = 0; i < head.size(); ++i)
+    csv += (i ? "," : "") + csvField(head[i]);
+  csv += "\n";
+  for (const auto& s : stats) {
+    std::vector<std::string> row{std::to_string(s.cell)};
+    for (std::size_t a = 0; a < st.grid.size(); ++a)
+      row.push_back(gridValue(st, s.cell, a));
+    row.push_back(s.metric);
+    row.push_back(std::to_string(s.runs));
+    row.push_back(std::to_string(s.ci.n));
+    row.push_back(s.ci.n ? num(s.ci.mean) : "");
+    row.push_back(s.ci.n > 1 ? num(s.ci.sd) : "");
+    row.push_back(s.ci.n > 1 ? num(s.ci.half) : "");
+    // The interval itself: mean -+ half, or Wilson's for a proportion.
+    if (isProportion(s.metric) && s.ci.n > 0) {
+      const Proportion w = proportionOf(s);
+      row.push_back(num(w.lo));
+      row.push_back(num(w.hi));
+    } else {
+      row.push_back(s.ci.n > 1 ? num(s.ci.mean - s.ci.half) : "");
+      row.push_back(s.ci.n > 1 ? num(s.ci.mean + s.ci.half) : "");
+    }
+    for (std::size_t k = 0; k < row.size(); ++k)
+      csv += (k ? "," : "") + csvField(row[k]);
+    csv += "\n";
+  }
+  return csv;
+}
+
+/// report.md's head: the study, and how its entries are made.
+void mdHeader(std::ostream& md, const Study& st) {
   md << "# Study `" << st.study.name << "`\n\n";
   md << "Study `" << st.source << "` on base scenario `" << st.base_path
      << "`: " << st.cells.size() << " cell" << (st.cells.size() == 1 ? "" : "s")
@@ -352,7 +357,12 @@ bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
         "over the runs where every follower settled, their count shown as "
         "(k/n settled) when some did not (\"never\": none did); max and final "
         "error = the worst follower's.\n";
+}
 
+/// report.md's table of every cell.
+void mdCells(std::ostream& md, const Study& st,
+             const std::vector<CellStat>& stats) {
+  const std::size_t nm = st.report.metrics.size();
   md << "\n## Every cell\n\n|";
   for (const auto& a : st.grid) md << " " << a.key << " |";
   md << " runs |";
@@ -363,132 +373,212 @@ bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
   for (std::size_t c = 0; c < st.cells.size(); ++c) {
     md << "|";
     for (std::size_t a = 0; a < st.grid.size(); ++a)
-      md << " " << value(c, a) << " |";
-    md << " " << stat(c, 0).runs << " |";
+      md << " " << gridValue(st, c, a) << " |";
+    md << " " << stats[c * nm].runs << " |";
     for (std::size_t m = 0; m < nm; ++m)
-      md << " " << fmtStat(stat(c, m)) << " |";
+      md << " " << fmtStat(stats[c * nm + m]) << " |";
     md << "\n";
   }
+}
 
+/// report.md's pivot table of metric `m` in panel `p` (rows: x values,
+/// columns: line values).
+void mdPivot(std::ostream& md, const Study& st, const Layout& lo,
+             const std::vector<CellStat>& stats, std::size_t m, std::size_t p) {
+  const std::size_t nm = st.report.metrics.size();
+  md << "\n| " << st.grid[st.x_axis].key << " \\ " << st.grid[st.line_axis].key
+     << " |";
+  for (const auto& v : st.grid[st.line_axis].values) md << " " << v << " |";
+  md << "\n|---|";
+  for (std::size_t l = 0; l < lo.n_lines; ++l) md << "---|";
+  md << "\n";
+  for (std::size_t x = 0; x < lo.n_x; ++x) {
+    md << "| " << st.grid[st.x_axis].values[x] << " |";
+    for (std::size_t l = 0; l < lo.n_lines; ++l) {
+      const auto it = lo.cell_at.find({p, x, l});
+      md << " "
+         << (it == lo.cell_at.end() ? "" : fmtStat(stats[it->second * nm + m]))
+         << " |";
+    }
+    md << "\n";
+  }
+}
+
+std::string reportMdText(const Study& st, const Layout& lo,
+                         const std::vector<CellStat>& stats) {
+  std::ostringstream md;
+  mdHeader(md, st);
+  mdCells(md, st, stats);
   const bool pivot = st.x_axis != Study::npos && st.line_axis != Study::npos;
-  for (std::size_t m = 0; m < nm; ++m) {
+  for (std::size_t m = 0; m < st.report.metrics.size(); ++m) {
     if (!pivot && !st.report.plots) break;
     md << "\n## " << metricLabel(st.report.metrics[m]) << "\n";
-    for (std::size_t p = 0; p < panel_levels.size(); ++p) {
-      if (!other.empty()) md << "\n### " << panelTitle(p) << "\n";
-      if (pivot) {
-        md << "\n| " << st.grid[st.x_axis].key << " \\ "
-           << st.grid[st.line_axis].key << " |";
-        for (const auto& v : st.grid[st.line_axis].values)
-          md << " " << v << " |";
-        md << "\n|---|";
-        for (std::size_t l = 0; l < n_lines; ++l) md << "---|";
-        md << "\n";
-        for (std::size_t x = 0; x < n_x; ++x) {
-          md << "| " << st.grid[st.x_axis].values[x] << " |";
-          for (std::size_t l = 0; l < n_lines; ++l) {
-            const auto it = cell_at.find({p, x, l});
-            md << " "
-               << (it == cell_at.end() ? "" : fmtStat(stat(it->second, m)))
-               << " |";
-          }
-          md << "\n";
-        }
-      }
+    for (std::size_t p = 0; p < lo.panel_levels.size(); ++p) {
+      if (!lo.other.empty()) md << "\n### " << panelTitle(st, lo, p) << "\n";
+      if (pivot) mdPivot(md, st, lo, stats, m, p);
       if (st.report.plots && st.x_axis != Study::npos)
         md << "\n![" << metricLabel(st.report.metrics[m]) << "]("
-           << pngName(m, p) << ")\n";
+           << pngName(st, lo, m, p) << ")\n";
     }
   }
-  writeFileAtomic((fs::path(out_dir) / "report.md").string(), md.str());
+  return md.str();
+}
 
-  if (!st.report.plots || st.x_axis == Study::npos) return true;
-
-  // report.gp: the data inlined, one PNG per metric and panel.
-  const Axis& xa = st.grid[st.x_axis];
+/// Where the plots put each x value: a numeric axis at the values
+/// themselves (sorted); a categorical one (any value not a number) at 0, 1,
+/// 2, ... in the grid's order, labelled with the values.
+struct XPlacement {
   bool numeric = true;
-  std::vector<double> xv(n_x);
-  for (std::size_t x = 0; x < n_x; ++x)
-    numeric = numeric && config::parseReal(xa.values[x], xv[x]);
-  if (!numeric)
-    for (std::size_t x = 0; x < n_x; ++x) xv[x] = double(x);
-  std::vector<std::size_t> x_order(n_x);
-  for (std::size_t x = 0; x < n_x; ++x) x_order[x] = x;
-  std::stable_sort(x_order.begin(), x_order.end(),
-                   [&](std::size_t a, std::size_t b) { return xv[a] < xv[b]; });
-  std::ostringstream gp;
+  std::vector<double> pos;         ///< per x level
+  std::vector<std::size_t> order;  ///< the x levels, left to right
+};
+
+XPlacement placeX(const Axis& xa) {
+  XPlacement xp;
+  const std::size_t n = xa.values.size();
+  xp.pos.resize(n);
+  for (std::size_t x = 0; x < n; ++x)
+    xp.numeric = xp.numeric && config::parseReal(xa.values[x], xp.pos[x]);
+  if (!xp.numeric)
+    for (std::size_t x = 0; x < n; ++x) xp.pos[x] = double(x);
+  xp.order.resize(n);
+  for (std::size_t x = 0; x < n; ++x) xp.order[x] = x;
+  std::stable_sort(
+      xp.order.begin(), xp.order.end(),
+      [&](std::size_t a, std::size_t b) { return xp.pos[a] < xp.pos[b]; });
+  return xp;
+}
+
+/// Categorical x: line l's points sit this far from their category's
+/// position, so that the error bars of the lines stand side by side.
+double dodge(std::size_t l, std::size_t n_lines) {
+  const double step = std::min(0.15, 0.6 / double(n_lines));
+  return (double(l) - 0.5 * double(n_lines - 1)) * step;
+}
+
+/// report.gp's settings common to every plot.
+void gpHeader(std::ostream& gp, const Axis& xa, const XPlacement& xp) {
   gp << "# formsim-sweep report plots; run: gnuplot report.gp (in this "
         "directory)\n"
         "set terminal pngcairo size 900,600 enhanced font 'Sans,11' "
         "linewidth 1.5\nset grid\nset key top left inside box opaque "
-        "noenhanced\n"
-        "set style fill transparent solid 0.2 noborder\n";
+        "noenhanced\n";
+  if (xp.numeric) gp << "set style fill transparent solid 0.2 noborder\n";
   gp << "set xlabel " << gpQuote(xa.key) << " noenhanced\n";
-  if (numeric) {
+  if (xp.numeric) {
     gp << "set offsets graph 0.03, graph 0.03, 0, 0\n";
-  } else {
-    gp << "set xrange [-0.5:" << n_x - 0.5 << "]\nset xtics (";
-    for (std::size_t x = 0; x < n_x; ++x)
-      gp << (x ? ", " : "") << gpQuote(xa.values[x]) << " " << x;
-    gp << ") noenhanced\n";
+    return;
   }
+  const std::size_t n = xa.values.size();
+  gp << "set xrange [-0.5:" << n - 0.5 << "]\nset xtics (";
+  for (std::size_t x = 0; x < n; ++x)
+    gp << (x ? ", " : "") << gpQuote(xa.values[x]) << " " << x;
+  gp << ") noenhanced\n";
+}
+
+/// The data block `name` of line `l` of metric `m` in panel `p`: per x
+/// level (left to right) "x mean lo hi", lo and hi the 95 % CI's ends.
+void gpData(std::ostream& gp, const std::string& name, const Layout& lo,
+            const XPlacement& xp, const std::vector<CellStat>& stats,
+            std::size_t nm, std::size_t m, std::size_t p, std::size_t l) {
+  const double shift = xp.numeric ? 0.0 : dodge(l, lo.n_lines);
+  gp << name << " << EOD\n";
+  for (const auto x : xp.order) {
+    const auto it = lo.cell_at.find({p, x, l});
+    if (it == lo.cell_at.end()) continue;
+    const CellStat& s = stats[it->second * nm + m];
+    if (s.ci.n == 0 || !std::isfinite(s.ci.mean)) continue;
+    const double h = s.ci.n > 1 && std::isfinite(s.ci.half) ? s.ci.half : 0.0;
+    const double at = xp.numeric ? xp.pos[x] : xp.pos[x] + shift;
+    gp << num(at) << " " << num(s.ci.mean) << " " << num(s.ci.mean - h) << " "
+       << num(s.ci.mean + h) << "\n";
+  }
+  gp << "EOD\n";
+}
+
+/// One line's plot clauses: numeric x, the mean as a line with its CI as a
+/// filled band; categorical x, the mean as points with the CI as error
+/// bars (no line, no band: there is nothing between two categories).
+std::string gpClauses(const std::string& block, const XPlacement& xp,
+                      const char* col, const std::string& title) {
+  std::ostringstream c;
+  if (xp.numeric)
+    c << block << " using 1:3:4 with filledcurves lc rgb '" << col
+      << "' notitle, " << block
+      << " using 1:2 with linespoints lw 2 pt 7 lc rgb '" << col << "' title "
+      << gpQuote(title);
+  else
+    c << block << " using 1:2:3:4 with yerrorbars lw 2 pt 7 ps 1.2 lc rgb '"
+      << col << "' title " << gpQuote(title);
+  return c.str();
+}
+
+/// report.gp: the data inlined, one PNG per metric and panel.
+std::string reportGpText(const Study& st, const Layout& lo,
+                         const std::vector<CellStat>& stats) {
+  const std::size_t nm = st.report.metrics.size();
+  const XPlacement xp = placeX(st.grid[st.x_axis]);
+  std::ostringstream gp;
+  gpHeader(gp, st.grid[st.x_axis], xp);
   for (std::size_t m = 0; m < nm; ++m)
-    for (std::size_t p = 0; p < panel_levels.size(); ++p) {
+    for (std::size_t p = 0; p < lo.panel_levels.size(); ++p) {
       std::vector<std::string> blocks;
-      for (std::size_t l = 0; l < n_lines; ++l) {
-        const std::string name = "$m" + std::to_string(m) + "p" +
-                                 std::to_string(p) + "l" + std::to_string(l);
-        gp << name << " << EOD\n";
-        for (const auto x : x_order) {
-          const auto it = cell_at.find({p, x, l});
-          if (it == cell_at.end()) continue;
-          const CellStat& s = stat(it->second, m);
-          if (s.ci.n == 0 || !std::isfinite(s.ci.mean)) continue;
-          const double h =
-              s.ci.n > 1 && std::isfinite(s.ci.half) ? s.ci.half : 0.0;
-          gp << num(xv[x]) << " " << num(s.ci.mean) << " " << num(s.ci.mean - h)
-             << " " << num(s.ci.mean + h) << "\n";
-        }
-        gp << "EOD\n";
-        blocks.push_back(name);
+      for (std::size_t l = 0; l < lo.n_lines; ++l) {
+        blocks.push_back("$m" + std::to_string(m) + "p" + std::to_string(p) +
+                         "l" + std::to_string(l));
+        gpData(gp, blocks.back(), lo, xp, stats, nm, m, p, l);
       }
       std::string title = metricLabel(st.report.metrics[m]);
       title += ": mean and 95 % CI over " + std::to_string(st.seeds.size()) +
                " seeds";
       std::string title_gp = gpQuote(title);
-      if (!other.empty()) title_gp += ".\"\\n\"." + gpQuote(panelTitle(p));
-      gp << "set output " << gpQuote(pngName(m, p)) << "\n"
+      if (!lo.other.empty())
+        title_gp += ".\"\\n\"." + gpQuote(panelTitle(st, lo, p));
+      gp << "set output " << gpQuote(pngName(st, lo, m, p)) << "\n"
          << "set title " << title_gp << " noenhanced\n"
          << "set ylabel " << gpQuote(metricLabel(st.report.metrics[m]))
          << " noenhanced\nplot ";
-      for (std::size_t l = 0; l < n_lines; ++l) {
-        const char* col = kColours[l % std::size(kColours)];
+      for (std::size_t l = 0; l < lo.n_lines; ++l) {
         const std::string t = st.line_axis == Study::npos
                                   ? std::string("mean")
                                   : st.grid[st.line_axis].key + " = " +
                                         st.grid[st.line_axis].values[l];
-        gp << (l ? ", \\\n     " : "") << blocks[l]
-           << " using 1:3:4 with filledcurves lc rgb '" << col << "' notitle, "
-           << blocks[l] << " using 1:2 with linespoints lw 2 pt 7 lc rgb '"
-           << col << "' title " << gpQuote(t);
+        gp << (l ? ", \\\n     " : "")
+           << gpClauses(blocks[l], xp, kColours[l % std::size(kColours)], t);
       }
       gp << "\n";
     }
   gp << "unset output\n";
-  const fs::path script = fs::path(out_dir) / "report.gp";
-  writeFileAtomic(script.string(), gp.str());
+  return gp.str();
+}
+
+/// Runs gnuplot on out_dir/report.gp; false (a warning on stderr) if it
+/// failed.
+bool runGnuplot(const std::string& out_dir) {
   const ProcessResult rc = runProcess({"gnuplot", "report.gp"}, out_dir);
-  if (!rc.ok()) {
-    std::cerr << "formsim-sweep: warning: gnuplot " << rc.describe()
-              << "; the report's plots are not made";
-    if (!rc.started)
-      std::cerr << " (install gnuplot-nox, then run gnuplot report.gp in "
-                << out_dir << ")";
-    std::cerr << "\n";
-    if (!rc.output.empty()) std::cerr << rc.output;
-    return false;
-  }
-  return true;
+  if (rc.ok()) return true;
+  std::cerr << "formsim-sweep: warning: gnuplot " << rc.describe()
+            << "; the report's plots are not made";
+  if (!rc.started)
+    std::cerr << " (install gnuplot-nox, then run gnuplot report.gp in "
+              << out_dir << ")";
+  std::cerr << "\n";
+  if (!rc.output.empty()) std::cerr << rc.output;
+  return false;
+}
+
+}  // namespace
+
+bool writeReport(const Study& st, const std::vector<RunRecord>& recs,
+                 const std::string& out_dir) {
+  const auto stats = cellStats(st, recs);
+  const Layout lo = layoutOf(st);
+  const fs::path out(out_dir);
+  writeFileAtomic((out / "report.csv").string(), reportCsvText(st, stats));
+  writeFileAtomic((out / "report.md").string(), reportMdText(st, lo, stats));
+  if (!st.report.plots || st.x_axis == Study::npos) return true;
+  writeFileAtomic((out / "report.gp").string(), reportGpText(st, lo, stats));
+  return runGnuplot(out_dir);
 }
 
 }  // namespace formsim::sweep

@@ -54,8 +54,11 @@ std::vector<CellStat> cellStats(const Study& st,
 
 /// Writes report.md, report.csv (the cell statistics) and, if the study
 /// asks for plots, report.gp and one PNG per metric (and per combination
-/// of the other grid keys) via gnuplot. Returns false if gnuplot failed
-/// (the rest is written).
+/// of the other grid keys) via gnuplot: the mean and its 95 % CI against
+/// x, one series per line value. A numeric x (every value a number) is a
+/// line with the CI as a band; a categorical one (names) is points with
+/// the CI as error bars at 0, 1, 2, ... labelled with the names, the series
+/// side by side. Returns false if gnuplot failed (the rest is written).
 bool writeReport(const Study& st, const std::vector<RunRecord>& records,
                  const std::string& out_dir);
 
