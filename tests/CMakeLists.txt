@@ -261,3 +261,10 @@ formsim_test(test_localization SOURCES test_localization.cpp
              LABELS e2e)
 formsim_test(test_particle_filter SOURCES test_particle_filter.cpp
              LIBS formsim::localization formsim::world mrpt::maps LABELS unit)
+# formsim-compare on hand-made run directories: its columns, escaping and
+# input bounds.
+formsim_test(test_compare SOURCES test_compare.cpp
+             LIBS formsim::core nlohmann_json::nlohmann_json LABELS e2e)
+target_compile_definitions(test_compare PRIVATE
+  FORMSIM_COMPARE_APP="$<TARGET_FILE:formsim-compare>")
+add_dependencies(test_compare formsim-compare)

@@ -2,11 +2,14 @@
 //
 //   formsim-compare OUTDIR... --out DIR [--label NAME]... [--preset P]
 //
-// Each OUTDIR is a formsim output directory (summary.json, metrics.csv).
-// Writes into DIR: comparison.md / comparison.csv (the summary figures of
-// every follower of every run), compare_errors.{png,pdf,svg} and
-// compare_velocity.{png,pdf,svg}, compare.gp. Labels are the runs'
-// scenario names unless given (one --label per OUTDIR, in order).
+// Each OUTDIR is a formsim output directory (summary.json, metrics.csv;
+// each at most 64 MiB). Writes into DIR: comparison.md / comparison.csv
+// (the summary figures of every follower of every run, with its stuck
+// time, deadlocks, deadlock time and the avoidance filters that declared
+// them), compare_errors.{png,pdf,svg} and compare_velocity.{png,pdf,svg},
+// compare.gp. Labels are the runs' scenario names unless given (one
+// --label per OUTDIR, in order). README.md, "Comparing runs", lists the
+// columns.
 // Exit codes: 0 success, 1 an output could not be written or gnuplot
 // failed, 2 bad input (nothing written).
 #include <cstdio>
