@@ -264,3 +264,25 @@ TEST(CompareInput, BadSummariesExitTwoAndWriteNothing) {
     EXPECT_FALSE(fs::exists(o)) << c.name;
   }
 }
+
+TEST(CompareFigures, LongLabelsAndMarkupReachTheKeyWhole) {
+  if (!onPath("gnuplot")) GTEST_SKIP() << "no gnuplot";
+  // A label longer than any fixed buffer; a robot name with gnuplot's
+  // markup (an '_' would be drawn as a subscript).
+  const std::string label(1000, 'x');
+  const fs::path a =
+      runDir("key_a", summaryOf({follower("fa", true)}, nullptr));
+  {
+    std::ofstream m(a / "metrics.csv");
+    m << "t_s,robot,error_m,theta_e_rad,v_mps,w_radps\n0,fol_1,1,0,0,0\n"
+         "1,fol_1,0.5,0,0,0\n";
+  }
+  const fs::path o = scratch("key_out");
+  const auto r =
+      run({kCompare, a.string(), "--out", o.string(), "--label", label}, "key");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string gp = slurp(o / "compare.gp");
+  EXPECT_NE(gp.find("title '" + label + "'"), std::string::npos);
+  EXPECT_NE(gp.find("title 'fol\\_1'"), std::string::npos);
+  EXPECT_TRUE(fs::is_regular_file(o / "compare_errors.png"));
+}

@@ -496,7 +496,7 @@ PlotData plotData(const std::vector<RunData>& runs, const Page& pg,
       }
     d.dash_key += ", keyentry with lines lc rgb '#000000' dt " +
                   std::to_string(kDashTypes[fi % 5]) + " title " +
-                  gnuplotQuote(fname);
+                  gnuplotLabel(fname);
   }
   for (const auto& r : runs)
     for (const auto& f : r.followers)
