@@ -378,3 +378,24 @@ TEST(Pdf, EmbedsItsFontAndItsTextCanBeCopied) {
   EXPECT_NE(f.out.find("TrueType"), std::string::npos) << f.out;
   EXPECT_NE(f.out.find("yes yes yes"), std::string::npos) << f.out;  // emb
 }
+
+TEST(Key, ColumnsFitTheWidthGiven) {
+  fg::Canvas c(fg::Format::pixels, 8, 8);
+  std::vector<fg::KeyEntry> key;
+  for (const char* t : {"leader", "follower_one", "follower_two", "f3", "start",
+                        "end (footprint, heading)", "wall", "unknown"})
+    key.push_back({t});
+  fg::KeyStyle s;
+  s.columns = int(key.size());
+  const double all = fg::keySize(c, key, s).x;
+  for (const double max_w : {0.9 * all, 0.5 * all, 0.3 * all}) {
+    fg::KeyStyle fit = s;
+    fit.columns = fg::fitKeyColumns(c, key, s, max_w);
+    EXPECT_LT(fit.columns, s.columns);
+    if (fit.columns > 1) EXPECT_LE(fg::keySize(c, key, fit).x, max_w);
+    // One more column would not fit.
+    fit.columns += 1;
+    EXPECT_GT(fg::keySize(c, key, fit).x, max_w);
+  }
+  EXPECT_EQ(fg::fitKeyColumns(c, key, s, 2 * all), s.columns);
+}

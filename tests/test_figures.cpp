@@ -905,3 +905,115 @@ TEST(Overview, TheMapExtentChangesOnlyTheOverview) {
     EXPECT_NE(slurp(a / "overview.png"), slurp(b / "overview.png"));
   }
 }
+
+namespace {
+/// A short run of the corridor scenario (five robots in a 30 x 3 m
+/// corridor), only the plots; `settings`: more --set KEY=VALUE.
+fs::path corridorRun(const std::string& name,
+                     const std::vector<std::string>& settings) {
+  const fs::path d = scratch(name);
+  std::vector<std::string> a{kApp,
+                             kSrc + "/config/corridor_wedge.ini",
+                             "--out",
+                             d.string(),
+                             "-q",
+                             "--set",
+                             "scenario.duration_s=40",
+                             "--set",
+                             "output.animation_frames=6"};
+  for (const auto& kv : settings) {
+    a.push_back("--set");
+    a.push_back(kv);
+  }
+  const auto r = run(onlyPlots(a), name);
+  // 4: the run's checks fail (the route is not driven in 40 s); the
+  // figures are written all the same.
+  EXPECT_TRUE(r.code == 0 || r.code == 4) << r.err;
+  EXPECT_TRUE(fs::exists(d / "overview.png")) << r.err;
+  return d;
+}
+
+std::size_t countColour(const Image& im, const char* hex) {
+  std::size_t n = 0;
+  for (unsigned y = 0; y < im.h; ++y)
+    for (unsigned x = 0; x < im.w; ++x) n += hexOf(im.at(x, y)) == hex;
+  return n;
+}
+
+/// The last frame of a GIF as RGB, decoded by giflib.
+Image lastGifFrame(const fs::path& gif) {
+  Image im;
+  int err = 0;
+  GifFileType* g = DGifOpenFileName(gif.c_str(), &err);
+  if (!g) return im;
+  if (DGifSlurp(g) == GIF_OK && g->ImageCount > 0) {
+    const SavedImage& f = g->SavedImages[g->ImageCount - 1];
+    im.w = unsigned(f.ImageDesc.Width);
+    im.h = unsigned(f.ImageDesc.Height);
+    for (std::size_t k = 0; k < std::size_t(im.w) * im.h; ++k) {
+      const GifColorType c = g->SColorMap->Colors[f.RasterBits[k]];
+      im.rgb.insert(im.rgb.end(), {c.Red, c.Green, c.Blue});
+    }
+  }
+  DGifCloseFile(g, &err);
+  return im;
+}
+}  // namespace
+
+TEST(FiguresMap, TrajectoriesAreDrawnOverTheWorldsWalls) {
+  // The corridor: its walls (black) under the paths, as in the overview;
+  // the key names them.
+  const fs::path d = corridorRun("traj_walls", {"plots.formats=png pdf"});
+  const Image im = rgbPng(slurp(d / "trajectories.png"));
+  ASSERT_GT(im.w, 0u);
+  EXPECT_GT(countColour(im, "#000000"), 5000u);
+  const std::string text = pdfText(d / "trajectories.pdf");
+  EXPECT_NE(text.find("wall"), std::string::npos) << text;
+  EXPECT_EQ(text.find("unknown"), std::string::npos) << text;
+  // Without a world: no map, no such entries.
+  const fs::path e = scratch("traj_nowalls");
+  ASSERT_EQ(
+      run(onlyPlots({kApp, kSeed, "--out", e.string(), "-q", "--set",
+                     "scenario.duration_s=2", "--set", "output.animation=false",
+                     "--set", "plots.formats=pdf"}),
+          "traj_nowalls")
+          .code,
+      0);
+  EXPECT_EQ(pdfText(e / "trajectories.pdf").find("wall"), std::string::npos);
+}
+
+TEST(FiguresMap, TheOverviewsKeyShowsOnlyWhatIsDrawnAndIsNeverCut) {
+  // A wide corridor of five robots: the key goes below the map, in as many
+  // columns as fit the page; no unknown cells, so no "unknown" entry.
+  const fs::path d = corridorRun("ov_key", {});
+  const Image im = rgbPng(slurp(d / "overview.png"));
+  ASSERT_GT(im.w, 0u);
+  // (A few anti-aliased pixels of other greys land on #cdcdcd; the key's
+  // "unknown" box alone is over 200.)
+  EXPECT_LT(countColour(im, "#cdcdcd"), 100u);
+  // Nothing dark touches the page's left or right edge: no key runs off.
+  for (unsigned y = 0; y < im.h; ++y)
+    for (unsigned x : {0u, 1u, im.w - 2, im.w - 1})
+      ASSERT_FALSE(dark(im.at(x, y))) << x << "," << y;
+}
+
+TEST(FiguresAnimation, TheViewFollowsTheFormation) {
+  // follow (the default): a window around the robots, so their
+  // footprints are drawn larger than in the view of the whole map (run,
+  // with overview_extent = map: the corridor's 30 m).
+  const Image follow =
+                  lastGifFrame(corridorRun("gif_follow", {}) / "formation.gif"),
+              whole = lastGifFrame(
+                  corridorRun("gif_run", {"plots.animation_view=run",
+                                          "plots.overview_extent=map"}) /
+                  "formation.gif");
+  ASSERT_EQ(follow.w, 640u);
+  ASSERT_EQ(whole.w, 640u);
+  const char* robots[] = {"#d62728", "#2ca02c", "#1f77b4", "#ff7f0e"};
+  std::size_t a = 0, b = 0;
+  for (const char* c : robots) {
+    a += countColour(follow, c);
+    b += countColour(whole, c);
+  }
+  EXPECT_GT(a, 2 * b) << a << " against " << b;
+}

@@ -221,6 +221,15 @@ Pt keySize(Canvas& c, const std::vector<KeyEntry>& e, const KeyStyle& s) {
           2 * pad + double(rows) * line - 0.3 * s.font};
 }
 
+int fitKeyColumns(Canvas& c, const std::vector<KeyEntry>& e, KeyStyle s,
+                  double max_w) {
+  for (int cols = std::max(1, s.columns); cols > 1; --cols) {
+    s.columns = cols;
+    if (keySize(c, e, s).x <= max_w) return cols;
+  }
+  return 1;
+}
+
 void drawKey(Canvas& c, double x, double y, const std::vector<KeyEntry>& e,
              const KeyStyle& s) {
   const Pt size = keySize(c, e, s);

@@ -377,6 +377,14 @@ std::vector<std::size_t> thinPath(const std::vector<double>& x,
 /// world's gridmap or ROS map for the overview, by the rules of
 /// libs/world's loaders; best effort: empty if the map cannot be read again
 /// (or is an image or empty world), and the overview then draws no grey.
+/// A map drawn under a figure: grey pixels, row 0 at the top, and what
+/// they show.
+struct MapImage {
+  std::vector<std::uint8_t> px;
+  int w = 0, h = 0;
+  bool walls = false, unknown = false;
+};
+
 struct UnknownCells {
   double x0 = 0, y0 = 0, res = 1;
   std::size_t w = 0, h = 0;
@@ -725,6 +733,73 @@ fg::Area fitArea(fg::Area a, double w_m, double h_m) {
           cy + 0.5 * s * h_m};
 }
 
+/// formation.gif's view in each frame: the plot area (the frame's box
+/// shrunk to the view's proportions), the view's size (m) and each
+/// frame's lower left corner. run: the run's box (x0, y0, w, h) in every
+/// frame. follow: a window of one size for the whole animation (the
+/// largest extent the robots take at any frame plus animation_margin_m
+/// each side, at least animation_window_min_m, widened to the box's
+/// proportions) centred on the robots' bounding box in each frame.
+struct AnimationViews {
+  fg::Area area;
+  double w_m = 1, h_m = 1;
+  std::vector<double> x0, y0;  // per frame
+  bool moving = false;
+};
+
+AnimationViews animationViews(const std::vector<PlotRecorder::Series>& series,
+                              const std::vector<std::size_t>& at,
+                              std::size_t frames, const fg::Area& box,
+                              const PlotParams& pp, double x0, double y0,
+                              double w, double h) {
+  AnimationViews v;
+  const std::size_t n = series[0].t.size();
+  if (pp.animation_view == "run") {
+    v.area = fitArea(box, w, h);
+    v.w_m = w;
+    v.h_m = h;
+    v.x0.assign(frames + 1, x0);
+    v.y0.assign(frames + 1, y0);
+    return v;
+  }
+  // The robots' box at sample k: (x0, y0, x1, y1).
+  const auto boxAt = [&](std::size_t k) {
+    std::array<double, 4> b{1e300, 1e300, -1e300, -1e300};
+    for (const auto& s : series) {
+      b[0] = std::min(b[0], s.x[k]);
+      b[1] = std::min(b[1], s.y[k]);
+      b[2] = std::max(b[2], s.x[k]);
+      b[3] = std::max(b[3], s.y[k]);
+    }
+    return b;
+  };
+  double ew = 0, eh = 0;
+  for (std::size_t k : at) {
+    const auto b = boxAt(k);
+    ew = std::max(ew, b[2] - b[0]);
+    eh = std::max(eh, b[3] - b[1]);
+  }
+  double vw =
+      std::max(ew + 2 * pp.animation_margin_m, pp.animation_window_min_m);
+  double vh =
+      std::max(eh + 2 * pp.animation_margin_m, pp.animation_window_min_m);
+  // Widened to the box's proportions: the window fills the frame.
+  if (vw / vh < box.w() / box.h())
+    vw = vh * box.w() / box.h();
+  else
+    vh = vw * box.h() / box.w();
+  v.area = box;
+  v.w_m = vw;
+  v.h_m = vh;
+  v.moving = true;
+  for (std::size_t f = 0; f <= frames; ++f) {
+    const auto b = boxAt((n - 1) * f / frames);
+    v.x0.push_back(0.5 * (b[0] + b[2]) - 0.5 * vw);
+    v.y0.push_back(0.5 * (b[1] + b[3]) - 0.5 * vh);
+  }
+  return v;
+}
+
 bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
                       const PlotRecorder& rec,
                       const world::OccupancyWorld* world,
@@ -863,22 +938,84 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
   std::vector<std::string> images;
   Tasks tasks;
 
-  // 1. Trajectories, start (open circle) and end (triangle) markers.
+  // The map (walls black, unknown grey, free white) as grey pixels over
+  // a view (lower left corner, size in m) at up to max_px across.
+  const UnknownCells unknown = world && ctx.scenario
+                                   ? unknownCells(ctx.scenario->world_path)
+                                   : UnknownCells{};
+  const auto mapImage = [&](double x0m, double y0m, double wm, double hm,
+                            double max_px) {
+    MapImage g;
+    if (!world || !(wm > 0) || !(hm > 0)) return g;
+    const world::Box bounds = world->bounds();
+    const double px = std::max(world->resolution(), std::max(wm, hm) / max_px);
+    g.w = std::max(1, static_cast<int>(std::ceil(wm / px)));
+    g.h = std::max(1, static_cast<int>(std::ceil(hm / px)));
+    g.px.resize(std::size_t(g.w) * std::size_t(g.h));
+    for (int r = 0; r < g.h; ++r)
+      for (int c = 0; c < g.w; ++c) {
+        const double x = x0m + (c + 0.5) * wm / g.w,
+                     y = y0m + (g.h - r - 0.5) * hm / g.h;
+        std::uint8_t& v =
+            g.px[std::size_t(r) * std::size_t(g.w) + std::size_t(c)];
+        // Beyond the map's edge nothing is drawn (the world counts it as
+        // occupied, so that no robot leaves it).
+        const bool outside = x < bounds.x_min || x > bounds.x_max ||
+                             y < bounds.y_min || y > bounds.y_max;
+        v = outside                 ? 255
+            : unknown.at(x, y)      ? 205
+            : world->occupied(x, y) ? 0
+                                    : 255;
+        g.walls = g.walls || v == 0;
+        g.unknown = g.unknown || v == 205;
+      }
+    return g;
+  };
+  // Key entries for what the map shows: walls, unknown space.
+  const auto mapEntries = [&](const MapImage& g,
+                              std::vector<fg::KeyEntry>& key) {
+    fg::KeyEntry e;
+    e.box = true;
+    if (g.walls) {
+      e.text = "wall";
+      key.push_back(e);
+    }
+    if (g.unknown) {
+      e.text = "unknown";
+      e.fill = fg::Rgb::hex("#cdcdcd");
+      key.push_back(e);
+    }
+  };
+
+  // 1. Trajectories over the map's walls, equal axes, start (open circle)
+  // and end (triangle) markers.
   {
     std::vector<fg::KeyEntry> key;
     for (std::size_t i = 0; i < names.size(); ++i)
       key.push_back(robotEntry(i, true));
+    // The axes for a layout's area; the map's entries join the key (the
+    // paper preset's key rows change the area: the axes are made again).
+    const auto axesFor = [&](const fg::Area& area, fg::Axis& ax, fg::Axis& ay) {
+      ax = {x0, x1, false, "x [m]"};
+      ay = {y0, y1, false, "y [m]"};
+      fg::niceRange(ax.lo, ax.hi, axstyle.x_ticks);
+      fg::niceRange(ay.lo, ay.hi, axstyle.y_ticks);
+      fg::equalScale(area, ax, ay);
+      return mapImage(ax.lo, ay.lo, ax.hi - ax.lo, ay.hi - ay.lo, area.w());
+    };
+    fg::Axis ax, ay;
+    mapEntries(axesFor(layout(1.0, nullptr, key, "").area, ax, ay), key);
     const Layout L = layout(1.0, nullptr, key, "");
+    const auto map = std::make_shared<MapImage>(axesFor(L.area, ax, ay));
     addPages(
         tasks, formats, int(W), int(L.H), look.dpi,
-        [&, key, L](fg::Canvas& c) {
+        [&, key, L, ax, ay, map](fg::Canvas& c) {
           layout(1.0, &c, key, "Trajectories (ground truth)");
-          fg::Axis ax{x0, x1, false, "x [m]"}, ay{y0, y1, false, "y [m]"};
-          fg::niceRange(ax.lo, ax.hi, axstyle.x_ticks);
-          fg::niceRange(ay.lo, ay.hi, axstyle.y_ticks);
-          fg::equalScale(L.area, ax, ay);
           fg::Axes a(c, L.area, ax, ay, axstyle);
           a.draw();
+          if (!map->px.empty())
+            c.greyImage(map->px, map->w, map->h, L.area.l, L.area.t, L.area.w(),
+                        L.area.h(), true);
           for (std::size_t i = 0; i < names.size(); ++i) {
             const auto& p = path[i];
             a.curve(p.t, p.y, {rgbOf(i), lw, dashOf(i)}, marker(i),
@@ -1033,36 +1170,9 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
   const double radius = facts.radius, chassis_x = facts.chassis_x;
   const double vx0 = facts.vx0, vy0 = facts.vy0, w_m = facts.w_m,
                h_m = facts.h_m;
-  const UnknownCells unknown = world && ctx.scenario
-                                   ? unknownCells(ctx.scenario->world_path)
-                                   : UnknownCells{};
-  // The map as grey pixels over the view at up to max_px across.
-  struct Grey {
-    std::vector<std::uint8_t> px;
-    int w = 0, h = 0;
-  };
-  const auto mapImage = [&](double max_px) {
-    Grey g;
-    if (!world) return g;
-    const double px =
-        std::max(world->resolution(), std::max(w_m, h_m) / max_px);
-    g.w = static_cast<int>(std::ceil(w_m / px));
-    g.h = static_cast<int>(std::ceil(h_m / px));
-    g.px.resize(std::size_t(g.w) * std::size_t(g.h));
-    for (int r = 0; r < g.h; ++r)
-      for (int c = 0; c < g.w; ++c) {
-        const double x = vx0 + (c + 0.5) * px, y = vy0 + (g.h - r - 0.5) * px;
-        g.px[std::size_t(r) * std::size_t(g.w) + std::size_t(c)] =
-            unknown.at(x, y)        ? 205
-            : world->occupied(x, y) ? 0
-                                    : 255;
-      }
-    return g;
-  };
   tasks.push_back(
       {"overview.png", [&](int) {
          const double ov_w = look.w_px;
-         const bool key_below = w_m > 1.6 * h_m;
          std::vector<fg::KeyEntry> key;
          for (std::size_t i = 0; i < names.size(); ++i) {
            if (series[i].t.empty()) continue;
@@ -1085,42 +1195,44 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
            e.stroke = {black, lw, fg::Dash::solid};
            key.push_back(e);
          }
-         if (world) {
-           fg::KeyEntry e;
-           e.text = "wall";
-           e.box = true;
-           key.push_back(e);
-         }
-         if (!unknown.cell.empty()) {
-           fg::KeyEntry e;
-           e.text = "unknown";
-           e.box = true;
-           e.fill = fg::Rgb::hex("#cdcdcd");
-           key.push_back(e);
-         }
-         fg::KeyStyle ks = keystyle;
-         ks.boxed = true;
-         ks.columns = key_below ? int((key.size() + 1) / 2) : 1;
          // Room: left for the y tics and label, below for the x ones (and the
          // key), above for the title; the canvas takes the view's proportions.
          const double left = 5.5 * font, right = 1.5 * font;
          const double top = look.paper ? 1.0 * font : 2.6 * font;
-         double bottom = 3.6 * font;
-         {
-           fg::Canvas probe(fg::Format::pixels, 8, 8, look.dpi);
-           if (key_below) bottom += fg::keySize(probe, key, ks).y + 0.8 * font;
+         const MapImage map = mapImage(vx0, vy0, w_m, h_m, ov_w - left - right);
+         mapEntries(map, key);  // only what the view shows
+         const auto heightFor = [&](double bottom) {
+           return std::clamp(
+               std::round((ov_w - left - right) * h_m / w_m + top + bottom),
+               0.25 * ov_w, 1.6 * ov_w);
+         };
+         const auto areaFor = [&](double h, double bottom) {
+           return fitArea({left, top, ov_w - right, h - bottom}, w_m, h_m);
+         };
+         // The key inside the map's top left corner if it fits there (and
+         // the map is not a wide strip), else below it in as many columns
+         // as the page's width takes: never cut by the page's edge.
+         fg::KeyStyle ks = keystyle;
+         ks.boxed = true;
+         ks.columns = 1;
+         fg::Canvas probe(fg::Format::pixels, 8, 8, look.dpi);
+         double bottom = 3.6 * font, ov_h = heightFor(bottom);
+         fg::Area area = areaFor(ov_h, bottom);
+         const fg::Pt inside = fg::keySize(probe, key, ks);
+         const bool key_below = w_m > 1.6 * h_m || inside.x > area.w() - font ||
+                                inside.y > area.h() - font;
+         if (key_below) {
+           ks.columns = int(key.size());
+           ks.columns = fg::fitKeyColumns(probe, key, ks, ov_w - font);
+           bottom += fg::keySize(probe, key, ks).y + 0.8 * font;
+           ov_h = heightFor(bottom);
+           area = areaFor(ov_h, bottom);
          }
-         const double ov_h = std::clamp(
-             std::round((ov_w - left - right) * h_m / w_m + top + bottom),
-             0.25 * ov_w, 1.6 * ov_w);
-         const fg::Area area =
-             fitArea({left, top, ov_w - right, ov_h - bottom}, w_m, h_m);
-         const Grey map = mapImage(area.w());
          fg::Canvas c(fg::Format::png, int(ov_w), int(ov_h), look.dpi);
          fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
                     {vy0, vy0 + h_m, false, "y [m]"}, axstyle);
          a.draw();
-         if (world)
+         if (!map.px.empty())
            c.greyImage(map.px, map.w, map.h, area.l, area.t, area.w(), area.h(),
                        true);
          if (!look.paper)
@@ -1149,7 +1261,8 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
          a.border();
          if (key_below) {
            const fg::Pt s = fg::keySize(c, key, ks);
-           fg::drawKey(c, 0.5 * (ov_w - s.x), ov_h - s.y - 0.4 * font, key, ks);
+           fg::drawKey(c, std::max(0.0, 0.5 * (ov_w - s.x)),
+                       ov_h - s.y - 0.4 * font, key, ks);
          } else {
            fg::drawKey(c, area.l + 0.5 * font, area.t + 0.5 * font, key, ks);
          }
@@ -1213,9 +1326,11 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
     ks.sample = 1.6 * gf;
     fg::Canvas probe(fg::Format::pixels, 8, 8);
     const fg::Pt kz = fg::keySize(probe, key, ks);
-    const fg::Area area = fitArea(
-        {4.8 * gf, 2.2 * gf, GW - kz.x - 1.2 * gf, GH - 3.4 * gf}, w_m, h_m);
-    const Grey map = mapImage(area.w());
+    // The frames' plot area, and the view (m) it shows in each frame.
+    const fg::Area box{4.8 * gf, 2.2 * gf, GW - kz.x - 1.2 * gf, GH - 3.4 * gf};
+    const AnimationViews views =
+        animationViews(series, at, frames, box, pp, vx0, vy0, w_m, h_m);
+    const fg::Area area = views.area;
     // The palette: the figure's own colours, exact.
     std::vector<fg::Rgb> palette{{1, 1, 1}, black};
     for (std::size_t i = 0; i < names.size() && i < 11; ++i)
@@ -1224,70 +1339,52 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
       palette.push_back(fg::Rgb::hex(h));
     const fg::GifWriter g(GW, GH, 8, palette);
     const fg::AxesStyle gs{gf, 1.0, 6, 5};
-    const double m_px = area.w() / w_m;
-    // The frames' fixed part (map, axes, key), drawn once by each worker,
-    // and the trails on it, drawn on as the worker's frames go on: each
-    // frame's stretch of trail (the samples since the frame before) is one
-    // stroke, the same strokes in the same order whichever worker draws
-    // them, so every frame's pixels are the same however the frames are
-    // shared out.
-    std::vector<std::size_t> frame_k(frames + 1), frame_j(frames + 1);
+    const double m_px = area.w() / views.w_m;
+    // A fixed view's map is made once; a moving one's per frame.
+    const MapImage fixed_map = views.moving
+                                   ? MapImage{}
+                                   : mapImage(views.x0[0], views.y0[0],
+                                              views.w_m, views.h_m, area.w());
+    std::vector<std::size_t> frame_j(frames + 1);
     for (std::size_t f = 0; f <= frames; ++f) {
-      frame_k[f] = (n - 1) * f / frames;
+      const std::size_t k = (n - 1) * f / frames;
       std::size_t j = 0;
-      while (j + 1 < m && at[j + 1] <= frame_k[f]) ++j;
+      while (j + 1 < m && at[j + 1] <= k) ++j;
       frame_j[f] = j;
     }
-    std::vector<std::unique_ptr<fg::Canvas>> backs(4), pages(4);
-    std::vector<std::size_t> trails_to(4, 0);  // frames drawn on each back
     std::vector<std::string> encoded(frames + 1);
     for (std::size_t f = 0; f <= frames; ++f)
       tasks.push_back(
-          {"formation.gif frames", [&, f](int worker) {
-             auto& back = backs[std::size_t(worker)];
-             if (!back) {
-               back = std::make_unique<fg::Canvas>(fg::Format::pixels, GW, GH);
-               fg::Axes a(*back, area, {vx0, vx0 + w_m, false, "x [m]"},
-                          {vy0, vy0 + h_m, false, "y [m]"}, gs);
-               a.draw();
-               if (world)
-                 back->greyImage(map.px, map.w, map.h, area.l, area.t, area.w(),
-                                 area.h(), true);
-               a.border();
-               fg::drawKey(*back, area.r + 0.8 * gf, area.t, key, ks);
-             }
-             const std::size_t k = frame_k[f];
-             {
-               fg::Axes a(*back, area, {vx0, vx0 + w_m, false, "x [m]"},
-                          {vy0, vy0 + h_m, false, "y [m]"}, gs);
-               a.clip();
-               std::size_t& done = trails_to[std::size_t(worker)];
-               for (; done < f; ++done)
-                 for (std::size_t i = 0; i < series.size(); ++i) {
-                   std::vector<double> tx, ty;
-                   for (std::size_t q = frame_j[done]; q <= frame_j[done + 1];
-                        ++q) {
-                     tx.push_back(series[i].x[at[q]]);
-                     ty.push_back(series[i].y[at[q]]);
-                   }
-                   if (tx.size() > 1)
-                     a.curve(tx, ty, {rgbOf(i), 1, fg::Dash::solid});
-                 }
-               a.unclip();
-             }
-             // Each worker's page, painted over by the background every frame.
-             auto& page = pages[std::size_t(worker)];
-             if (!page)
-               page = std::make_unique<fg::Canvas>(fg::Format::pixels, GW, GH);
-             fg::Canvas& c = *page;
-             c.paint(*back);
-             fg::Axes a(c, area, {vx0, vx0 + w_m, false, "x [m]"},
-                        {vy0, vy0 + h_m, false, "y [m]"}, gs);
+          {"formation.gif frames", [&, f](int) {
+             const std::size_t k = (n - 1) * f / frames;
+             const double fx0 = views.x0[f], fy0 = views.y0[f];
+             fg::Canvas c(fg::Format::pixels, GW, GH);
+             fg::Axes a(c, area, {fx0, fx0 + views.w_m, false, "x [m]"},
+                        {fy0, fy0 + views.h_m, false, "y [m]"}, gs);
+             a.draw();
+             const MapImage own = views.moving ? mapImage(fx0, fy0, views.w_m,
+                                                          views.h_m, area.w())
+                                               : MapImage{};
+             const MapImage& map = views.moving ? own : fixed_map;
+             if (!map.px.empty())
+               c.greyImage(map.px, map.w, map.h, area.l, area.t, area.w(),
+                           area.h(), true);
+             fg::drawKey(c, area.r + 0.8 * gf, area.t, key, ks);
              char b[64];
              std::snprintf(b, sizeof b, "t = %.1f s", series[0].t[k]);
              c.text(b, 0.5 * (area.l + area.r), 0.5 * area.t, gf, black,
                     fg::HAlign::centre, fg::VAlign::middle);
              a.clip();
+             // Trails: each robot's samples up to this frame.
+             for (std::size_t i = 0; i < series.size(); ++i) {
+               std::vector<double> tx, ty;
+               for (std::size_t q = 0; q <= frame_j[f]; ++q) {
+                 tx.push_back(series[i].x[at[q]]);
+                 ty.push_back(series[i].y[at[q]]);
+               }
+               if (tx.size() > 1)
+                 a.curve(tx, ty, {rgbOf(i), 1, fg::Dash::solid});
+             }
              if (pp.animation_scans && k < rec.scans().size())
                for (const Point2& q : rec.scans()[k])
                  c.marker(a.at(q.x, q.y), fg::Marker::circle, 3,
@@ -1317,6 +1414,7 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
                         rgbOf(i), 2);
              }
              a.unclip();
+             a.border();
              encoded[f] = g.encode(c);
            }});
     // The figures' pages and the frames in one pool (the frames taken as

@@ -104,6 +104,11 @@ struct KeyStyle {
 
 /// The key's size in px.
 Pt keySize(Canvas& c, const std::vector<KeyEntry>& e, const KeyStyle& s);
+/// The most columns, up to `s.columns`, at which the key is at most
+/// `max_w` px wide; 1 if even one column is wider (the caller then puts it
+/// elsewhere or lets its text run over).
+int fitKeyColumns(Canvas& c, const std::vector<KeyEntry>& e, KeyStyle s,
+                  double max_w);
 /// The key with its top left corner at (x, y).
 void drawKey(Canvas& c, double x, double y, const std::vector<KeyEntry>& e,
              const KeyStyle& s);
