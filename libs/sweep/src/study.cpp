@@ -56,7 +56,8 @@ void ReportParams::visit(params::Visitor& v) {
              "min_clearance_m, collisions, collision_free, stuck_time_s, "
              "deadlocks (see docs/robustness.md)");
   v.flag("plots", plots,
-         "make one PNG per metric with gnuplot (mean and 95 % CI band)");
+         "make one PNG per metric with gnuplot (mean and 95 % CI: a band "
+         "over numeric values, error bars at named ones)");
 }
 
 const std::vector<std::string>& outputDefaults() {
