@@ -20,6 +20,7 @@
 
 #include "formsim/figure/axes.h"
 #include "formsim/figure/canvas.h"
+#include "formsim/figure/figure.h"
 #include "formsim/figure/gif.h"
 #include "test_util.h"
 
@@ -398,4 +399,68 @@ TEST(Key, ColumnsFitTheWidthGiven) {
     EXPECT_GT(fg::keySize(c, key, fit).x, max_w);
   }
   EXPECT_EQ(fg::fitKeyColumns(c, key, s, 2 * all), s.columns);
+}
+
+TEST(Figure, OneDescriptionDrawsAlikeOnEveryPage) {
+  // A panel with everything a description holds, drawn as pixels, PNG and
+  // PDF: the PNG is the pixels; the PDF has its texts.
+  fg::Figure f;
+  f.w = 400;
+  f.h = 240;
+  fg::Panel p;
+  p.area = {50, 30, 250, 200};
+  p.x = {0, 10, false, "x [m]"};
+  p.y = {-1, 1, false, "y [m]"};
+  auto map = std::make_shared<fg::GreyMap>();
+  map->w = map->h = 2;
+  map->px = {0, 255, 255, 205};
+  p.map = map;
+  p.series.push_back({{0, 5, 10},
+                      {0, 0.5, -0.5},
+                      {{0.8, 0.1, 0.1}, 2},
+                      fg::Marker::square,
+                      6,
+                      1,
+                      0});
+  p.rules.push_back({false, 0.25, {{0.4, 0.4, 0.4}, 1, fg::Dash::dotted}});
+  p.segments.push_back({1, -0.5, 3, -0.5, {{0, 0, 1}, 1}});
+  p.circles.push_back({5, 0, 0.5, {{0, 0, 0}, 1}});
+  p.arrows.push_back({5, 0, 7, 0.3, {{0, 0, 0}, 1}, 6});
+  p.marks.push_back({8, 0.8, fg::Marker::cross, 8, {0, 0.5, 0}, 1.5});
+  fg::Note n;
+  n.y = 0.25;
+  n.dx = -4;
+  n.text = "threshold 0.25";
+  n.h = fg::HAlign::right;
+  p.notes.push_back(n);
+  f.panels.push_back(p);
+  f.texts.push_back({160, 12, "A figure", 12, {}});
+  f.key.push_back({"curve"});
+  f.key_at = {255, 30};
+  fg::Canvas px(fg::Format::pixels, f.w, f.h);
+  fg::draw(f, px);
+  int w = 0, h = 0;
+  const auto png = readPng(fg::render(f, fg::Format::png), w, h);
+  ASSERT_EQ(png.size(), std::size_t(f.w) * std::size_t(f.h));
+  std::size_t differ = 0, ink = 0;
+  for (int r = 0; r < f.h; ++r)
+    for (int k = 0; k < f.w; ++k) {
+      const std::uint32_t a =
+          px.data()[std::size_t(r) * std::size_t(px.stride()) + k] & 0xffffff;
+      differ += a != png[std::size_t(r) * std::size_t(f.w) + k];
+      ink += a != 0xffffff;
+    }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(ink, 2000u);  // the map's wall quarter alone is 8 500 px
+  ASSERT_TRUE(formsim::test::onPath("pdftotext"));
+  const auto dir = formsim::test::scratch("figure_pdf");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream o(dir / "f.pdf", std::ios::binary);
+    o << fg::render(f, fg::Format::pdf);
+  }
+  const auto r = formsim::test::run(
+      {"pdftotext", (dir / "f.pdf").string(), "-"}, "figure_pdf_text");
+  for (const char* t : {"A figure", "threshold 0.25", "curve", "x [m]"})
+    EXPECT_NE(r.out.find(t), std::string::npos) << t << " in " << r.out;
 }

@@ -8,7 +8,7 @@ find_library(FORMSIM_CAIRO_LIBRARY cairo REQUIRED)
 find_path(FORMSIM_GIF_INCLUDE_DIR gif_lib.h REQUIRED)
 find_library(FORMSIM_GIF_LIBRARY gif REQUIRED)
 formsim_add_library(NAME figure
-  SOURCES src/canvas.cpp src/axes.cpp src/gif.cpp
+  SOURCES src/canvas.cpp src/axes.cpp src/figure.cpp src/gif.cpp
   DEPS_PRIVATE ${FORMSIM_CAIRO_LIBRARY} ${FORMSIM_GIF_LIBRARY})
 target_include_directories(formsim_figure SYSTEM PRIVATE
   ${FORMSIM_CAIRO_INCLUDE_DIR} ${FORMSIM_GIF_INCLUDE_DIR})

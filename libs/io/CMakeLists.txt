@@ -11,7 +11,7 @@ find_package(ZLIB REQUIRED)
 find_path(FORMSIM_PNG_INCLUDE_DIR png.h REQUIRED)
 find_library(FORMSIM_PNG_LIBRARY png REQUIRED)
 formsim_add_library(NAME io
-  SOURCES src/output.cpp src/plots.cpp src/compare.cpp src/summary.cpp src/rawlog.cpp src/maps.cpp
+  SOURCES src/output.cpp src/plots.cpp src/figures.cpp src/compare.cpp src/summary.cpp src/rawlog.cpp src/maps.cpp
           src/mrpt_obs.cpp src/scene.cpp src/gz_file.cpp src/png.cpp
   DEPS_PUBLIC formsim::sim nlohmann_json::nlohmann_json
   DEPS_PRIVATE formsim::config formsim::figure formsim::world mrpt::obs
