@@ -276,6 +276,16 @@ TEST(Config, PhysicsStepMustDivideControlPeriod) {
   EXPECT_NE(msg.find("physics_dt_s"), std::string::npos) << msg;
 }
 
+TEST(Config, RobotsAreCapped) {
+  // 10 001 robots: refused before any follower section is looked for.
+  std::string names;
+  for (int i = 1; i <= 10000; ++i) names += " f" + std::to_string(i);
+  const std::string msg = errorOf("[scenario]\nfollowers =" + names + "\n");
+  EXPECT_NE(msg.find("at most 10000 robots"), std::string::npos)
+      << msg.substr(0, 300);
+  EXPECT_NE(msg.find("followers"), std::string::npos) << msg.substr(0, 300);
+}
+
 TEST(Config, OverridesApplyAndAreNamedInErrors) {
   const auto sc = load(kMinimal, {"lyapunov.k1=9", "f1.x_m = 4"});
   EXPECT_DOUBLE_EQ(
@@ -492,6 +502,30 @@ TEST(ConfigStrict, DefineExpansionIsBounded) {
   const std::string msg = parseError(text);
   EXPECT_TRUE(has(msg, "64 MiB")) << msg.substr(0, 300);
   EXPECT_TRUE(has(msg, "strict.ini:")) << msg.substr(0, 300);
+}
+
+TEST(ConfigStrict, TheEnvironmentIsNoInput) {
+  // $env{...} would make the run depend on who runs it (and put their
+  // home directory into summary.json).
+  const std::string msg =
+      parseError("[scenario]\nname = x\nworld = $env{HOME}/w.ini\n");
+  EXPECT_TRUE(has(msg, "strict.ini:3")) << msg;
+  EXPECT_TRUE(has(msg, "$env{")) << msg;
+  EXPECT_TRUE(has(msg, "environment")) << msg;
+}
+
+TEST(ConfigStrict, ASelfReferentialDefineIsAnError) {
+  const std::string msg = parseError("@define X ${X}/a\n[a]\nk = ${X}\n");
+  EXPECT_TRUE(has(msg, "strict.ini:1")) << msg;
+  EXPECT_TRUE(has(msg, "${X}")) << msg;
+}
+
+TEST(ConfigStrict, ABadEvalNamesItsLine) {
+  // MRPT's parser fails on the whole text; the line is found again.
+  const std::string msg = parseError("[a]\nk = 1\n\nx = $eval{\"abc\"}\n");
+  EXPECT_TRUE(has(msg, "strict.ini:4")) << msg;
+  EXPECT_TRUE(has(msg, "Error compiling expression")) << msg;
+  EXPECT_FALSE(has(msg, "==== MRPT exception")) << msg;
 }
 
 TEST(ConfigStrict, LongValuesAndKeysAreTruncatedInMessages) {

@@ -10,6 +10,7 @@
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/poses/CPose2D.h>
 #include <mrpt/serialization/CArchive.h>
+#include <sys/stat.h>
 
 #include <zlib.h>
 
@@ -1075,6 +1076,20 @@ TEST(WorldErrors, BrokenRosYaml) {
               "a ROS map_server .yaml");
   writeText(dir.file("m.yaml"), "- just\n- a list\n");
   expectNames(loadIniError(dir, world), ini, "file", "m.yaml", "mapping");
+  // A key twice: MRPT would keep the last one without a word.
+  writeText(dir.file("m.yaml"), good + "resolution: 0.2\n");
+  expectNames(loadIniError(dir, world), ini, "file", "m.yaml",
+              "sets 'resolution' at line 2 and again at line 7");
+  // The image a FIFO or a directory: named as what it is, never opened.
+  ASSERT_EQ(::mkfifo(dir.file("fifo.pgm").c_str(), 0600), 0);
+  std::filesystem::create_directory(dir.file("dir.pgm"));
+  for (const char* image : {"fifo.pgm", "dir.pgm"}) {
+    SCOPED_TRACE(image);
+    writeText(dir.file("m.yaml"),
+              without("image") + "image: " + std::string(image) + "\n");
+    expectNames(loadIniError(dir, world), ini, "file", "m.yaml",
+                "is not a regular file");
+  }
 }
 
 TEST(WorldErrors, BadKeysAndValues) {

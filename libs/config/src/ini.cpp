@@ -1,6 +1,7 @@
 #include "formsim/config/ini.h"
 
 #include <mrpt/config/CConfigFileMemory.h>
+#include <mrpt/config/config_parser.h>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -65,6 +66,18 @@ std::string shortText(const std::string& s, std::size_t n = 80) {
 std::string firstLine(const std::string& s) {
   const auto nl = s.find('\n');
   return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+/// An MRPT exception's own message (its what() is a banner, "Message:
+/// ...", "Location: ..." and a call stack); the first line otherwise.
+std::string mrptMessage(const std::string& what) {
+  std::istringstream is(what);
+  std::string line;
+  while (std::getline(is, line)) {
+    const auto at = line.find("Message:");
+    if (at != std::string::npos) return trim(line.substr(at + 8));
+  }
+  return firstLine(what);
 }
 
 std::string at(const std::string& source, int line) {
@@ -163,6 +176,27 @@ void checkEvals(const std::string& l, const std::string& where) {
       word.clear();
     }
   }
+}
+
+/// Where MRPT's parser fails in `text` (it says no line): the first line
+/// that fails on its own, after the @define lines before it; the file if
+/// none does.
+std::string failingLine(const std::string& text, const std::string& source) {
+  std::istringstream is(text);
+  std::string line, defines;
+  for (int n = 1; std::getline(is, line); ++n) {
+    if (trim(line).rfind("@define", 0) == 0) {
+      defines += line + '\n';
+      continue;
+    }
+    if (line.find('$') == std::string::npos) continue;
+    try {
+      (void)mrpt::config::config_parser(defines + line + '\n');
+    } catch (const std::exception&) {
+      return source + ":" + std::to_string(n);
+    }
+  }
+  return source;
 }
 
 std::string joinOptions(const std::vector<std::string>& v) {
@@ -339,6 +373,12 @@ IniDocument IniDocument::fromString(const std::string& text,
     if (l.empty() || is_comment) continue;
     const std::string code = trim(stripTrailingComment(l));
     checkEvals(code, where);
+    if (code.find("$env{") != std::string::npos)
+      throw InputError(where, "", "", shortText(l),
+                       "no $env{...}: a config must not depend on the "
+                       "environment (the same config and seed give the same "
+                       "outputs, and summary.json records what was run); "
+                       "write the value out, or @define it in the file");
     for (auto p = code.find("${"); p != std::string::npos;
          p = code.find("${", p + 2)) {
       const auto end = code.find('}', p);
@@ -362,6 +402,13 @@ IniDocument IniDocument::fromString(const std::string& text,
       if (name.empty())
         throw InputError(where, "", "", shortText(l),
                          "'@define NAME VALUE': a name after @define");
+      if (sp != std::string::npos &&
+          rest.find("${" + name + "}", sp) != std::string::npos)
+        throw InputError(where, "", "", shortText(l),
+                         "'@define NAME VALUE' whose VALUE does not use "
+                         "${" +
+                             shortText(name) +
+                             "} itself (MRPT would keep it as literal text)");
       defines[name] = l.size();
       continue;
     }
@@ -409,9 +456,9 @@ IniDocument IniDocument::fromString(const std::string& text,
   try {
     doc.impl_->cfg.setContent(cleaned);
   } catch (const std::exception& e) {
-    throw InputError(source, "", "", "",
+    throw InputError(failingLine(cleaned, source), "", "", "",
                      std::string("a valid MRPT .ini file (") +
-                         shortText(firstLine(e.what()), 200) + ")");
+                         shortText(mrptMessage(e.what()), 200) + ")");
   }
   return doc;
 }

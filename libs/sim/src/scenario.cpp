@@ -525,6 +525,18 @@ Scenario loadScenario(config::IniDocument& doc,
   std::set<std::string> reserved;
   for (const auto& s : scenarioSections()) reserved.insert(lower(s));
   for (const auto& s : other_sections) reserved.insert(lower(s));
+  // Robots: a documented cap (each is a body, a controller, an estimator
+  // and a log; a list past it is a mistake, not a study).
+  const std::size_t robots =
+      1 + sc.scenario.followers.size() + sc.scenario.extra_leaders.size();
+  if (robots > kMaxRobots)
+    fail("scenario",
+         sc.scenario.followers.size() >= sc.scenario.extra_leaders.size()
+             ? "followers"
+             : "extra_leaders",
+         std::to_string(robots) + " robots",
+         "at most " + std::to_string(kMaxRobots) +
+             " robots in a run (the leader, followers and extra leaders)");
   std::set<std::string> names;
   for (const auto& name : sc.scenario.followers) {
     if (!isValidRobotName(name))

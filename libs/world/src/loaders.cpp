@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -395,6 +396,7 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(
   if (yaml_text.size() > kMaxYamlBytes)
     failFile(ctx, ros + "is larger than 1 MiB");
   checkYamlNesting(yaml_text, ctx, path);
+  checkYamlDuplicateKeys(yaml_text, ctx, path);
   yaml doc;
   try {
     doc = yaml::FromText(yaml_text);
@@ -499,9 +501,16 @@ mrpt::maps::COccupancyGridMap2D loadRosYaml(
     img_path = fs::path(path).parent_path() / img_path;
   const std::string img_file = img_path.lexically_normal().string();
   std::error_code ec;
-  if (!fs::is_regular_file(img_file, ec))
+  const fs::file_status st = fs::status(img_file, ec);
+  if (!fs::exists(st))
     failFile(ctx, ros + "names image: '" + image + "', but '" + img_file +
                       "' does not exist");
+  if (!fs::is_regular_file(st))
+    failFile(ctx, ros + "names image: '" + image + "', but '" + img_file +
+                      "' is not a regular file (a " +
+                      (fs::is_directory(st) ? "directory"
+                                            : "FIFO, device or socket") +
+                      ")");
   const mrpt::img::CImage img =
       decodeImage(img_file, ctx, "a ROS map image (named by '" + path + "')");
 
@@ -634,6 +643,29 @@ bool imageHeaderSize(const std::string& path, std::uint64_t& width,
     return false;
   }
   return false;
+}
+
+void checkYamlDuplicateKeys(const std::string& text, const ErrorContext& ctx,
+                            const std::string& path) {
+  // The top level of a map_server yaml: "key: value" lines at column 0.
+  // MRPT's parser keeps the last of two equal keys without a word.
+  std::map<std::string, int> seen;
+  std::istringstream is(text);
+  std::string l;
+  for (int n = 1; std::getline(is, l); ++n) {
+    if (l.empty() || l[0] == ' ' || l[0] == '\t' || l[0] == '#' ||
+        l[0] == '-' || l[0] == '{' || l[0] == '\'' || l[0] == '"')
+      continue;
+    const auto colon = l.find(':');
+    if (colon == std::string::npos) continue;
+    const std::string key = trim(l.substr(0, colon));
+    const auto [it, fresh] = seen.emplace(key, n);
+    if (!fresh)
+      failFile(ctx, "a ROS map_server .yaml with each key once: '" + path +
+                        "' sets '" + key.substr(0, 80) + "' at line " +
+                        std::to_string(it->second) + " and again at line " +
+                        std::to_string(n));
+  }
 }
 
 void checkYamlNesting(const std::string& text, const ErrorContext& ctx,

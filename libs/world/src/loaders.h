@@ -30,6 +30,10 @@ bool imageHeaderSize(const std::string& path, std::uint64_t& width,
 /// MRPT's yaml parser is recursive and would overflow the stack.
 void checkYamlNesting(const std::string& text, const ErrorContext& ctx,
                       const std::string& path);
+/// Throws an InputError naming `field` if a top-level key of the ROS yaml
+/// text appears twice (MRPT's parser would keep the last one silently).
+void checkYamlDuplicateKeys(const std::string& text, const ErrorContext& ctx,
+                            const std::string& path);
 
 /// Loads an image as a grid whose bottom-left corner is at
 /// (origin_x_m, origin_y_m), one pixel per cell, P(free) = grey level / 255

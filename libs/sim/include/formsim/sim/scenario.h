@@ -248,6 +248,10 @@ bool isValidRobotName(const std::string& name);
 bool isValidScenarioName(const std::string& name);
 extern const char* const kRobotNameRule;
 extern const char* const kScenarioNameRule;
+/// The most robots a run takes from a config (the leader, its followers
+/// and the extra leaders): bench_swarm's largest swarm, built in code, is
+/// 10 000.
+inline constexpr std::size_t kMaxRobots = 10000;
 
 /// Sections the scenario loader understands (follower sections aside): the
 /// fixed ones and every registered component's, in reference.ini order.
