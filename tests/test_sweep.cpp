@@ -1,9 +1,10 @@
 // formsim-sweep's library: study parsing and its errors, grid expansion
 // order, run ids, the statistics, results.csv, the run records and the
 // report's plots (categorical x as points with error bars, numeric x as a
-// line with its band).
+// line with its band); and the study's limits.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +13,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -664,4 +667,156 @@ TEST_F(StudyFiles, NumericXPlotsALineWithItsBand) {
   EXPECT_EQ(rows[1][0], 0.05);
   EXPECT_EQ(rows[2][0], 0.1);
   expectPng(plotted, out / "rms_error_m.png");
+}
+
+// --- Bounds (#29): seeds, counts and ranges checked before anything runs.
+
+namespace {
+constexpr std::int64_t kTop = std::numeric_limits<std::int64_t>::max();
+
+/// `fn`'s result, computed in a child process with bounded memory (1 GiB
+/// more than now, unless under ASan) and 20 s of time, so that code that
+/// would exhaust memory or hang fails the test instead: "killed by signal
+/// N" (a hang), "exception: ..." (e.g. std::bad_alloc).
+std::string inChild(const std::function<std::string()>& fn) {
+  int fds[2];
+  if (::pipe(fds) != 0) return "no pipe";
+  const pid_t pid = fork();
+  if (pid < 0) return "no fork";
+  if (pid == 0) {
+    ::close(fds[0]);
+#ifndef __SANITIZE_ADDRESS__
+    long pages = 0;
+    std::ifstream("/proc/self/statm") >> pages;
+    const rlim_t cap = static_cast<rlim_t>(pages) * ::sysconf(_SC_PAGESIZE) +
+                       (rlim_t{1} << 30);
+    const rlimit rl{cap, cap};
+    ::setrlimit(RLIMIT_AS, &rl);
+#endif
+    ::alarm(20);
+    std::string r;
+    try {
+      r = fn();
+    } catch (const std::exception& e) {
+      r = std::string("exception: ") + e.what();
+    }
+    if (::write(fds[1], r.data(), r.size()) < 0) _exit(1);
+    _exit(0);
+  }
+  ::close(fds[1]);
+  std::string r;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) != 0;)
+    if (n > 0) r.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFSIGNALED(status))
+    return "killed by signal " + std::to_string(WTERMSIG(status));
+  return r;
+}
+
+std::string joined(const std::vector<std::int64_t>& seeds) {
+  std::string s;
+  for (const auto v : seeds) s += (s.empty() ? "" : " ") + std::to_string(v);
+  return s;
+}
+
+}  // namespace
+
+TEST(SweepSeeds, TopOfTheRangeWithoutOverflow) {
+  // Was an endless loop (the seed counter wrapped) exhausting memory.
+  EXPECT_EQ(
+      inChild([] { return joined(parseSeeds(std::to_string(kTop), "s")); }),
+      std::to_string(kTop));
+  EXPECT_EQ(inChild([] {
+              return joined(
+                  parseSeeds("9223372036854775806..9223372036854775807", "s"));
+            }),
+            "9223372036854775806 9223372036854775807");
+  // Past the top, and too many: errors naming the limit.
+  for (const char* bad :
+       {"9223372036854775808", "1..9223372036854775808", "0..100000",
+        "0..9223372036854775807", "1, 5..100004"}) {
+    try {
+      parseSeeds(bad, "study.ini");
+      ADD_FAILURE() << "accepted seeds '" << bad << "'";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), "seeds");
+      EXPECT_EQ(e.value(), bad);
+      EXPECT_NE(e.expected().find("from 0 to 9223372036854775807"),
+                std::string::npos)
+          << e.what();
+      EXPECT_NE(e.expected().find("at most 100000 seeds"), std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(parseSeeds("0..99999", "s").size(), kMaxRuns);
+}
+
+TEST_F(StudyFiles, ConsecutiveSeedsEndAtTheLargestSeed) {
+  // Was: seeds wrapped to a negative one, run after two had run.
+  const auto path = study("seed_count = 3\nfirst_seed = 9223372036854775806\n");
+  const auto e = errorOf(path);
+  EXPECT_EQ(e.where(), path);
+  EXPECT_EQ(e.section(), "study");
+  EXPECT_EQ(e.key(), "first_seed") << e.what();
+  EXPECT_EQ(e.value(), "9223372036854775806");
+  EXPECT_NE(e.expected().find("at most 9223372036854775805"), std::string::npos)
+      << e.what();
+  EXPECT_NE(e.expected().find("9223372036854775807"), std::string::npos);
+  const auto st =
+      loadStudy(study("seed_count = 3\nfirst_seed = 9223372036854775805\n"));
+  EXPECT_EQ(st.seeds, (std::vector<std::int64_t>{kTop - 2, kTop - 1, kTop}));
+  const auto e2 = errorOf(study("seed_count = 100001\n"));
+  EXPECT_EQ(e2.key(), "seed_count");
+  EXPECT_NE(e2.expected().find("[0, 100000]"), std::string::npos) << e2.what();
+}
+
+TEST_F(StudyFiles, StudySizeIsBoundedBeforeAnyCellIsChecked) {
+  // Runs: cells x seeds at most kMaxRuns.
+  const auto e =
+      errorOf(study("seeds = 0..99999\n[grid]\nlink.rate_hz = 10, 20\n"));
+  EXPECT_EQ(e.section(), "study");
+  EXPECT_EQ(e.key(), "seeds");
+  EXPECT_EQ(e.value(), "0..99999");
+  EXPECT_NE(e.expected().find("at most 100000 runs"), std::string::npos)
+      << e.what();
+  EXPECT_NE(e.expected().find("2 x 100000 = 200000"), std::string::npos)
+      << e.what();
+  EXPECT_EQ(
+      errorOf(study("seed_count = 50001\n[grid]\nlink.rate_hz = 10, 20\n"))
+          .key(),
+      "seed_count");
+  EXPECT_EQ(loadStudy(study("seeds = 0..99999\n")).runs.size(), kMaxRuns);
+  // Cells: the product checked axis by axis (never overflowing), named at
+  // the key that takes it past kMaxCells (2^14 > 10000), before any cell
+  // is checked against the scenario (a1.k is no scenario key).
+  std::string grid = "seeds = 1\n[grid]\n";
+  for (int a = 1; a <= 70; ++a) grid += "a" + std::to_string(a) + ".k = 0, 1\n";
+  const auto e2 = errorOf(study(grid));
+  EXPECT_EQ(e2.section(), "grid");
+  EXPECT_EQ(e2.key(), "a14.k") << e2.what();
+  EXPECT_NE(e2.expected().find("at most 10000 cells"), std::string::npos)
+      << e2.what();
+  // One axis of 10001 values (its first one invalid: the limit comes first).
+  std::string values = "-1";
+  for (int v = 1; v <= 10000; ++v) values += ", " + std::to_string(v);
+  const auto e3 =
+      errorOf(study("seeds = 1\n[grid]\nlink.rate_hz = " + values + "\n"));
+  EXPECT_EQ(e3.key(), "link.rate_hz");
+  EXPECT_NE(e3.expected().find("at most 10000 values"), std::string::npos)
+      << e3.what();
+  // Counted before they are split: 16 MiB of commas is no 16 M strings.
+  const auto e4 = errorOf(study(
+      "seeds = 1\n[grid]\nlink.rate_hz = " + std::string(1 << 20, ',') + "\n"));
+  EXPECT_NE(e4.expected().find("this key has 1048577"), std::string::npos)
+      << e4.what();
+  // The reference study states the limits.
+  std::ostringstream ref;
+  writeStudyReference(ref);
+  for (const char* limit : {"integers from 0 to 9223372036854775807",
+                            "at most 100000 seeds", "valid: in [0, 100000]",
+                            "At most 10000 cells, and at most 100000 runs"})
+    EXPECT_NE(ref.str().find(limit), std::string::npos) << limit;
 }

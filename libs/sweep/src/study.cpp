@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <set>
 #include <sstream>
 
 #include "formsim/config/ini.h"
@@ -18,20 +19,31 @@ namespace fs = std::filesystem;
 namespace formsim::sweep {
 
 void StudyParams::visit(params::Visitor& v) {
+  static const std::string max_seed = std::to_string(kMaxSeed);
+  static const std::string runs = std::to_string(kMaxRuns);
+  static const std::string seeds_doc =
+      "master seeds of every cell: comma-separated integers from 0 to " +
+      max_seed +
+      " (formsim --seed's range) and inclusive ranges A..B (e.g. 1..20), "
+      "each seed once, at most " +
+      runs + " seeds (and cells x seeds at most " + runs +
+      " runs); required unless seed_count > 0";
+  static const std::string first_doc =
+      "first seed when seed_count > 0; the last, first_seed + seed_count - "
+      "1, at most " +
+      max_seed;
   v.text("name", name,
          "study name (report title, output directory out/<name>): "
          "characters [A-Za-z0-9_.-], not starting with '.'; empty: the study "
          "file's name without .ini");
   v.text("base", base,
          "required: the base scenario .ini, relative to this study file");
-  v.text("seeds", seeds,
-         "master seeds of every cell: comma-separated integers >= 0 and "
-         "inclusive ranges A..B (e.g. 1..20); required unless seed_count > 0");
+  v.text("seeds", seeds, seeds_doc.c_str());
   v.integer("seed_count", seed_count, "-",
             "alternative to seeds: this many consecutive seeds from "
             "first_seed (0: use seeds)",
-            params::Range::closed(0, 1000000));
-  v.integer("first_seed", first_seed, "-", "first seed when seed_count > 0",
+            params::Range::closed(0, static_cast<double>(kMaxRuns)));
+  v.integer("first_seed", first_seed, "-", first_doc.c_str(),
             params::Range::nonNegative());
 }
 
@@ -105,45 +117,63 @@ bool parseInt(const std::string& text, std::int64_t& out) {
   return true;
 }
 
-constexpr std::size_t kMaxSeeds = 1000000;
+[[noreturn]] void badSeeds(const std::string& where, const std::string& spec,
+                           const std::string& why) {
+  throw InputError(
+      where, "study", "seeds", spec,
+      "comma-separated seeds from 0 to " + std::to_string(kMaxSeed) +
+          " and ranges A..B with A <= B, at most " + std::to_string(kMaxRuns) +
+          " seeds, e.g. 1..20 or 1, 5, 9 (" + why + ")");
+}
+
+/// One entry of a seeds spec, the seed A or the range A..B, as [a, b].
+std::pair<std::int64_t, std::int64_t> seedEntry(const std::string& tok,
+                                                const std::string& where,
+                                                const std::string& spec) {
+  const std::string integer =
+      "an integer from 0 to " + std::to_string(kMaxSeed);
+  const auto dots = tok.find("..");
+  std::int64_t a = 0, b = 0;
+  if (dots == std::string::npos) {
+    if (!parseInt(tok, a))
+      badSeeds(where, spec, "'" + tok + "' is not " + integer);
+    b = a;
+  } else if (!parseInt(tok.substr(0, dots), a) ||
+             !parseInt(tok.substr(dots + 2), b)) {
+    badSeeds(where, spec,
+             "'" + tok + "' is not a range A..B of integers from 0 to " +
+                 std::to_string(kMaxSeed));
+  }
+  if (a < 0)
+    badSeeds(where, spec, "seed " + std::to_string(a) + " is negative");
+  if (b < a) badSeeds(where, spec, "range " + tok + " is empty");
+  return {a, b};
+}
 
 }  // namespace
 
 std::vector<std::int64_t> parseSeeds(const std::string& spec,
                                      const std::string& where) {
-  const auto fail = [&](const std::string& why) {
-    throw InputError(where, "study", "seeds", spec,
-                     "comma-separated seeds >= 0 and ranges A..B with A <= B, "
-                     "e.g. 1..20 or 1, 5, 9 (" +
-                         why + ")");
-  };
   std::vector<std::int64_t> out;
   std::istringstream is(spec);
   std::string tok;
   while (std::getline(is, tok, ',')) {
     tok = config::trim(tok);
-    if (tok.empty()) fail("an empty entry");
-    const auto dots = tok.find("..");
-    std::int64_t a = 0, b = 0;
-    if (dots == std::string::npos) {
-      if (!parseInt(tok, a)) fail("'" + tok + "' is not an integer");
-      b = a;
-    } else if (!parseInt(tok.substr(0, dots), a) ||
-               !parseInt(tok.substr(dots + 2), b)) {
-      fail("'" + tok + "' is not a range A..B of integers");
-    }
-    if (a < 0) fail("seed " + std::to_string(a) + " is negative");
-    if (b < a) fail("range " + tok + " is empty");
-    if (static_cast<std::uint64_t>(b - a) >= kMaxSeeds - out.size())
-      fail("more than " + std::to_string(kMaxSeeds) + " seeds");
-    for (std::int64_t s = a; s <= b; ++s) out.push_back(s);
+    if (tok.empty()) badSeeds(where, spec, "an empty entry");
+    const auto [a, b] = seedEntry(tok, where, spec);
+    // 0 <= a <= b: b - a + 1 fits in 64 unsigned bits, and a + k <= b.
+    const std::uint64_t count = static_cast<std::uint64_t>(b - a) + 1;
+    if (count > kMaxRuns - out.size())
+      badSeeds(where, spec, "more than " + std::to_string(kMaxRuns) + " seeds");
+    for (std::uint64_t k = 0; k < count; ++k)
+      out.push_back(a + static_cast<std::int64_t>(k));
   }
-  if (out.empty()) fail("no seed");
+  if (out.empty()) badSeeds(where, spec, "no seed");
   std::vector<std::int64_t> sorted = out;
   std::sort(sorted.begin(), sorted.end());
   const auto dup = std::adjacent_find(sorted.begin(), sorted.end());
   if (dup != sorted.end())
-    fail("seed " + std::to_string(*dup) + " is given twice");
+    badSeeds(where, spec, "seed " + std::to_string(*dup) + " is given twice");
   return out;
 }
 
@@ -176,6 +206,94 @@ struct Override {
   std::size_t entry;  // index into the entries, or npos for the defaults
 };
 
+/// [grid] KEY = LIST as an axis: at most kMaxCells values (counted before
+/// they are split), none empty unless separated by '|', each once.
+Axis parseAxis(const std::string& path, const std::string& key,
+               const std::string& list) {
+  const char sep = list.find('|') != std::string::npos ? '|' : ',';
+  const std::size_t n =
+      static_cast<std::size_t>(std::count(list.begin(), list.end(), sep)) + 1;
+  if (n > kMaxCells)
+    throw InputError(path, "grid", key, list,
+                     "at most " + std::to_string(kMaxCells) +
+                         " values (a grid of at most " +
+                         std::to_string(kMaxCells) + " cells; this key has " +
+                         std::to_string(n) + ")");
+  Axis ax{key, splitValues(list)};
+  std::set<std::string> seen;
+  for (const auto& v : ax.values) {
+    if (v.empty() && sep == ',')
+      throw InputError(path, "grid", key, list,
+                       "a list of values separated by commas (an empty "
+                       "value needs the '|' separator: a | | b)");
+    if (!seen.insert(v).second)
+      throw InputError(path, "grid", key, list,
+                       "distinct values ('" + v + "' is given twice)");
+  }
+  return ax;
+}
+
+/// seed_count consecutive seeds from first_seed, the last at most kMaxSeed
+/// (seed_count is in [1, kMaxRuns] by its range, first_seed >= 0).
+std::vector<std::int64_t> consecutiveSeeds(const StudyParams& sp,
+                                           const std::string& path) {
+  const std::int64_t highest_first = kMaxSeed - (sp.seed_count - 1);
+  if (sp.first_seed > highest_first)
+    throw InputError(
+        path, "study", "first_seed", std::to_string(sp.first_seed),
+        "a first seed of at most " + std::to_string(highest_first) +
+            " with seed_count = " + std::to_string(sp.seed_count) +
+            " (the last seed, first_seed + seed_count - 1, must be at most " +
+            std::to_string(kMaxSeed) + ", formsim --seed's largest)");
+  std::vector<std::int64_t> out;
+  for (std::int64_t i = 0; i < sp.seed_count; ++i)
+    out.push_back(sp.first_seed + i);
+  return out;
+}
+
+std::vector<std::int64_t> studySeeds(const StudyParams& sp,
+                                     const std::string& path) {
+  if (sp.seed_count > 0 && !sp.seeds.empty())
+    throw InputError(path, "study", "seed_count", std::to_string(sp.seed_count),
+                     "either seeds or seed_count, not both");
+  if (sp.seed_count > 0) return consecutiveSeeds(sp, path);
+  if (!sp.seeds.empty()) return parseSeeds(sp.seeds, path);
+  throw InputError(path, "study", "seeds", "",
+                   "the seeds of every cell: seeds = 1..20 (or a list), or "
+                   "seed_count = N with first_seed");
+}
+
+/// The number of cells, at most kMaxCells (checked axis by axis: the
+/// product never overflows), and cells x seeds at most kMaxRuns.
+/// `lists` are the grid's value lists as written.
+std::size_t checkStudySize(const Study& st,
+                           const std::vector<std::string>& lists,
+                           const std::string& path) {
+  std::size_t cells = 1;
+  for (std::size_t a = 0; a < st.grid.size(); ++a) {
+    const std::size_t n = st.grid[a].values.size();
+    if (cells > kMaxCells / n)
+      throw InputError(path, "grid", st.grid[a].key, lists[a],
+                       "a grid of at most " + std::to_string(kMaxCells) +
+                           " cells (the keys up to this one make " +
+                           std::to_string(cells) + " x " + std::to_string(n) +
+                           ")");
+    cells *= n;
+  }
+  const std::size_t seeds = st.seeds.size();
+  if (cells > kMaxRuns / seeds) {
+    const bool count = st.study.seed_count > 0;
+    throw InputError(
+        path, "study", count ? "seed_count" : "seeds",
+        count ? std::to_string(st.study.seed_count) : st.study.seeds,
+        "at most " + std::to_string(kMaxRuns) +
+            " runs per study (cells x seeds = " + std::to_string(cells) +
+            " x " + std::to_string(seeds) + " = " +
+            std::to_string(cells * seeds) + ")");
+  }
+  return cells;
+}
+
 }  // namespace
 
 bool validStudyName(const std::string& name) {
@@ -204,45 +322,22 @@ Study loadStudy(const std::string& path) {
     st.fixed.emplace_back(k, v);
   }
   const std::size_t first_grid = entries.size();
+  std::vector<std::string> grid_lists;
   doc.markKnown("grid");
   for (const auto& k : doc.keys("grid")) {
     const std::string list = doc.take("grid", k).value_or("");
     entries.push_back(splitKey(path, "grid", k, list));
     entry_values.emplace_back();
-    Axis ax{k, splitValues(list)};
-    for (std::size_t i = 0; i < ax.values.size(); ++i) {
-      if (ax.values[i].empty() && list.find('|') == std::string::npos)
-        throw InputError(path, "grid", k, list,
-                         "a list of values separated by commas (an empty "
-                         "value needs the '|' separator: a | | b)");
-      for (std::size_t j = 0; j < i; ++j)
-        if (ax.values[j] == ax.values[i])
-          throw InputError(
-              path, "grid", k, list,
-              "distinct values ('" + ax.values[i] + "' is given twice)");
-    }
+    Axis ax = parseAxis(path, k, list);
     for (const auto& a : st.grid)
       if (config::lower(a.key) == config::lower(k))
         throw InputError(path, "grid", k, list, "each grid key once");
     st.grid.push_back(std::move(ax));
+    grid_lists.push_back(list);
   }
   doc.checkAllConsumed({"study", "fixed", "grid", "report"});
-
-  // Seeds.
-  if (st.study.seed_count > 0 && !st.study.seeds.empty())
-    throw InputError(path, "study", "seed_count",
-                     std::to_string(st.study.seed_count),
-                     "either seeds or seed_count, not both");
-  if (st.study.seed_count > 0) {
-    for (std::int64_t i = 0; i < st.study.seed_count; ++i)
-      st.seeds.push_back(st.study.first_seed + i);
-  } else if (!st.study.seeds.empty()) {
-    st.seeds = parseSeeds(st.study.seeds, path);
-  } else {
-    throw InputError(path, "study", "seeds", "",
-                     "the seeds of every cell: seeds = 1..20 (or a list), or "
-                     "seed_count = N with first_seed");
-  }
+  st.seeds = studySeeds(st.study, path);
+  const std::size_t n_cells = checkStudySize(st, grid_lists, path);
 
   // Base scenario.
   if (st.study.base.empty())
@@ -316,16 +411,6 @@ Study loadStudy(const std::string& path) {
     }
 
   // Cells, in odometer order (first axis slowest), each validated.
-  std::size_t n_cells = 1;
-  for (const auto& a : st.grid) {
-    if (n_cells > kMaxSeeds / a.values.size())
-      throw InputError(path, "grid", a.key, "",
-                       "a grid of at most 1000000 cells");
-    n_cells *= a.values.size();
-  }
-  if (n_cells > kMaxSeeds / st.seeds.size())
-    throw InputError(path, "study", "seeds", st.study.seeds,
-                     "at most 1000000 runs (cells x seeds)");
   const std::string base_hash = hashHex(base_bytes);
   std::vector<std::size_t> level(st.grid.size(), 0);
   for (std::size_t c = 0; c < n_cells; ++c) {
@@ -471,7 +556,10 @@ void writeStudyReference(std::ostream& os) {
             "values with '|' when a value holds commas). Every combination of\n"
             "values is a cell, run once per seed; the first key varies\n"
             "slowest. followers.KEY varies KEY of every follower together.\n"
-            "Every cell is checked against the base scenario before any run.");
+            "Every cell is checked against the base scenario before any run.\n"
+            "At most " +
+                std::to_string(kMaxCells) + " cells, and at most " +
+                std::to_string(kMaxRuns) + " runs (cells x seeds).");
   os << "link.position_noise_m = 0, 0.05   // example: m\n"
         "followers.estimator   = svsf, raw // example\n";
   ReportParams rp;

@@ -22,14 +22,28 @@
 // then the cell's grid values, each `followers.` key expanded in place.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "formsim/core/params.h"
 
 namespace formsim::sweep {
+
+/// A study's documented limits, checked before anything runs (the
+/// reference study states them where the keys are).
+/// The largest seed: formsim --seed's (every seed a study gives is one
+/// formsim takes, so any run can be repeated alone).
+inline constexpr std::int64_t kMaxSeed =
+    std::numeric_limits<std::int64_t>::max();
+/// Grid cells: each is checked against the scenario loader before any run
+/// (tens of milliseconds per cell).
+inline constexpr std::size_t kMaxCells = 10000;
+/// Runs (cells x seeds): a study is held in memory with every run's key.
+inline constexpr std::size_t kMaxRuns = 100000;
 
 /// [study]
 struct StudyParams {
@@ -91,13 +105,15 @@ struct Study {
 /// directory under the output root).
 bool validStudyName(const std::string& name);
 
-/// Reads and validates a study: every cell's overrides are applied to the
-/// base scenario and checked by the scenario loader before anything runs.
-/// Throws InputError naming the study file, section and key.
+/// Reads and validates a study: its size against kMaxCells and kMaxRuns
+/// (without overflow), then every cell's overrides applied to the base
+/// scenario and checked by the scenario loader, before anything runs.
+/// Throws InputError naming the study file, section, key, value and limit.
 Study loadStudy(const std::string& path);
 
-/// Parses a seeds spec: comma-separated seeds >= 0 and inclusive ranges
-/// A..B. Throws InputError(where, "study", "seeds", spec, ...).
+/// Parses a seeds spec: comma-separated seeds in [0, kMaxSeed] and
+/// inclusive ranges A..B, at most kMaxRuns seeds in all, each once.
+/// Throws InputError(where, "study", "seeds", spec, ...).
 std::vector<std::int64_t> parseSeeds(const std::string& spec,
                                      const std::string& where);
 
