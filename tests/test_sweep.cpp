@@ -1,7 +1,8 @@
 // formsim-sweep's library: study parsing and its errors, grid expansion
 // order, run ids, the statistics, results.csv, the run records and the
 // report's plots (categorical x as points with error bars, numeric x as a
-// line with its band); and the study's limits.
+// line with its band); the study's limits and run files read as untrusted
+// input on resume.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -25,6 +26,7 @@
 #include "formsim/sweep/runner.h"
 #include "formsim/sweep/stats.h"
 #include "formsim/sweep/study.h"
+#include "test_util.h"
 
 namespace fs = std::filesystem;
 using formsim::InputError;
@@ -669,7 +671,8 @@ TEST_F(StudyFiles, NumericXPlotsALineWithItsBand) {
   expectPng(plotted, out / "rms_error_m.png");
 }
 
-// --- Bounds (#29): seeds, counts and ranges checked before anything runs.
+// --- Bounds (#29): seeds, counts and ranges checked before anything runs;
+// run files read as untrusted input.
 
 namespace {
 constexpr std::int64_t kTop = std::numeric_limits<std::int64_t>::max();
@@ -722,6 +725,17 @@ std::string joined(const std::vector<std::int64_t>& seeds) {
   return s;
 }
 
+/// loadFinished on `run`, in a child: "finished", "not finished", or
+/// "error: <what>" for an InputError.
+std::string resumeOutcome(const std::string& out, const Run& run) {
+  return inChild([&]() -> std::string {
+    try {
+      return loadFinished(out, run) ? "finished" : "not finished";
+    } catch (const InputError& e) {
+      return std::string("error: ") + e.what();
+    }
+  });
+}
 }  // namespace
 
 TEST(SweepSeeds, TopOfTheRangeWithoutOverflow) {
@@ -819,4 +833,84 @@ TEST_F(StudyFiles, StudySizeIsBoundedBeforeAnyCellIsChecked) {
                             "at most 100000 seeds", "valid: in [0, 100000]",
                             "At most 10000 cells, and at most 100000 runs"})
     EXPECT_NE(ref.str().find(limit), std::string::npos) << limit;
+}
+
+TEST_F(StudyFiles, BadRunFilesAreNamedNotReadWhole) {
+  const auto st = loadStudy(study("seeds = 1\n"));
+  const std::string out = (dir_ / "out").string();
+  const formsim::sweep::Run& run = st.runs[0];
+  const fs::path rdir = runDir(out, run), file = rdir / "result.json";
+  const auto reset = [&] {
+    fs::remove_all(rdir);
+    fs::create_directories(rdir);
+  };
+  const auto expectBad = [&](const char* what, const char* why) {
+    const std::string r = resumeOutcome(out, run);
+    EXPECT_EQ(r.rfind("error: " + file.string() + ": expected a run record", 0),
+              0u)
+        << what << ": " << r;
+    EXPECT_NE(r.find(why), std::string::npos) << what << ": " << r;
+    EXPECT_EQ(r.find('\n'), std::string::npos) << what << ": " << r;
+  };
+  reset();
+  fs::create_symlink("/dev/zero", file);
+  expectBad("a link to /dev/zero", "this is a device");
+  reset();
+  std::ofstream(file).put('{');
+  fs::resize_file(file, 3ull << 30);  // sparse: 3 GiB, no blocks
+  expectBad("3 GiB sparse", "this one has 3221225472 bytes");
+  reset();
+  ASSERT_EQ(::mkfifo(file.c_str(), 0600), 0);
+  expectBad("a FIFO", "this is a FIFO");
+  reset();
+  std::ofstream(file) << "{\"id\": \"" << run.id << "\", \n\x01";
+  expectBad("malformed JSON", "not a run record: [json.exception.parse_error");
+  reset();
+  std::ofstream(file) << "{\"id\": \"" << run.id << "\"}";
+  expectBad("no record", "not a run record");
+  reset();
+  fs::create_directory(file);
+  expectBad("a directory", "this is a directory");
+  reset();
+  fs::create_symlink("nowhere", file);
+  expectBad("a dangling link", "leads nowhere");
+  // Not there: not finished. A record of another run: run again. A link to
+  // a record elsewhere in the study's directory: finished.
+  reset();
+  EXPECT_EQ(resumeOutcome(out, run), "not finished");
+  RunRecord rec = record(1.0, 2.0);
+  rec.id = run.id;
+  rec.key = "another key";
+  std::ofstream(file) << recordToJson(rec);
+  EXPECT_EQ(resumeOutcome(out, run), "not finished");
+  reset();
+  rec.key = run.key;
+  std::ofstream(fs::path(out) / "kept.json") << recordToJson(rec);
+  fs::create_symlink("../../kept.json", file);
+  EXPECT_EQ(resumeOutcome(out, run), "finished");
+  // A record the sweep could not read back is never written.
+  rec.key = std::string(kMaxRunFileBytes, 'k');
+  EXPECT_THROW(saveRecord(out, rec), std::runtime_error);
+}
+
+TEST_F(StudyFiles, ResumeStopsAtABadRunFileNamingIt) {
+  const std::string st_path = study(
+      "seeds = 1, 2\n[fixed]\nscenario.duration_s = 1\n"
+      "scenario.backend = kinematic\n[report]\nplots = false\n");
+  const std::string out = (dir_ / "out").string(), app = FORMSIM_SWEEP_APP;
+  const std::vector<std::string> argv{app, st_path, "--quiet", "--jobs",
+                                      "2", "--out", out};
+  ASSERT_EQ(formsim::test::run(argv, "sweep_first").code, 0);
+  const auto st = loadStudy(st_path);
+  const fs::path bad = fs::path(runDir(out, st.runs[0])) / "result.json";
+  const fs::path gone = fs::path(runDir(out, st.runs[1])) / "result.json";
+  std::ofstream(bad, std::ios::trunc) << "{\"id\": ";
+  fs::remove(gone);
+  const auto r = formsim::test::run(argv, "sweep_resume");
+  EXPECT_EQ(r.code, 2) << r.err;
+  // One line, naming the file; nothing ran (the missing run is missing).
+  EXPECT_EQ(r.err.rfind("formsim-sweep: error: " + bad.string() + ": ", 0), 0u)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(gone));
 }

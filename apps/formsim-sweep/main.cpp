@@ -7,7 +7,9 @@
 //   formsim-sweep --write-reference FILE
 //
 // Exit codes: 0 success, 1 a run failed (the others are kept: run again to
-// retry), 2 bad input, 130/143/129 interrupted by SIGINT/SIGTERM/SIGHUP
+// retry), 2 bad input (the study, beyond its limits too; a bad run file
+// under DIR/runs/: one line naming it, nothing run), 130/143/129
+// interrupted by SIGINT/SIGTERM/SIGHUP
 // (children killed and reaped, finished runs kept). Children die with the
 // parent even when it is killed with SIGKILL (PR_SET_PDEATHSIG).
 #include <tclap/CmdLine.h>
@@ -218,10 +220,15 @@ int sweepMain(int argc, char** argv, Comm& comm) {
         out.c_str());
   sweep::ExecStats ex;
   int run_status = 0;
+  bool bad_run_file = false;  // nothing ran: its one line says why
   try {
     ex = sweep::executeRuns(st, mine, out, opt, records);
   } catch (const sweep::Interrupted&) {
     throw;
+  } catch (const InputError& e) {
+    std::cerr << "formsim-sweep: " << prefix << "error: " << e.what() << "\n";
+    run_status = 2;
+    bad_run_file = true;
   } catch (const std::exception& e) {
     std::cerr << "formsim-sweep: " << prefix << "failure: " << e.what() << "\n";
     run_status = 1;
@@ -265,6 +272,9 @@ int sweepMain(int argc, char** argv, Comm& comm) {
             records[i] = std::move(rec);
           }
         }
+      } catch (const InputError& e) {
+        std::fprintf(stderr, "formsim-sweep: error gathering: %s\n", e.what());
+        run_status = 2;
       } catch (const std::exception& e) {
         std::fprintf(stderr, "formsim-sweep: failure gathering: %s\n",
                      e.what());
@@ -290,7 +300,7 @@ int sweepMain(int argc, char** argv, Comm& comm) {
               "%.1f s; %s/results.csv, %s/report.md\n",
               st.study.name.c_str(), st.runs.size(), ex.skipped, ex.ran, wall,
               out.c_str(), out.c_str());
-      } else {
+      } else if (!bad_run_file) {
         std::fprintf(
             stderr,
             "formsim-sweep: %s: %zu of %zu runs finished (%zu failed); "

@@ -1,22 +1,23 @@
 #include "formsim/sweep/runner.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "formsim/core/error.h"
 #include "formsim/core/files.h"
@@ -37,7 +38,7 @@ nlohmann::ordered_json number(double v) {
   return v > 0 ? "inf" : "-inf";
 }
 
-double toNumber(const json& j, const std::string& source, const char* what) {
+double toNumber(const json& j, const char* what) {
   if (j.is_number()) return j.get<double>();
   if (j.is_string()) {
     const auto s = j.get<std::string>();
@@ -45,7 +46,97 @@ double toNumber(const json& j, const std::string& source, const char* what) {
     if (s == "inf") return HUGE_VAL;
     if (s == "-inf") return -HUGE_VAL;
   }
-  throw std::runtime_error(source + ": " + what + " is not a number");
+  throw std::runtime_error(std::string(what) + " is not a number");
+}
+
+/// The record in `text`; throws (std::exception) if it is none.
+RunRecord parseRecord(const std::string& text) {
+  RunRecord r;
+  const json j = json::parse(text);
+  r.id = j.at("id").get<std::string>();
+  r.key = j.at("key").get<std::string>();
+  r.seed = j.at("seed").get<std::int64_t>();
+  r.collisions = j.at("collisions").get<std::uint64_t>();
+  r.sim_time_s = toNumber(j.at("sim_time_s"), "sim_time_s");
+  r.wall_time_s = toNumber(j.at("wall_time_s"), "wall_time_s");
+  for (const auto& o : j.at("followers"))
+    r.followers.push_back(io::followerFromJson(o));
+  return r;
+}
+
+/// `why` for a one-line message: control characters as '?', at most 300
+/// bytes.
+std::string oneLine(const std::string& why) {
+  std::string s = why.substr(0, 300);
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return why.size() > 300 ? s + "..." : s;
+}
+
+[[noreturn]] void badRunFile(const std::string& path, const std::string& why) {
+  throw InputError(path, "", "", "",
+                   "a run record: a regular file of at most " +
+                       std::to_string(kMaxRunFileBytes >> 20) + " MiB (" +
+                       std::to_string(kMaxRunFileBytes) +
+                       " bytes) written by formsim-sweep (" + oneLine(why) +
+                       "; remove it to run that run again)");
+}
+
+const char* fileKind(mode_t m) {
+  if (S_ISDIR(m)) return "this is a directory";
+  if (S_ISFIFO(m)) return "this is a FIFO";
+  if (S_ISCHR(m) || S_ISBLK(m)) return "this is a device";
+  if (S_ISSOCK(m)) return "this is a socket";
+  return "this is not a regular file";
+}
+
+/// The file at `path`, as `st` says it is: regular, and not too large.
+void checkRunFile(const std::string& path, const struct stat& st) {
+  if (!S_ISREG(st.st_mode)) badRunFile(path, fileKind(st.st_mode));
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxRunFileBytes)
+    badRunFile(path, "this one has " + std::to_string(st.st_size) + " bytes");
+}
+
+/// The bytes of the open file `fd` (at `path`), which it closes: checked
+/// again once open (it may have been replaced), and while it is read (it
+/// may grow).
+std::string readRunFd(int fd, const std::string& path) {
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) badRunFile(path, std::strerror(errno));
+  checkRunFile(path, st);
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) badRunFile(path, std::string("read: ") + std::strerror(errno));
+    if (n == 0) return text;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (text.size() > kMaxRunFileBytes)
+      badRunFile(path, "it grew past the limit while it was read");
+  }
+}
+
+/// The bytes of the run file `path`, nullopt if there is none.
+std::optional<std::string> readRunFile(const std::string& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return std::nullopt;
+    badRunFile(path, std::strerror(errno));
+  }
+  // A symbolic link is followed: to a regular file it is one.
+  if (::stat(path.c_str(), &st) != 0)
+    badRunFile(path, std::string("a symbolic link that leads nowhere: ") +
+                         std::strerror(errno));
+  checkRunFile(path, st);
+  // Without blocking: a FIFO put in its place since stat() cannot hang it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) badRunFile(path, std::string("open: ") + std::strerror(errno));
+  return readRunFd(fd, path);
 }
 
 }  // namespace
@@ -65,21 +156,11 @@ std::string recordToJson(const RunRecord& r) {
 }
 
 RunRecord recordFromJson(const std::string& text, const std::string& source) {
-  RunRecord r;
   try {
-    const json j = json::parse(text);
-    r.id = j.at("id").get<std::string>();
-    r.key = j.at("key").get<std::string>();
-    r.seed = j.at("seed").get<std::int64_t>();
-    r.collisions = j.at("collisions").get<std::uint64_t>();
-    r.sim_time_s = toNumber(j.at("sim_time_s"), source, "sim_time_s");
-    r.wall_time_s = toNumber(j.at("wall_time_s"), source, "wall_time_s");
-    for (const auto& o : j.at("followers"))
-      r.followers.push_back(io::followerFromJson(o));
-  } catch (const json::exception& e) {
+    return parseRecord(text);
+  } catch (const std::exception& e) {
     throw std::runtime_error(source + ": not a run record (" + e.what() + ")");
   }
-  return r;
 }
 
 std::string runDir(const std::string& out_dir, const Run& run) {
@@ -88,28 +169,33 @@ std::string runDir(const std::string& out_dir, const Run& run) {
 
 std::optional<RunRecord> loadFinished(const std::string& out_dir,
                                       const Run& run) {
-  const fs::path p = fs::path(runDir(out_dir, run)) / "result.json";
-  std::ifstream f(p, std::ios::binary);
-  if (!f) return std::nullopt;
-  std::ostringstream ss;
-  ss << f.rdbuf();
+  const std::string path =
+      (fs::path(runDir(out_dir, run)) / "result.json").string();
+  const auto text = readRunFile(path);
+  if (!text) return std::nullopt;
+  RunRecord r;
   try {
-    RunRecord r = recordFromJson(ss.str(), p.string());
-    if (r.key != run.key || r.id != run.id) return std::nullopt;
-    return r;
+    r = parseRecord(*text);
   } catch (const std::exception& e) {
-    std::cerr << "formsim-sweep: warning: " << e.what()
-              << "; running it again\n";
-    return std::nullopt;
+    badRunFile(path, std::string("not a run record: ") + e.what());
   }
+  if (r.key != run.key || r.id != run.id) return std::nullopt;
+  return r;
 }
 
 void saveRecord(const std::string& out_dir, const RunRecord& r) {
   const fs::path dir = fs::path(out_dir) / "runs" / r.id;
-  fs::create_directories(dir);
   const fs::path final_path = dir / "result.json";
+  const std::string text = recordToJson(r);
+  // Never a file the sweep would not read back.
+  if (text.size() > kMaxRunFileBytes)
+    throw std::runtime_error(
+        final_path.string() + ": a run record of " +
+        std::to_string(text.size()) + " bytes, more than the " +
+        std::to_string(kMaxRunFileBytes) + " a run file may have");
+  fs::create_directories(dir);
   // A name of our own: another process (an MPI rank) may save the same run.
-  formsim::writeFileAtomic(final_path.string(), recordToJson(r),
+  formsim::writeFileAtomic(final_path.string(), text,
                            ".part." + std::to_string(::getpid()));
 }
 
@@ -185,12 +271,12 @@ std::string progressLine(const Study& st, const Run& run, const RunRecord& r,
          run.id + " " + describeRun(st, run) + buf;
 }
 
-}  // namespace
-
-ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
-                      const std::string& out_dir, const ExecOptions& opt,
-                      std::vector<std::optional<RunRecord>>& records) {
-  ExecStats stats;
+/// The runs of `which` not finished yet; the finished ones' records are
+/// set. A bad run file throws InputError (before any run).
+std::vector<std::size_t> pendingRuns(
+    const Study& st, const std::vector<std::size_t>& which,
+    const std::string& out_dir, std::vector<std::optional<RunRecord>>& records,
+    ExecStats& stats) {
   std::vector<std::size_t> pending;
   for (const auto i : which) {
     if (auto r = loadFinished(out_dir, st.runs[i])) {
@@ -200,6 +286,17 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
       pending.push_back(i);
     }
   }
+  return pending;
+}
+
+}  // namespace
+
+ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
+                      const std::string& out_dir, const ExecOptions& opt,
+                      std::vector<std::optional<RunRecord>>& records) {
+  ExecStats stats;
+  const std::vector<std::size_t> pending =
+      pendingRuns(st, which, out_dir, records, stats);
   const std::size_t total = pending.size();
   const auto finished = [&](std::size_t i, RunRecord r) {
     ++stats.ran;
@@ -211,6 +308,19 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
     ++stats.failed;
     std::cerr << "formsim-sweep: run " << st.runs[i].id << " ("
               << describeRun(st, st.runs[i]) << ") failed: " << why << "\n";
+  };
+  // A run's record once its process ended well. A bad result.json now is
+  // bad input too: no more runs start (those running are reaped).
+  const auto collect = [&](std::size_t i) {
+    try {
+      if (auto r = loadFinished(out_dir, st.runs[i]))
+        finished(i, std::move(*r));
+      else
+        failed(i, "no result.json after the run");
+    } catch (const InputError& e) {
+      failed(i, e.what());
+      stats.input_error = true;
+    }
   };
 
   if (!opt.fork) {
@@ -296,10 +406,7 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
     const std::size_t i = it->second;
     children.erase(it);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-      if (auto r = loadFinished(out_dir, st.runs[i]))
-        finished(i, std::move(*r));
-      else
-        failed(i, "no result.json after the run");
+      collect(i);
     } else if (WIFEXITED(status)) {
       failed(i, "exit code " + std::to_string(WEXITSTATUS(status)));
       if (WEXITSTATUS(status) == 2) stats.input_error = true;

@@ -4,7 +4,8 @@
 // the per-run outputs the study leaves on) and, last, result.json: the
 // run's key and figures, written to a temporary name and renamed, so its
 // presence means the run finished. On restart a run whose result.json
-// exists and holds the same key is skipped.
+// exists and holds the same key is skipped. A result.json is read as
+// untrusted input (see loadFinished).
 //
 // Runs execute in child processes (fork), never in threads of one process:
 // Debian's ODE is built with fake threading primitives (two ODE simulations
@@ -25,6 +26,10 @@
 #include "formsim/sweep/study.h"
 
 namespace formsim::sweep {
+
+/// The largest result.json read or written: a run record holds about 800
+/// bytes per follower, so a scenario's most robots (sim::kMaxRobots) fit.
+inline constexpr std::uintmax_t kMaxRunFileBytes = 16ull << 20;
 
 /// A follower's figures in a run: the simulator's own record (serialised
 /// as in summary.json).
@@ -48,11 +53,17 @@ RunRecord recordFromJson(const std::string& text, const std::string& source);
 std::string runDir(const std::string& out_dir, const Run& run);
 
 /// The record of a finished run, or nullopt if it has not finished (no
-/// result.json, or one for another key: then it is run again).
+/// result.json, or a record of another key: then it is run again).
+/// Anything else named result.json is a bad run file: InputError naming it
+/// (one line) if it is not a regular file (a symbolic link to one is
+/// followed; to a device, a FIFO or nothing it is not), is larger than
+/// kMaxRunFileBytes, cannot be read or is not a run record. It is opened
+/// without blocking, so a FIFO put in its place cannot hang the sweep.
 std::optional<RunRecord> loadFinished(const std::string& out_dir,
                                       const Run& run);
 
-/// Writes OUT/runs/<id>/result.json atomically (temporary file + rename).
+/// Writes OUT/runs/<id>/result.json atomically (temporary file + rename);
+/// a record larger than kMaxRunFileBytes is not written (runtime_error).
 void saveRecord(const std::string& out_dir, const RunRecord& r);
 
 /// Runs one run in this process and saves its record.
@@ -84,7 +95,8 @@ struct Interrupted : std::runtime_error {
 
 /// Executes the runs `which` (indices into st.runs) that have not finished,
 /// up to opt.jobs at a time; records[i] is set for every finished one
-/// (records has st.runs.size() entries).
+/// (records has st.runs.size() entries). Every result.json of `which` is
+/// read first: a bad one throws InputError (loadFinished) before any run.
 ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
                       const std::string& out_dir, const ExecOptions& opt,
                       std::vector<std::optional<RunRecord>>& records);
