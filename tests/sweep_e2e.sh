@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # formsim-sweep end to end: sweep_e2e.sh MODE SWEEP_BINARY SOURCE_DIR [MPIEXEC]
-#   cli     bad input: exit 2, message naming the study file and key, no run
+#   cli     bad input: exit 2, message naming the study file and key (or
+#           --jobs beyond its cap), no run
 #   resume  a sweep killed (SIGKILL, process group) after a few runs and run
 #           again gives the same results.csv (and report) as a straight run
 #   mpi     mpirun -np 2 gives the same results.csv as the local runner
@@ -23,6 +24,11 @@ cli)
   [ ! -e "$tmp/bad" ] || fail "the output directory was created"
   "$sweep" "$study" --jobs 0 --out "$tmp/j0" 2> "$tmp/err"; rc=$?
   [ $rc -eq 2 ] || fail "--jobs 0: exit $rc, expected 2"
+  "$sweep" "$study" --jobs 257 --out "$tmp/j257" 2> "$tmp/err"; rc=$?
+  [ $rc -eq 2 ] || fail "--jobs 257: exit $rc, expected 2"
+  grep -q "^formsim-sweep: error: --jobs: '257': .* 1 to 256" "$tmp/err" ||
+    fail "--jobs 257: the message does not name --jobs and its cap"
+  [ ! -e "$tmp/j257" ] || fail "--jobs 257: the output directory was created"
   "$sweep" "$tmp/absent.ini" 2> "$tmp/err"; rc=$?
   [ $rc -eq 2 ] || fail "missing study: exit $rc, expected 2"
   grep -q "absent.ini" "$tmp/err" || fail "missing study not named"

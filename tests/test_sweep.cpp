@@ -1,8 +1,8 @@
 // formsim-sweep's library: study parsing and its errors, grid expansion
 // order, run ids, the statistics, results.csv, the run records and the
 // report's plots (categorical x as points with error bars, numeric x as a
-// line with its band); the study's limits and run files read as untrusted
-// input on resume.
+// line with its band); the study's limits, run files read as untrusted
+// input on resume, and the --jobs cap.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -672,7 +672,7 @@ TEST_F(StudyFiles, NumericXPlotsALineWithItsBand) {
 }
 
 // --- Bounds (#29): seeds, counts and ranges checked before anything runs;
-// run files read as untrusted input.
+// run files read as untrusted input; --jobs capped.
 
 namespace {
 constexpr std::int64_t kTop = std::numeric_limits<std::int64_t>::max();
@@ -913,4 +913,23 @@ TEST_F(StudyFiles, ResumeStopsAtABadRunFileNamingIt) {
       << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(gone));
+}
+
+TEST_F(StudyFiles, JobsAreCapped) {
+  const std::string st_path = study(
+      "seeds = 1\n[fixed]\nscenario.duration_s = 1\n"
+      "scenario.backend = kinematic\n[report]\nplots = false\n");
+  const std::string out = (dir_ / "out").string(), app = FORMSIM_SWEEP_APP;
+  const auto r = formsim::test::run(
+      {app, st_path, "--quiet", "--jobs", "257", "--out", out}, "jobs_257");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(
+      r.err.find("--jobs: '257': expected a number of jobs from 1 to 256"),
+      std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "ran with --jobs 257";
+  EXPECT_EQ(kMaxJobs, 256u);
+  const auto ok = formsim::test::run(
+      {app, st_path, "--quiet", "--jobs", "256", "--out", out}, "jobs_256");
+  EXPECT_EQ(ok.code, 0) << ok.err;
 }

@@ -7,13 +7,14 @@
 //   formsim-sweep --write-reference FILE
 //
 // Exit codes: 0 success, 1 a run failed (the others are kept: run again to
-// retry), 2 bad input (the study, beyond its limits too; a bad run file
-// under DIR/runs/: one line naming it, nothing run), 130/143/129
-// interrupted by SIGINT/SIGTERM/SIGHUP
+// retry), 2 bad input (the study, beyond its limits too; --jobs beyond 1 to
+// sweep::kMaxJobs; a bad run file under DIR/runs/: one line naming it,
+// nothing run), 130/143/129 interrupted by SIGINT/SIGTERM/SIGHUP
 // (children killed and reaped, finished runs kept). Children die with the
 // parent even when it is killed with SIGKILL (PR_SET_PDEATHSIG).
 #include <tclap/CmdLine.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -104,6 +105,14 @@ struct Comm {
   }
 };
 
+/// --jobs, or its default: the cores (at most kMaxJobs), 1 under mpirun.
+std::size_t jobsToUse(const TCLAP::ValueArg<int>& jobs, const Comm& comm) {
+  if (jobs.isSet()) return static_cast<std::size_t>(jobs.getValue());
+  if (comm.mpi) return 1;
+  const std::size_t cores = std::thread::hardware_concurrency();
+  return std::clamp<std::size_t>(cores, 1, sweep::kMaxJobs);
+}
+
 int sweepMain(int argc, char** argv, Comm& comm) {
   TCLAP::CmdLine cmd(
       "formsim-sweep: runs a study (a grid over scenario keys x seeds on a "
@@ -115,11 +124,13 @@ int sweepMain(int argc, char** argv, Comm& comm) {
   TCLAP::ValueArg<std::string> out_arg(
       "o", "out", "Output directory (default: out/<study name>)", false, "",
       "DIR", cmd);
-  TCLAP::ValueArg<int> jobs_arg(
-      "j", "jobs",
-      "Runs at a time, each in its own process (default: the number of "
-      "cores; under mpirun 1 per rank, in the rank's process)",
-      false, 0, "N", cmd);
+  const std::string jobs_help =
+      "Runs at a time, each in its own process, 1 to " +
+      std::to_string(sweep::kMaxJobs) +
+      " (default: the number of cores, at most " +
+      std::to_string(sweep::kMaxJobs) +
+      "; under mpirun 1 per rank, in the rank's process)";
+  TCLAP::ValueArg<int> jobs_arg("j", "jobs", jobs_help, false, 0, "N", cmd);
   TCLAP::SwitchArg quiet("q", "quiet", "No progress lines", cmd);
   TCLAP::ValueArg<std::string> write_ref(
       "", "write-reference",
@@ -141,9 +152,12 @@ int sweepMain(int argc, char** argv, Comm& comm) {
   if (study_arg.getValue().empty())
     throw InputError(
         "command line: missing STUDY.ini (see formsim-sweep --help)");
-  if (jobs_arg.isSet() && jobs_arg.getValue() < 1)
-    throw InputError("--jobs", "", "", std::to_string(jobs_arg.getValue()),
-                     "a number of jobs >= 1");
+  if (jobs_arg.isSet() &&
+      (jobs_arg.getValue() < 1 ||
+       static_cast<std::size_t>(jobs_arg.getValue()) > sweep::kMaxJobs))
+    throw InputError(
+        "--jobs", "", "", std::to_string(jobs_arg.getValue()),
+        "a number of jobs from 1 to " + std::to_string(sweep::kMaxJobs));
 
   const auto t0 = std::chrono::steady_clock::now();
   // Every rank reads and validates the study; all stop if any fails (a
@@ -193,12 +207,7 @@ int sweepMain(int argc, char** argv, Comm& comm) {
         static_cast<std::size_t>(comm.rank))
       mine.push_back(i);
   sweep::ExecOptions opt;
-  if (jobs_arg.isSet())
-    opt.jobs = static_cast<std::size_t>(jobs_arg.getValue());
-  else if (comm.mpi)
-    opt.jobs = 1;
-  else
-    opt.jobs = std::max(1u, std::thread::hardware_concurrency());
+  opt.jobs = jobsToUse(jobs_arg, comm);
   // Under MPI with one job per rank the rank runs them itself (no fork in
   // an MPI process); otherwise one child process per run.
   opt.fork = !(comm.mpi && opt.jobs == 1);

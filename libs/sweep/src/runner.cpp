@@ -344,7 +344,7 @@ ExecStats executeRuns(const Study& st, const std::vector<std::size_t>& which,
   StopSignals guard;
   std::map<pid_t, std::size_t> children;
   std::size_t next = 0;
-  const std::size_t jobs = std::max<std::size_t>(1, opt.jobs);
+  const std::size_t jobs = std::clamp<std::size_t>(opt.jobs, 1, kMaxJobs);
   const auto stopAll = [&] {
     for (const auto& c : children) kill(c.first, SIGTERM);
     for (const auto& c : children) {

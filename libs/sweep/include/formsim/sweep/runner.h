@@ -27,6 +27,9 @@
 
 namespace formsim::sweep {
 
+/// The most runs at a time (--jobs): each is a process of its own.
+inline constexpr std::size_t kMaxJobs = 256;
+
 /// The largest result.json read or written: a run record holds about 800
 /// bytes per follower, so a scenario's most robots (sim::kMaxRobots) fit.
 inline constexpr std::uintmax_t kMaxRunFileBytes = 16ull << 20;
@@ -71,8 +74,8 @@ RunRecord executeRun(const Study& st, const Run& run,
                      const std::string& out_dir);
 
 struct ExecOptions {
-  std::size_t jobs = 1;
-  bool fork = true;  ///< false: run in this process, one after the other
+  std::size_t jobs = 1;  ///< taken as 1 to kMaxJobs
+  bool fork = true;      ///< false: run in this process, one after the other
   /// Progress lines (one per finished run); none if empty.
   std::function<void(const std::string&)> log;
 };
