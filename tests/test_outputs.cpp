@@ -290,9 +290,10 @@ TEST(Outputs, StaleFilesOfAnEarlierRunGoUserFilesStay) {
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(out))
     names.insert(e.path().filename().string());
-  EXPECT_EQ(names, (std::set<std::string>{".formsim.lock", "metrics.csv",
-                                          "summary.json", "notes.txt",
-                                          "my_plot.png", "metrics.csv.bak"}));
+  EXPECT_EQ(names,
+            (std::set<std::string>{".formsim.lock", ".formsim.files",
+                                   "metrics.csv", "summary.json", "notes.txt",
+                                   "my_plot.png", "metrics.csv.bak"}));
   EXPECT_EQ(slurp(out / "notes.txt"), "mine");
   const auto j = summaryOf(out);
   EXPECT_EQ(j.at("interrupted"), false);
@@ -304,4 +305,50 @@ TEST(Outputs, HelpDocumentsTheExitCodes) {
   EXPECT_EQ(r.code, 0);
   for (const char* s : {"Exit codes", "130", "143", "129", "non-finite"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
+}
+
+TEST(Outputs, WhatIsNotFormsimsIsNeverOverwrittenOrDeleted) {
+  // A user's directory or file with an output's name, in a directory
+  // formsim has no record of: exit 2 naming it, nothing touched, nothing
+  // written.
+  const std::vector<std::string> brief{"--set", "scenario.duration_s=1"};
+  for (const char* name :
+       {"map.bt", "metrics.csv", "plots.part/x", "leader.rawlog"}) {
+    const fs::path out = scratch("notmine");
+    const fs::path p = out / name;
+    fs::create_directories(p.parent_path());
+    if (std::string(name) == "map.bt")
+      fs::create_directories(p / "mine");
+    else
+      std::ofstream(p) << "mine";
+    const auto r = run(appArgs(kSeed, out, brief), "notmine");
+    EXPECT_EQ(r.code, 2) << name << r.err;
+    EXPECT_NE(r.err.find("is not formsim's"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::exists(std::string(name) == "map.bt" ? p / "mine" : p))
+        << name;
+    EXPECT_FALSE(fs::exists(out / "summary.json")) << name;
+    EXPECT_FALSE(fs::exists(out / ".formsim.files")) << name;
+  }
+  // A rawlog of the user's that no run of this directory wrote stays.
+  const fs::path out = scratch("notmine_rawlog");
+  fs::create_directories(out);
+  std::ofstream(out / "dataset.rawlog") << "mine";
+  ASSERT_EQ(run(appArgs(kSeed, out, brief), "notmine_rawlog").code, 0);
+  ASSERT_EQ(run(appArgs(kSeed, out, brief), "notmine_rawlog2").code, 0);
+  EXPECT_EQ(slurp(out / "dataset.rawlog"), "mine");
+}
+
+TEST(Outputs, AnInputInsideTheOutputDirectoryUnderAnOutputsNameIsRefused) {
+  const fs::path out = scratch("input_inside");
+  fs::create_directories(out);
+  fs::copy_file(kSeed, out / "summary.json");
+  const std::string before = slurp(out / "summary.json");
+  const auto r = run({kApp, (out / "summary.json").string(), "--out",
+                      out.string(), "-q", "--set", "scenario.duration_s=1"},
+                     "input_inside");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("no input inside the output directory"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(slurp(out / "summary.json"), before);
 }

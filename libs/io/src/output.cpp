@@ -3,12 +3,15 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <iostream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "formsim/config/ini.h"
+#include "formsim/core/error.h"
 #include "formsim/core/files.h"
 #include "formsim/formation/registry.h"
 #include "formsim/io/plots.h"
@@ -532,30 +535,101 @@ const std::vector<std::string>& outputFileNames() {
   return names;
 }
 
-void cleanOutputDir(const std::string& dir) {
-  for (const std::string& n : outputFileNames()) {
-    const std::string p = (fs::path(dir) / n).string();
-    removeOutput(p);
-    removeOutput(partPath(p));
-  }
-  // The per-robot files (<robot>.rawlog, nav_events_<leader>.csv,
-  // whatever the robots were called): every *.rawlog and
-  // nav_events_*.csv (and their .part) in it is formsim's.
+namespace {
+
+/// The names in dir/.formsim.files (empty if there is none): what formsim
+/// wrote there. A record that is not a bounded regular file of plain names
+/// is an error: nothing in the directory can then be told formsim's.
+std::set<std::string> readOutputRecord(const fs::path& dir) {
+  const fs::path p = dir / kOutputRecord;
   std::error_code ec;
-  std::vector<std::string> old;
+  const auto st = fs::symlink_status(p, ec);
+  std::set<std::string> names;
+  if (ec || !fs::exists(st)) return names;
+  if (!fs::is_regular_file(st) || fs::file_size(p, ec) > (1u << 20) || ec)
+    throw InputError("--out", "", "", p.string(),
+                     "formsim's record of its files there: a regular file of "
+                     "at most 1 MiB (move it away to start afresh)");
+  std::ifstream in(p);
+  for (std::string n; std::getline(in, n);) {
+    if (n.empty() || n.find('/') != std::string::npos || n == "." || n == "..")
+      throw InputError("--out", "", "", p.string(),
+                       "formsim's record of its files there: one plain file "
+                       "name a line (move it away to start afresh)");
+    names.insert(n);
+  }
+  return names;
+}
+
+/// This run's names in `dir`: outputFileNames(), each robot's rawlog and
+/// navigation events.
+std::set<std::string> runNames(const std::vector<std::string>& robots) {
+  std::set<std::string> n(outputFileNames().begin(), outputFileNames().end());
+  for (const auto& r : robots) {
+    n.insert(r + ".rawlog");
+    n.insert("nav_events_" + r + ".csv");
+  }
+  return n;
+}
+
+/// True if `name` (or the file it is the ".part" of) is in `record`.
+bool recorded(const std::set<std::string>& record, const std::string& name) {
+  const std::string part = ".part";
+  if (record.count(name)) return true;
+  return name.size() > part.size() &&
+         name.compare(name.size() - part.size(), part.size(), part) == 0 &&
+         record.count(name.substr(0, name.size() - part.size()));
+}
+
+}  // namespace
+
+void prepareOutputDir(const std::string& dir_s,
+                      const std::vector<std::string>& robots,
+                      const std::vector<std::string>& inputs) {
+  const fs::path dir(dir_s);
+  const std::set<std::string> record = readOutputRecord(dir);
+  const std::set<std::string> mine = runNames(robots);
+  std::error_code ec;
+  // 1. No input of this run inside dir under one of its output names.
+  for (const auto& in : inputs) {
+    const fs::path c = fs::weakly_canonical(in, ec);
+    if (ec) continue;
+    const fs::path parent = fs::weakly_canonical(dir, ec);
+    if (!ec && c.parent_path() == parent &&
+        (mine.count(c.filename().string()) ||
+         recorded(record, c.filename().string())))
+      throw InputError("--out", "", "", in,
+                       "no input inside the output directory under an "
+                       "output's name (this run would overwrite it)");
+  }
+  // 2. Every path with a name formsim writes is formsim's own, or nothing
+  // is touched. Others of an earlier run's record are removed too.
+  std::vector<fs::path> remove;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end;
        it.increment(ec)) {
     const std::string n = it->path().filename().string();
-    const auto ends = [&](const std::string& x) {
-      return n.size() > x.size() &&
-             n.compare(n.size() - x.size(), x.size(), x) == 0;
-    };
-    const bool nav_events =
-        n.rfind("nav_events_", 0) == 0 && (ends(".csv") || ends(".csv.part"));
-    if (ends(".rawlog") || ends(".rawlog.part") || nav_events)
-      old.push_back(it->path().string());
+    const bool ours = recorded(record, n);
+    const bool clash = mine.count(n) || recorded(mine, n);
+    if (!ours && !clash) continue;
+    const auto st = it->symlink_status();
+    const bool dir_ok = n == kPlotsStagingDir;
+    if (!ours || (fs::is_directory(st) && !dir_ok))
+      throw InputError(
+          "--out", "", "", it->path().string(),
+          std::string("a name formsim writes, but this ") +
+              (fs::is_directory(st) ? "directory" : "file") +
+              " is not formsim's (not in " + kOutputRecord +
+              "): move it away or choose another --out; nothing was touched");
+    remove.push_back(it->path());
   }
-  for (const auto& p : old) removeOutput(p);
+  for (const auto& p : remove) removeOutput(p.string());
+  // 3. The record: what this run may write, and what is left of the last.
+  std::set<std::string> now = mine;
+  for (const auto& n : record)
+    if (fs::exists(fs::symlink_status(dir / n, ec))) now.insert(n);
+  std::string text;
+  for (const auto& n : now) text += n + "\n";
+  writeFileAtomic((dir / kOutputRecord).string(), text);
 }
 
 }  // namespace formsim::io

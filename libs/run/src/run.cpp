@@ -303,9 +303,13 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
                      "a directory that can be created (" + ec.message() + ")");
   // One run per directory, for the whole run (released on return or exit).
   const DirectoryLock lock(dir.string());
-  // No file of an earlier run stays beside this run's (formsim's own names
-  // only: nothing else in the directory is touched).
-  io::cleanOutputDir(dir.string());
+  // No file of an earlier run stays beside this run's; only what formsim
+  // recorded as its own is removed, and a user's file with an output's
+  // name (or an input of this run there) is an error.
+  std::vector<std::string> inputs{cfg.scenario.source};
+  if (!cfg.scenario.world_path.empty())
+    inputs.push_back(cfg.scenario.world_path);
+  io::prepareOutputDir(dir.string(), simu.robotNames(), inputs);
 
   io::OutputContext ctx;
   ctx.out_dir = dir.string();

@@ -25,9 +25,10 @@
 //
 // Each file is written under a temporary name (<name>.part; the plots in a
 // plots.part/ directory) and renamed only once complete and on disk
-// (formsim/core/files.h). Before a run, cleanOutputDir removes these names
-// from the directory, so no file of an earlier run stays beside the new
-// ones; nothing else in the directory is touched.
+// (formsim/core/files.h). Before a run, prepareOutputDir removes the files
+// an earlier run recorded as its own (dir/.formsim.files), so none stays
+// beside the new ones; a user's file or directory with an output's name is
+// an error, and nothing else in the directory is touched.
 #pragma once
 
 #include <cstdint>
@@ -109,9 +110,20 @@ const std::vector<OutputSpec>& outputWriters();
 /// temporary directory plots.part), without the ".part" temporaries.
 const std::vector<std::string>& outputFileNames();
 
-/// Removes from `dir` formsim's own files of an earlier run (each of
-/// outputFileNames() and its ".part" temporary), and nothing else. Throws
-/// OutputError if one exists and cannot be removed.
-void cleanOutputDir(const std::string& dir);
+/// formsim's record of what it writes in an output directory: one file
+/// name a line.
+inline constexpr const char* kOutputRecord = ".formsim.files";
+
+/// Readies `dir` for a run of `robots` (their names give the per-robot
+/// files): refuses (InputError, nothing touched) an input of `inputs`
+/// inside dir under an output's name, and any path there with a name this
+/// run writes that is not in dir's record (a user's file, or any
+/// directory but plots.part); then removes the files the record names
+/// (an earlier run's) and writes the record of this run's names. Nothing
+/// else in the directory is touched. Throws OutputError if a file cannot
+/// be removed or the record written.
+void prepareOutputDir(const std::string& dir,
+                      const std::vector<std::string>& robots,
+                      const std::vector<std::string>& inputs);
 
 }  // namespace formsim::io
