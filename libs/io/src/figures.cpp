@@ -387,7 +387,6 @@ struct RunFigures::Data {
        const world::OccupancyWorld* w, const PlotContext& c)
       : rec(r),
         world(w),
-        ctx(c),
         pp(out.plot),
         facts(out, r, w, c),
         look(facts.look),
@@ -408,7 +407,6 @@ struct RunFigures::Data {
 
   const PlotRecorder& rec;
   const world::OccupancyWorld* world;
-  const PlotContext& ctx;
   const PlotParams& pp;
   const RunFacts facts;
   const Look& look;
