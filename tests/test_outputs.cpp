@@ -352,3 +352,34 @@ TEST(Outputs, AnInputInsideTheOutputDirectoryUnderAnOutputsNameIsRefused) {
       << r.err;
   EXPECT_EQ(slurp(out / "summary.json"), before);
 }
+
+TEST(Outputs, AClosedPipeOnStdoutAndStderrDoesNotEndTheRun) {
+  // formsim ... 2>&1 | head -c 10: both ends closed before formsim writes
+  // its notes and summary lines. It must finish its files and exit 0, not
+  // die by SIGPIPE (141).
+  const fs::path out = scratch("closed_pipe");
+  int p[2];
+  ASSERT_EQ(::pipe(p), 0);
+  ::close(p[0]);  // nobody reads
+  // Not quiet: the run's lines go to both.
+  const std::vector<std::string> args{
+      kApp, kSeed, "--out", out.string(), "--set", "scenario.duration_s=2"};
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::dup2(p[1], 1);
+    ::dup2(p[1], 2);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(p[1]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_FALSE(WIFSIGNALED(status)) << "killed by " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(summaryOf(out).at("interrupted"), false);
+  EXPECT_TRUE(fs::exists(out / "tracking_errors.png"));
+}

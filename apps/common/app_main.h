@@ -9,6 +9,7 @@
 
 #include <tclap/CmdLine.h>
 
+#include <csignal>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -22,6 +23,11 @@ namespace formsim::app {
 /// errors, which every rank sees alike.
 template <class Body>
 int runMain(const char* app, Body&& body, bool report = true) {
+  // A closed pipe on stdout or stderr (formsim ... | head) must not end
+  // the run half-way by SIGPIPE: writes there fail with EPIPE instead and
+  // are dropped, and the run completes its files. (Programs formsim
+  // starts get SIGPIPE's default back: core's runProcess.)
+  std::signal(SIGPIPE, SIG_IGN);
   try {
     return body();
   } catch (const TCLAP::ExitException& e) {
