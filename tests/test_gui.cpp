@@ -245,3 +245,23 @@ TEST(Gui, BadFlagsAreInputErrors) {
     EXPECT_FALSE(fs::exists(out)) << c.extra.back();
   }
 }
+
+TEST(Gui, SigintClosesTheWindowAsAHeadlessRunEnds) {
+  // The run finishes at once (--speed 0); the window then waits for q. A
+  // SIGINT (coreutils timeout sends it at 8 s, and kills 15 s later) must
+  // end formsim, not leave the window up: 0 if the run had finished (the
+  // summary then says not interrupted), 130 if the signal came during it
+  // (a loaded machine: the summary then says interrupted).
+  ASSERT_TRUE(formsim::test::onPath("xvfb-run"));
+  const fs::path out = scratch("gui_sigint");
+  auto argv = liveArgs(out);
+  argv.insert(argv.begin(),
+              {"timeout", "--preserve-status", "-s", "INT", "-k", "15", "8"});
+  argv.insert(argv.end(),
+              {"--gui", "--speed", "0", "--set", "scenario.duration_s=1"});
+  const auto r = run(underX(argv), "gui_sigint");
+  ASSERT_TRUE(r.code == 0 || r.code == 130) << r.code << " " << r.err;
+  const auto j =
+      nlohmann::json::parse(formsim::test::slurp(out / "summary.json"));
+  EXPECT_EQ(j.at("interrupted"), r.code == 130);
+}

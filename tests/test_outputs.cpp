@@ -206,6 +206,31 @@ TEST_P(Interrupt, StopsCleanlyWithAValidRawlogAndAMarkedSummary) {
 INSTANTIATE_TEST_SUITE_P(Signals, Interrupt,
                          ::testing::Values(SIGINT, SIGTERM, SIGHUP));
 
+TEST(Outputs, MoreSignalsAfterTheFirstChangeNothing) {
+  // Three Ctrl-C in a row (and a SIGTERM): the run still ends by the
+  // first, writes its files whole and exits with its code.
+  const fs::path out = scratch("sig_many");
+  Child c(appArgs(kSeed, out, {"--set", "scenario.duration_s=100000"}),
+          "sig_many");
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(out / "run.rawlog.part") &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  for (int sig : {SIGINT, SIGINT, SIGTERM, SIGINT}) {
+    c.kill(sig);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto r = c.wait();
+  EXPECT_EQ(r.code, 128 + SIGINT) << r.err;
+  EXPECT_EQ(summaryOf(out).at("interrupted"), true);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".part"), std::string::npos)
+        << e.path();
+  mrpt::obs::CRawlog log;
+  EXPECT_TRUE(log.loadFromRawLogFile((out / "run.rawlog").string()));
+}
+
 namespace {
 /// A kinematic plant (wrapped) whose robot `bad` reports a NaN pose from
 /// `after` s on: what a blown-up physics step looks like to the simulation.

@@ -53,13 +53,10 @@ const char* const kExitCodes =
 volatile std::sig_atomic_t g_signal = 0;  // the stop signal received, or 0
 
 extern "C" void onStopSignal(int sig) {
-  if (g_signal != 0) {
-    // A second signal: stop now, as the signal would without a handler.
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-    return;
-  }
-  g_signal = sig;
+  // The first stop signal is kept; more (a second Ctrl-C while the outputs
+  // are written) change nothing: the run still ends at the tick after the
+  // first, writes its files whole and exits with that signal's code.
+  if (g_signal == 0) g_signal = sig;
 }
 
 void installStopHandlers() {
@@ -299,7 +296,10 @@ int main(int argc, char** argv) {
                    std::chrono::duration<double>(
                        std::chrono::steady_clock::now() - main0)
                        .count());
-    if (g_signal != 0) {
+    // The exit code says what summary.json says: a signal after the
+    // summary was written (the run's files all complete) is not an
+    // interruption.
+    if (r.interrupted && g_signal != 0) {
       std::fprintf(stderr,
                    "formsim: interrupted (%s) at t = %.2f s; outputs written "
                    "up to there in %s/\n",

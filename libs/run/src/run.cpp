@@ -415,6 +415,12 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
     throw;
   }
   if (prof) prof->finish_s = since(t0);
+  // A signal while the outputs were written marks the run too: the
+  // summary and the exit code then agree.
+  if (opt.stop && *opt.stop && !r.interrupted) {
+    r.interrupted = true;
+    if (r.stopped.empty()) r.stopped = "interrupted";
+  }
   t0 = Clock::now();
   io::writeSummary((dir / "summary.json").string(), cfg.scenario, r,
                    evaluateChecks(cfg.checks, cfg.scenario, r));

@@ -254,10 +254,13 @@ void LiveView::finish(const sim::Result& r) {
   Impl& m = *impl_;
   m.outcome = r.stopped.empty() ? "run complete" : "stopped: " + r.stopped;
   m.playback.setPaused(false);
-  if (m.quit || !m.opt.snapshots.empty()) return;
+  // A signal (or quitting) ended the run, or one comes while the window
+  // waits: it closes as a headless run would end.
+  const auto stopped = [&m] { return m.opt.stop && *m.opt.stop != 0; };
+  if (m.quit || !m.opt.snapshots.empty() || stopped()) return;
   m.outcome += " (q to close)";
   m.draw();
-  while (!m.quit) {
+  while (!m.quit && !stopped()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     for (const Action a : m.viewer->poll()) {
       if (a == Action::quit) m.quit = true;
