@@ -234,7 +234,11 @@ std::string describeRun(const Study& st, const Run& run) {
 namespace {
 
 volatile sig_atomic_t g_stop = 0;  // the signal received, 0: none
-extern "C" void onStopSignal(int sig) { g_stop = sig; }
+// The first stop signal is kept (its code is the exit code); more change
+// nothing.
+extern "C" void onStopSignal(int sig) {
+  if (g_stop == 0) g_stop = sig;
+}
 
 /// Installs the stop handlers for the scope (no SA_RESTART: waitpid must
 /// return on a signal) and restores the old ones.
