@@ -1,6 +1,7 @@
 // libs/core: angle wrapping, seeded random streams, exact unicycle
 // integration and pose composition.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -593,5 +594,36 @@ TEST(DirectoryLock, ASecondHolderIsRefusedUntilTheFirstGoes) {
     }
   }
   EXPECT_NO_THROW(formsim::DirectoryLock again(dir.string()));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(BoundedFile, ReadsOnlyARegularFileWithinTheBound) {
+  using P = formsim::BoundedFile::Problem;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("formsim_bounded_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "f.txt").string();
+  std::ofstream(file) << "twelve bytes";
+  auto f = formsim::readBoundedFile(file, 12);
+  EXPECT_EQ(f.problem, P::none);
+  EXPECT_EQ(f.text, "twelve bytes");
+  f = formsim::readBoundedFile(file, 11);
+  EXPECT_EQ(f.problem, P::too_large);
+  EXPECT_EQ(f.size, 12u);
+  EXPECT_EQ(formsim::readBoundedFile((dir / "none").string(), 99).problem,
+            P::cannot_stat);
+  EXPECT_EQ(formsim::readBoundedFile(dir.string(), 99).problem, P::not_regular);
+  // A FIFO is refused without being opened (opening it would block).
+  const std::string fifo = (dir / "fifo").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(formsim::readBoundedFile(fifo, 99).problem, P::not_regular);
+  // A link to a regular file is followed; one to a device is refused.
+  std::filesystem::create_symlink(file, dir / "link");
+  EXPECT_EQ(formsim::readBoundedFile((dir / "link").string(), 99).text,
+            "twelve bytes");
+  std::filesystem::create_symlink("/dev/zero", dir / "zero");
+  EXPECT_EQ(formsim::readBoundedFile((dir / "zero").string(), 99).problem,
+            P::not_regular);
   std::filesystem::remove_all(dir);
 }

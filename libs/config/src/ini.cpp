@@ -3,9 +3,7 @@
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/config/config_parser.h>
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -20,6 +18,7 @@
 #include <sstream>
 
 #include "formsim/core/error.h"
+#include "formsim/core/files.h"
 #include "formsim/core/parse.h"
 
 namespace formsim::config {
@@ -246,58 +245,34 @@ IniDocument& IniDocument::operator=(IniDocument&&) noexcept = default;
 IniDocument::~IniDocument() = default;
 
 std::string readConfigText(const std::string& path) {
-  // stat first, and open without blocking: a FIFO would block the open (and
-  // a device such as /dev/zero never ends), so only a regular file of
-  // bounded size is read.
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw InputError(path, "", "", "",
-                     std::string("a readable .ini file (cannot open it: ") +
-                         std::strerror(errno) + ")");
-  if (S_ISDIR(st.st_mode))
-    throw InputError(path, "", "", "",
-                     "a readable .ini file (this is a directory)");
-  if (!S_ISREG(st.st_mode))
-    throw InputError(path, "", "", "",
-                     "a regular .ini file (this is a device, FIFO or socket)");
-  const auto too_big = [&] {
-    return InputError(path, "", "", "",
-                      "an .ini file of at most 16 MiB (this one has " +
-                          std::to_string(st.st_size) + " bytes)");
+  // Only a regular file of bounded size is read: a FIFO would block the
+  // open, a device such as /dev/zero never ends.
+  using P = BoundedFile::Problem;
+  BoundedFile f = readBoundedFile(path, kMaxConfigBytes);
+  const auto error = [&](const std::string& expected) {
+    return InputError(path, "", "", "", expected);
   };
-  if (static_cast<std::uint64_t>(st.st_size) > kMaxConfigBytes) throw too_big();
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0)
-    throw InputError(path, "", "", "",
-                     std::string("a readable .ini file (cannot open it: ") +
-                         std::strerror(errno) + ")");
-  // The file may have been replaced between stat() and open().
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw InputError(path, "", "", "", "a regular .ini file");
+  switch (f.problem) {
+    case P::none:
+      return std::move(f.text);
+    case P::cannot_stat:
+    case P::cannot_open:
+      throw error(std::string("a readable .ini file (cannot open it: ") +
+                  std::strerror(f.error) + ")");
+    case P::not_regular:
+      if (S_ISDIR(f.mode))
+        throw error("a readable .ini file (this is a directory)");
+      throw error("a regular .ini file (this is a device, FIFO or socket)");
+    case P::too_large:
+      throw error("an .ini file of at most 16 MiB (this one has " +
+                  std::to_string(f.size) + " bytes)");
+    case P::replaced:
+      throw error("a regular .ini file");
+    case P::cannot_read:
+      break;
   }
-  std::string text;
-  char buf[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      throw InputError(path, "", "", "",
-                       std::string("a readable .ini file (read failed: ") +
-                           std::strerror(err) + ")");
-    }
-    if (n == 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-    if (text.size() > kMaxConfigBytes) {
-      ::close(fd);
-      st.st_size = static_cast<off_t>(text.size());
-      throw too_big();
-    }
-  }
-  ::close(fd);
-  return text;
+  throw error(std::string("a readable .ini file (read failed: ") +
+              std::strerror(f.error) + ")");
 }
 
 IniDocument IniDocument::fromFile(const std::string& path) {

@@ -222,4 +222,45 @@ void removeOutput(const std::string& path) {
   if (ec) throw OutputError(path, ec.message(), "remove");
 }
 
+BoundedFile readBoundedFile(const std::string& path, std::uintmax_t max_bytes) {
+  using P = BoundedFile::Problem;
+  BoundedFile f;
+  const auto fail = [&f](P p, int error = 0) {
+    f.problem = p;
+    f.error = error;
+    return f;
+  };
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return fail(P::cannot_stat, errno);
+  f.mode = st.st_mode;
+  f.size = static_cast<std::uintmax_t>(st.st_size);
+  if (!S_ISREG(st.st_mode)) return fail(P::not_regular);
+  if (f.size > max_bytes) return fail(P::too_large);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return fail(P::cannot_open, errno);
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  if (::fstat(fd, &st) != 0) return fail(P::replaced, errno);
+  f.mode = st.st_mode;
+  f.size = static_cast<std::uintmax_t>(st.st_size);
+  if (!S_ISREG(st.st_mode)) return fail(P::replaced);
+  if (f.size > max_bytes) return fail(P::too_large);
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return fail(P::cannot_read, errno);
+    if (n == 0) return f;
+    f.text.append(buf, static_cast<std::size_t>(n));
+    if (f.text.size() > max_bytes) {
+      f.size = f.text.size();
+      f.grew = true;
+      f.text.clear();
+      return fail(P::too_large);
+    }
+  }
+}
+
 }  // namespace formsim

@@ -1,9 +1,5 @@
 #include "formsim/io/compare.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -72,51 +68,35 @@ std::vector<std::string> fields(const std::string& line) {
   return f;
 }
 
-/// Reads all of `fd` into `text`, stopping once it holds more than `cap`
-/// bytes. Returns 0, or the errno of a failed read.
-int readAll(int fd, std::uintmax_t cap, std::string& text) {
-  char buf[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return errno;
-    if (n == 0) return 0;
-    text.append(buf, static_cast<std::size_t>(n));
-    if (text.size() > cap) return 0;
-  }
-}
-
 /// The bytes of `p`, which must be a regular file of at most
-/// kMaxCompareInputBytes (checked before it is opened, and while it is
-/// read: it may grow). `what` names what it should be, for the messages.
+/// kMaxCompareInputBytes (core's readBoundedFile: checked before it is
+/// opened, and while it is read). `what` names what it should be, for the
+/// messages.
 std::string readBounded(const fs::path& p, const std::string& what) {
+  using P = BoundedFile::Problem;
   const std::string path = p.string();
-  const auto tooBig = [&](std::uintmax_t n) {
-    return InputError(
-        path, "", "", std::to_string(n) + " bytes",
-        what + " of at most " + std::to_string(kMaxCompareInputBytes >> 20) +
-            " MiB (" + std::to_string(kMaxCompareInputBytes) + " bytes)");
-  };
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
-    throw InputError(path, "", "", "", what + " (a regular file)");
-  if (static_cast<std::uintmax_t>(st.st_size) > kMaxCompareInputBytes)
-    throw tooBig(static_cast<std::uintmax_t>(st.st_size));
-  // Without blocking: a FIFO put in its place since stat() would block.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0)
-    throw InputError(path, "", "", std::strerror(errno),
-                     what + " that can be read");
-  std::string text;
-  const int err = ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)
-                      ? EINVAL
-                      : readAll(fd, kMaxCompareInputBytes, text);
-  ::close(fd);
-  if (err)
-    throw InputError(path, "", "", std::strerror(err),
-                     what + " (a regular file that can be read)");
-  if (text.size() > kMaxCompareInputBytes) throw tooBig(text.size());
-  return text;
+  BoundedFile f = readBoundedFile(path, kMaxCompareInputBytes);
+  switch (f.problem) {
+    case P::none:
+      return std::move(f.text);
+    case P::cannot_stat:
+    case P::not_regular:
+      throw InputError(path, "", "", "", what + " (a regular file)");
+    case P::too_large:
+      throw InputError(
+          path, "", "", std::to_string(f.size) + " bytes",
+          what + " of at most " + std::to_string(kMaxCompareInputBytes >> 20) +
+              " MiB (" + std::to_string(kMaxCompareInputBytes) + " bytes)");
+    case P::cannot_open:
+      throw InputError(path, "", "", std::strerror(f.error),
+                       what + " that can be read");
+    case P::replaced:
+    case P::cannot_read:
+      break;
+  }
+  throw InputError(path, "", "",
+                   std::strerror(f.problem == P::replaced ? EINVAL : f.error),
+                   what + " (a regular file that can be read)");
 }
 
 /// A copy of a follower's summary record that followerFromJson reads even

@@ -3,7 +3,6 @@
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <future>
 #include <iostream>
 #include <set>
@@ -546,11 +545,15 @@ std::set<std::string> readOutputRecord(const fs::path& dir) {
   const auto st = fs::symlink_status(p, ec);
   std::set<std::string> names;
   if (ec || !fs::exists(st)) return names;
-  if (!fs::is_regular_file(st) || fs::file_size(p, ec) > (1u << 20) || ec)
+  // Not followed if it is a link: formsim writes it as a plain file.
+  const BoundedFile f = fs::is_regular_file(st)
+                            ? readBoundedFile(p.string(), 1u << 20)
+                            : BoundedFile{};
+  if (!fs::is_regular_file(st) || f.problem != BoundedFile::Problem::none)
     throw InputError("--out", "", "", p.string(),
                      "formsim's record of its files there: a regular file of "
                      "at most 1 MiB (move it away to start afresh)");
-  std::ifstream in(p);
+  std::istringstream in(f.text);
   for (std::string n; std::getline(in, n);) {
     if (n.empty() || n.find('/') != std::string::npos || n == "." || n == "..")
       throw InputError("--out", "", "", p.string(),
@@ -591,13 +594,13 @@ void prepareOutputDir(const std::string& dir_s,
   const std::set<std::string> mine = runNames(robots);
   std::error_code ec;
   // 1. No input of this run inside dir under one of its output names.
+  const fs::path canonical_dir = fs::weakly_canonical(dir, ec);
   for (const auto& in : inputs) {
-    const fs::path c = fs::weakly_canonical(in, ec);
-    if (ec) continue;
-    const fs::path parent = fs::weakly_canonical(dir, ec);
-    if (!ec && c.parent_path() == parent &&
-        (mine.count(c.filename().string()) ||
-         recorded(record, c.filename().string())))
+    std::error_code in_ec;
+    const fs::path c = fs::weakly_canonical(in, in_ec);
+    const std::string name = c.filename().string();
+    if (!ec && !in_ec && c.parent_path() == canonical_dir &&
+        (mine.count(name) || recorded(record, name)))
       throw InputError("--out", "", "", in,
                        "no input inside the output directory under an "
                        "output's name (this run would overwrite it)");

@@ -391,11 +391,14 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
   }
   if (prof) prof->drain_s = since(t0);
   // A signal after the last tick still marks the run (its exit code says
-  // interrupted).
-  if (opt.stop && *opt.stop && !r.interrupted) {
-    r.interrupted = true;
-    if (r.stopped.empty()) r.stopped = "interrupted";
-  }
+  // interrupted), before the outputs and again before the summary.
+  const auto markSignal = [&opt, &r] {
+    if (opt.stop && *opt.stop && !r.interrupted) {
+      r.interrupted = true;
+      if (r.stopped.empty()) r.stopped = "interrupted";
+    }
+  };
+  markSignal();
   if (show) std::fprintf(stderr, "\n");
   // What was simulated is written, whether the run reached its end or not
   // (r.stopped); summary.json last.
@@ -415,12 +418,9 @@ sim::Result runScenario(const RunConfig& cfg, const RunOptions& opt) {
     throw;
   }
   if (prof) prof->finish_s = since(t0);
-  // A signal while the outputs were written marks the run too: the
-  // summary and the exit code then agree.
-  if (opt.stop && *opt.stop && !r.interrupted) {
-    r.interrupted = true;
-    if (r.stopped.empty()) r.stopped = "interrupted";
-  }
+  // A signal while the outputs were written: the summary and the exit
+  // code then agree.
+  markSignal();
   t0 = Clock::now();
   io::writeSummary((dir / "summary.json").string(), cfg.scenario, r,
                    evaluateChecks(cfg.checks, cfg.scenario, r));

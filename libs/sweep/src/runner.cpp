@@ -1,6 +1,5 @@
 #include "formsim/sweep/runner.h"
 
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
@@ -90,53 +89,41 @@ const char* fileKind(mode_t m) {
   return "this is not a regular file";
 }
 
-/// The file at `path`, as `st` says it is: regular, and not too large.
-void checkRunFile(const std::string& path, const struct stat& st) {
-  if (!S_ISREG(st.st_mode)) badRunFile(path, fileKind(st.st_mode));
-  if (static_cast<std::uintmax_t>(st.st_size) > kMaxRunFileBytes)
-    badRunFile(path, "this one has " + std::to_string(st.st_size) + " bytes");
-}
-
-/// The bytes of the open file `fd` (at `path`), which it closes: checked
-/// again once open (it may have been replaced), and while it is read (it
-/// may grow).
-std::string readRunFd(int fd, const std::string& path) {
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) badRunFile(path, std::strerror(errno));
-  checkRunFile(path, st);
-  std::string text;
-  char buf[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) badRunFile(path, std::string("read: ") + std::strerror(errno));
-    if (n == 0) return text;
-    text.append(buf, static_cast<std::size_t>(n));
-    if (text.size() > kMaxRunFileBytes)
-      badRunFile(path, "it grew past the limit while it was read");
+/// Why core's bounded read of a run file failed, in this file's words.
+std::string whyBad(const BoundedFile& f) {
+  using P = BoundedFile::Problem;
+  switch (f.problem) {
+    case P::cannot_stat:
+      return std::string("a symbolic link that leads nowhere: ") +
+             std::strerror(f.error);
+    case P::not_regular:
+      return fileKind(f.mode);
+    case P::too_large:
+      return f.grew ? "it grew past the limit while it was read"
+                    : "this one has " + std::to_string(f.size) + " bytes";
+    case P::cannot_open:
+      return std::string("open: ") + std::strerror(f.error);
+    case P::replaced:
+      return f.error ? std::strerror(f.error) : fileKind(f.mode);
+    case P::cannot_read:
+      return std::string("read: ") + std::strerror(f.error);
+    case P::none:
+      break;
   }
+  return {};
 }
 
-/// The bytes of the run file `path`, nullopt if there is none.
+/// The bytes of the run file `path`, nullopt if there is none. A symbolic
+/// link is followed: to a regular file it is one.
 std::optional<std::string> readRunFile(const std::string& path) {
   struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) {
     if (errno == ENOENT) return std::nullopt;
     badRunFile(path, std::strerror(errno));
   }
-  // A symbolic link is followed: to a regular file it is one.
-  if (::stat(path.c_str(), &st) != 0)
-    badRunFile(path, std::string("a symbolic link that leads nowhere: ") +
-                         std::strerror(errno));
-  checkRunFile(path, st);
-  // Without blocking: a FIFO put in its place since stat() cannot hang it.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) badRunFile(path, std::string("open: ") + std::strerror(errno));
-  return readRunFd(fd, path);
+  BoundedFile f = readBoundedFile(path, kMaxRunFileBytes);
+  if (f.problem != BoundedFile::Problem::none) badRunFile(path, whyBad(f));
+  return std::move(f.text);
 }
 
 }  // namespace

@@ -5,7 +5,12 @@
 // and fsync'ed): a crash, a signal or a full disk never leaves a truncated
 // file under a final name. Every write is checked; a failure throws
 // OutputError ("cannot write <path>: <the system's reason>").
+//
+// Files formsim reads from users and earlier runs are read with a bound:
+// readBoundedFile (regular files only, never blocking on a FIFO).
 #pragma once
+
+#include <cstdint>
 
 #include <condition_variable>
 #include <cstddef>
@@ -127,5 +132,32 @@ void commitSyncedFile(const std::string& from, const std::string& to);
 /// Throws OutputError ("cannot remove <path>: ...") if it exists and cannot
 /// be removed.
 void removeOutput(const std::string& path);
+
+/// What readBoundedFile found: the file's bytes, or what went wrong (for
+/// the caller's own message).
+struct BoundedFile {
+  enum class Problem {
+    none,
+    cannot_stat,  ///< stat() failed: `error`
+    not_regular,  ///< a directory, FIFO, device or socket: `mode`
+    too_large,    ///< `size` bytes (`grew`: found while reading)
+    cannot_open,  ///< open() failed: `error`
+    replaced,     ///< no longer a regular file once open: `mode`, or
+                  ///< fstat() failed: `error`
+    cannot_read   ///< read() failed: `error`
+  };
+  Problem problem = Problem::none;
+  int error = 0;
+  unsigned mode = 0;  ///< st_mode
+  std::uintmax_t size = 0;
+  bool grew = false;
+  std::string text;  ///< the bytes (problem none)
+};
+
+/// Reads `path` (a symbolic link followed) if it is a regular file of at
+/// most `max_bytes`: checked before it is opened, once open (it may have
+/// been replaced), and while it is read (it may grow). Opened without
+/// blocking, so a FIFO put in its place cannot hang the caller.
+BoundedFile readBoundedFile(const std::string& path, std::uintmax_t max_bytes);
 
 }  // namespace formsim
