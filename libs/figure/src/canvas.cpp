@@ -132,8 +132,6 @@ struct Canvas::Impl {
   std::string bytes;  // the PDF's or SVG's file, as cairo writes it
   bool finished = false;
 
-  void moveTo(double x, double y) { cairo_move_to(cr, x, y); }
-  void lineTo(double x, double y) { cairo_line_to(cr, x, y); }
   void circlePath(double x, double y, double r) {
     cairo_new_sub_path(cr);
     cairo_arc(cr, x, y, r, 0, 2 * M_PI);
@@ -284,9 +282,9 @@ void Canvas::polyline(const std::vector<Pt>& p, const Stroke& s) {
       continue;
     }
     if (pen)
-      m.lineTo(q.x, q.y);
+      cairo_line_to(m.cr, q.x, q.y);
     else
-      m.moveTo(q.x, q.y);
+      cairo_move_to(m.cr, q.x, q.y);
     pen = true;
   }
   m.strokePath(s);
@@ -382,7 +380,8 @@ void Canvas::marker(Pt c, Marker m, double size, const Rgb& col, double lw) {
     im.circlePath(c.x, c.y, circle_r);
   } else {
     for (std::size_t k = 0; k < poly.size(); ++k)
-      k ? im.lineTo(poly[k].x, poly[k].y) : im.moveTo(poly[k].x, poly[k].y);
+      k ? cairo_line_to(im.cr, poly[k].x, poly[k].y)
+        : cairo_move_to(im.cr, poly[k].x, poly[k].y);
     cairo_close_path(im.cr);
   }
   if (filled)
@@ -400,9 +399,9 @@ void Canvas::arrow(Pt a, Pt b, const Stroke& s, double head) {
   polyline({a, base}, s);
   const double hw = hl * std::tan(25.0 * M_PI / 180.0);
   Impl& m = *impl_;
-  m.moveTo(b.x, b.y);
-  m.lineTo(base.x - uy * hw, base.y + ux * hw);
-  m.lineTo(base.x + uy * hw, base.y - ux * hw);
+  cairo_move_to(m.cr, b.x, b.y);
+  cairo_line_to(m.cr, base.x - uy * hw, base.y + ux * hw);
+  cairo_line_to(m.cr, base.x + uy * hw, base.y - ux * hw);
   cairo_close_path(m.cr);
   m.fillPath(s.colour);
 }

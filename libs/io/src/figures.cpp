@@ -417,7 +417,6 @@ struct RunFigures::Data {
   double err_floor = 1e-6;
   std::vector<Curve> cv, cw, cxe, cye, ce, cth, ccv, ccw, path;
   // formation.gif
-  static constexpr int kGifW = 640, kGifH = 480;
   static constexpr double kGifFont = 13;  // px
   std::size_t frames = 0, samples = 0;
   std::vector<std::size_t> at, frame_j;  // trail samples; per frame the last
@@ -959,8 +958,8 @@ void RunFigures::Data::makeAnimation(std::size_t nframes) {
   fg::Canvas probe(fg::Format::pixels, 8, 8);
   const fg::Pt kz = fg::keySize(probe, gif_key, gif_ks);
   // The frames' plot area, and the view (m) it shows in each frame.
-  const fg::Area box{4.8 * gf, 2.2 * gf, kGifW - kz.x - 1.2 * gf,
-                     kGifH - 3.4 * gf};
+  const fg::Area box{4.8 * gf, 2.2 * gf, kFrameW - kz.x - 1.2 * gf,
+                     kFrameH - 3.4 * gf};
   views = animationViews(series(), at, frames, box, pp, facts.vx0, facts.vy0,
                          facts.w_m, facts.h_m);
   if (!views.moving)
@@ -991,8 +990,8 @@ fg::Figure RunFigures::frame(std::size_t f) const {
   const std::size_t k = (d.samples - 1) * f / d.frames;
   const AnimationViews& v = d.views;
   fg::Figure fig;
-  fig.w = Data::kGifW;
-  fig.h = Data::kGifH;
+  fig.w = kFrameW;
+  fig.h = kFrameH;
   fg::Panel p;
   p.area = v.area;
   p.x = {v.x0[f], v.x0[f] + v.w_m, false, "x [m]"};

@@ -59,6 +59,8 @@ class RunFigures {
   figure::Figure velocity(bool angular) const;
   figure::Figure overview() const;
 
+  /// formation.gif's frames, px.
+  static constexpr int kFrameW = 640, kFrameH = 480;
   /// formation.gif: frames() + 1 frames (none if the run has too few
   /// samples or the animation is off), their palette and each frame.
   std::size_t frames() const;

@@ -456,11 +456,14 @@ bool writePlotsNative(const std::string& out_dir, const OutputParams& out,
   images.push_back("overview.png");
   const std::size_t frames = figs.frames();
   if (frames > 0) {
-    const fg::GifWriter g(640, 480, 8, figs.palette());
+    const fg::GifWriter g(detail::RunFigures::kFrameW,
+                          detail::RunFigures::kFrameH, 8, figs.palette());
     std::vector<std::string> encoded(frames + 1);
     for (std::size_t f = 0; f <= frames; ++f)
       tasks.push_back({"formation.gif frames", [&, f](int) {
-                         fg::Canvas c(fg::Format::pixels, 640, 480);
+                         fg::Canvas c(fg::Format::pixels,
+                                      detail::RunFigures::kFrameW,
+                                      detail::RunFigures::kFrameH);
                          fg::draw(figs.frame(f), c);
                          encoded[f] = g.encode(c);
                        }});
