@@ -609,16 +609,21 @@ fg::Figure RunFigures::trajectories() const {
   fg::Axis ax, ay;
   const fg::Area first = d.page(probe, 1.0, key, "");
   d.trajectoryAxes(first, ax, ay);
-  d.mapEntries(
-      d.mapImage(ax.lo, ay.lo, ax.hi - ax.lo, ay.hi - ay.lo, first.w()), key);
+  const MapImage map =
+      d.mapImage(ax.lo, ay.lo, ax.hi - ax.lo, ay.hi - ay.lo, first.w());
+  d.mapEntries(map, key);
   fg::Figure f;
   fg::Panel p;
   p.area = d.page(f, 1.0, key, "Trajectories (ground truth)");
   d.trajectoryAxes(p.area, p.x, p.y);
   p.style = d.axstyle;
-  p.map =
-      d.mapImage(p.x.lo, p.y.lo, p.x.hi - p.x.lo, p.y.hi - p.y.lo, p.area.w())
-          .map;
+  // The same view at the same width (the screen preset): the same map.
+  const bool same = p.area.w() == first.w() && p.x.lo == ax.lo &&
+                    p.x.hi == ax.hi && p.y.lo == ay.lo && p.y.hi == ay.hi;
+  p.map = same ? map.map
+               : d.mapImage(p.x.lo, p.y.lo, p.x.hi - p.x.lo, p.y.hi - p.y.lo,
+                            p.area.w())
+                     .map;
   const auto every = [](std::size_t n) {
     return std::max<std::size_t>(1, n / 6);
   };
